@@ -7,7 +7,7 @@
 //! undefined behaviour, so every FMI enum here is a transparent newtype over `c_int` with
 //! associated constants: any integer a foreign caller passes is a valid value of the type,
 //! and the code that uses it decides what to do with the ones it does not know.
-#![allow(non_camel_case_types, non_upper_case_globals)]
+#![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
 

@@ -1,0 +1,1 @@
+//! SKELETON: being written (issue 4).
