@@ -1,0 +1,177 @@
+//! Unpacking an FMU archive into a temporary directory, refusing entries that would land
+//! outside it.
+
+use std::fs::{self, File};
+use std::io;
+use std::path::{Component, Path, PathBuf};
+
+use tempfile::TempDir;
+
+use super::FmuError;
+
+/// Unpack `path` into a new temporary directory (removed when the returned value drops).
+///
+/// Every entry name is checked before anything is written: absolute paths, `..` that leaves
+/// the directory (zip-slip), backslashes, drive letters and symbolic links are refused.
+pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
+    let fail = |message: String| FmuError::Archive {
+        path: path.to_owned(),
+        message,
+    };
+    let file = File::open(path).map_err(|e| fail(format!("cannot open the FMU: {e}")))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| fail(format!("not an FMU: cannot read it as a zip archive ({e})")))?;
+
+    let mut entries = Vec::with_capacity(zip.len());
+    for i in 0..zip.len() {
+        let entry = zip
+            .by_index_raw(i)
+            .map_err(|e| fail(format!("entry {i} of the archive is unreadable: {e}")))?;
+        let name = String::from_utf8_lossy(entry.name_raw()).into_owned();
+        let relative =
+            checked_name(&name).map_err(|why| fail(format!("refusing entry {name:?}: {why}")))?;
+        if entry.is_symlink() {
+            return Err(fail(format!(
+                "refusing entry {name:?}: symbolic links are not allowed"
+            )));
+        }
+        entries.push((i, relative, entry.is_dir()));
+    }
+    if !entries
+        .iter()
+        .any(|(_, p, dir)| !dir && p == Path::new("modelDescription.xml"))
+    {
+        return Err(fail(
+            "the archive has no modelDescription.xml at its top level".into(),
+        ));
+    }
+
+    let dir = tempfile::Builder::new()
+        .prefix("harness-fmu-")
+        .tempdir()
+        .map_err(|e| fail(format!("cannot make a temporary directory: {e}")))?;
+    for (i, relative, is_dir) in entries {
+        let target = dir.path().join(&relative);
+        let write = |e: io::Error| fail(format!("cannot unpack {}: {e}", relative.display()));
+        if is_dir {
+            fs::create_dir_all(&target).map_err(write)?;
+            continue;
+        }
+        if let Some(parent) = target.parent() {
+            fs::create_dir_all(parent).map_err(write)?;
+        }
+        let mut entry = zip
+            .by_index(i)
+            .map_err(|e| fail(format!("cannot read {}: {e}", relative.display())))?;
+        let mut out = File::create(&target).map_err(write)?;
+        io::copy(&mut entry, &mut out).map_err(write)?;
+    }
+    Ok(dir)
+}
+
+/// Read `modelDescription.xml` and list the platforms of `binaries/` without unpacking.
+pub fn read_model_description(path: &Path) -> Result<(String, Vec<String>), FmuError> {
+    let fail = |message: String| FmuError::Archive {
+        path: path.to_owned(),
+        message,
+    };
+    let file = File::open(path).map_err(|e| fail(format!("cannot open the FMU: {e}")))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| fail(format!("not an FMU: cannot read it as a zip archive ({e})")))?;
+    let mut platforms: Vec<String> = zip
+        .file_names()
+        .filter_map(|n| {
+            n.strip_prefix("binaries/")?
+                .split_once('/')
+                .map(|(p, _)| p.to_owned())
+        })
+        .filter(|p| !p.is_empty())
+        .collect();
+    platforms.sort();
+    platforms.dedup();
+    let mut entry = zip
+        .by_name("modelDescription.xml")
+        .map_err(|_| fail("the archive has no modelDescription.xml at its top level".into()))?;
+    let mut xml = String::new();
+    io::Read::read_to_string(&mut entry, &mut xml).map_err(|e| FmuError::ModelDescription {
+        path: path.to_owned(),
+        message: format!("cannot read it as UTF-8 text: {e}"),
+    })?;
+    Ok((xml, platforms))
+}
+
+/// The relative path an entry name stands for, or why it is refused.
+fn checked_name(name: &str) -> Result<PathBuf, &'static str> {
+    if name.is_empty() {
+        return Err("the name is empty");
+    }
+    if name.contains('\\') {
+        return Err("it contains a backslash (FMI wants forward slashes)");
+    }
+    if name.contains('\0') {
+        return Err("it contains a NUL");
+    }
+    if name.starts_with('/') {
+        return Err("it is an absolute path");
+    }
+    if name.contains(':') {
+        return Err("it contains a drive or device letter (':')");
+    }
+    let mut depth = 0usize;
+    let mut out = PathBuf::new();
+    for component in Path::new(name).components() {
+        match component {
+            Component::Normal(part) => {
+                depth += 1;
+                out.push(part);
+            }
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if depth == 0 {
+                    return Err("it escapes the FMU's directory through '..' (zip-slip)");
+                }
+                depth -= 1;
+                out.pop();
+            }
+            Component::RootDir | Component::Prefix(_) => return Err("it is an absolute path"),
+        }
+    }
+    if out.as_os_str().is_empty() {
+        return Err("it names the FMU's directory itself");
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_inside_the_directory_are_kept() {
+        assert_eq!(
+            checked_name("binaries/linux64/A.so"),
+            Ok(PathBuf::from("binaries/linux64/A.so"))
+        );
+        assert_eq!(
+            checked_name("./resources/x/../y.txt"),
+            Ok(PathBuf::from("resources/y.txt"))
+        );
+        assert_eq!(checked_name("resources/"), Ok(PathBuf::from("resources")));
+    }
+
+    #[test]
+    fn names_leaving_the_directory_are_refused() {
+        for bad in [
+            "../evil.so",
+            "a/../../evil",
+            "/etc/passwd",
+            "C:/x",
+            "a\\b",
+            "",
+            ".",
+            "a/..",
+        ] {
+            assert!(checked_name(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+}

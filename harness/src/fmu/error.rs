@@ -1,0 +1,86 @@
+//! Errors of the importer. Each names the FMU file or the instance and the fmi2 call, and a
+//! failed call carries what the FMU logged during it.
+
+use std::path::PathBuf;
+
+use fmi::fmi2Status;
+
+use super::logger::{status_name, LogMessage};
+
+/// Everything that can go wrong opening an FMU or calling it.
+#[derive(Debug, thiserror::Error)]
+pub enum FmuError {
+    /// The archive cannot be read or unpacked: missing file, not a zip, an entry escaping
+    /// the directory, no `modelDescription.xml`.
+    #[error("{}: {message}", path.display())]
+    Archive { path: PathBuf, message: String },
+
+    /// `modelDescription.xml` is not well-formed or breaks a rule of FMI 2.0.
+    #[error("{}: modelDescription.xml: {message}", path.display())]
+    ModelDescription { path: PathBuf, message: String },
+
+    /// The platform binary is missing or cannot be loaded.
+    #[error("{}: {library}: {message}", path.display())]
+    Library {
+        path: PathBuf,
+        library: String,
+        message: String,
+    },
+
+    /// The binary lacks fmi2 functions.
+    #[error("{}: {library} does not export {}", path.display(), symbols.join(", "))]
+    MissingSymbols {
+        path: PathBuf,
+        library: String,
+        symbols: Vec<&'static str>,
+    },
+
+    /// `fmi2Instantiate` returned NULL.
+    #[error("{}: fmi2Instantiate of instance {instance:?} returned NULL{}", path.display(), log_suffix(log))]
+    Instantiate {
+        path: PathBuf,
+        instance: String,
+        log: Vec<LogMessage>,
+    },
+
+    /// An fmi2 call returned a status above fmi2Warning.
+    #[error("{call} of instance {instance:?} failed with {}{}", status_name(*status), log_suffix(log))]
+    Call {
+        call: &'static str,
+        instance: String,
+        status: fmi2Status,
+        log: Vec<LogMessage>,
+    },
+
+    /// The caller asked for something the API cannot do (mismatched slice lengths, a
+    /// string with a NUL, a state of another instance, an unknown variable name).
+    #[error("instance {instance:?}: {message}")]
+    Usage { instance: String, message: String },
+}
+
+impl FmuError {
+    /// The fmi2 status of a failed call, `None` for errors that are not a call's.
+    pub fn status(&self) -> Option<fmi2Status> {
+        match self {
+            FmuError::Call { status, .. } => Some(*status),
+            _ => None,
+        }
+    }
+
+    /// What the FMU logged during the failed call or instantiation.
+    pub fn log(&self) -> &[LogMessage] {
+        match self {
+            FmuError::Call { log, .. } | FmuError::Instantiate { log, .. } => log,
+            _ => &[],
+        }
+    }
+}
+
+fn log_suffix(log: &[LogMessage]) -> String {
+    if log.is_empty() {
+        " (the FMU logged nothing)".to_owned()
+    } else {
+        let lines: Vec<String> = log.iter().map(|m| format!("  {m}")).collect();
+        format!("; the FMU logged:\n{}", lines.join("\n"))
+    }
+}

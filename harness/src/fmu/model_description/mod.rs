@@ -1,0 +1,262 @@
+//! `modelDescription.xml` of FMI 2.0 as typed structs, parsed with roxmltree ([`parse`]).
+//!
+//! Defaults are resolved as fmpy resolves them: a missing `causality` is `local`, a missing
+//! `variability` is `continuous`, a missing `initial` comes from the table of the standard
+//! (section 2.2.7), and a combination of causality and variability without an entry there is
+//! an error.
+
+mod parse;
+
+use std::collections::HashMap;
+use std::fmt;
+
+pub use parse::parse;
+
+/// The parts of the model description an FMI 2.0 co-simulation master needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelDescription {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub description: Option<String>,
+    pub generation_tool: Option<String>,
+    /// `flat` or `structured`.
+    pub variable_naming_convention: String,
+    pub number_of_event_indicators: u32,
+    pub co_simulation: CoSimulation,
+    /// The model identifier of the ModelExchange element, when there is one.
+    pub model_exchange: Option<String>,
+    pub default_experiment: Option<DefaultExperiment>,
+    pub variables: Vec<ScalarVariable>,
+    /// ModelStructure/Outputs, as 0-based indices into `variables`.
+    pub outputs: Vec<usize>,
+    /// ModelStructure/Derivatives, 0-based.
+    pub derivatives: Vec<usize>,
+    /// ModelStructure/InitialUnknowns, 0-based.
+    pub initial_unknowns: Vec<usize>,
+    by_name: HashMap<String, usize>,
+}
+
+impl ModelDescription {
+    /// The variable called `name`.
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variable_index(name).map(|i| &self.variables[i])
+    }
+
+    /// The 0-based index of the variable called `name`.
+    pub fn variable_index(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
+    }
+
+    /// The variables with `causality="output"`, in model order.
+    pub fn output_variables(&self) -> impl Iterator<Item = &ScalarVariable> {
+        self.variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+    }
+}
+
+/// The CoSimulation element: the model identifier and the capability flags.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct CoSimulation {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_run_asynchronuously: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+/// The DefaultExperiment element; each attribute is optional.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+/// One ScalarVariable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// As declared, or the standard's default for the causality and variability; `None`
+    /// only where the standard has none (the independent variable).
+    pub initial: Option<Initial>,
+    pub ty: VariableType,
+    pub start: Option<StartValue>,
+    pub description: Option<String>,
+    pub declared_type: Option<String>,
+    pub unit: Option<String>,
+    /// For a derivative `der(x)`: the 0-based index of the state `x` (the `derivative` attribute).
+    pub derivative: Option<usize>,
+    /// Line of the element in `modelDescription.xml`, for messages.
+    pub line: u32,
+}
+
+impl ScalarVariable {
+    /// Parse `text` as a value of this variable's type, as fmpy converts a start value given as
+    /// text: Real by `float()`, Integer and Enumeration as integers, Boolean as `true`/`false`
+    /// (any case) or `1`/`0`.
+    pub fn parse_value(&self, text: &str) -> Result<Value, String> {
+        let t = text.trim();
+        let bad = |what: &str| {
+            format!(
+                "{:?} is not {what} (variable {:?} is {})",
+                text, self.name, self.ty
+            )
+        };
+        Ok(match self.ty {
+            VariableType::Real => Value::Real(parse_real(t).ok_or_else(|| bad("a number"))?),
+            VariableType::Integer | VariableType::Enumeration => {
+                Value::Integer(t.parse::<i32>().map_err(|_| bad("a 32-bit integer"))?)
+            }
+            VariableType::Boolean => Value::Boolean(match t.to_ascii_lowercase().as_str() {
+                "true" | "1" => true,
+                "false" | "0" => false,
+                _ => return Err(bad("true or false")),
+            }),
+            VariableType::String => Value::String(text.to_owned()),
+        })
+    }
+}
+
+/// A number as Python's `float()` reads it (and `inf`, `nan` in any case).
+pub(crate) fn parse_real(text: &str) -> Option<f64> {
+    let t = text.trim();
+    match t.to_ascii_lowercase().as_str() {
+        "inf" | "+inf" | "infinity" | "+infinity" => Some(f64::INFINITY),
+        "-inf" | "-infinity" => Some(f64::NEG_INFINITY),
+        "nan" | "+nan" | "-nan" => Some(f64::NAN),
+        _ => t.parse::<f64>().ok(),
+    }
+}
+
+/// A value of one variable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    /// Integer and Enumeration.
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+/// A start value of the model description.
+pub type StartValue = Value;
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Boolean(b) => write!(f, "{b}"),
+            Value::String(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+macro_rules! attribute_enum {
+    ($(#[$doc:meta])* $name:ident { $($variant:ident = $text:literal),* $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum $name { $($variant),* }
+
+        impl $name {
+            /// The attribute's text in the model description.
+            pub fn as_str(self) -> &'static str {
+                match self { $($name::$variant => $text),* }
+            }
+
+            /// Parse the attribute's text.
+            pub fn from_attribute(text: &str) -> Option<Self> {
+                match text { $($text => Some($name::$variant),)* _ => None }
+            }
+
+            /// Every value, in the order of the standard.
+            pub const ALL: &'static [&'static str] = &[$($text),*];
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+
+attribute_enum!(
+    /// `causality`.
+    Causality {
+        Parameter = "parameter",
+        CalculatedParameter = "calculatedParameter",
+        Input = "input",
+        Output = "output",
+        Local = "local",
+        Independent = "independent",
+    }
+);
+
+attribute_enum!(
+    /// `variability`.
+    Variability {
+        Constant = "constant",
+        Fixed = "fixed",
+        Tunable = "tunable",
+        Discrete = "discrete",
+        Continuous = "continuous",
+    }
+);
+
+attribute_enum!(
+    /// `initial`.
+    Initial {
+        Exact = "exact",
+        Approx = "approx",
+        Calculated = "calculated",
+    }
+);
+
+attribute_enum!(
+    /// The type element of a ScalarVariable.
+    VariableType {
+        Real = "Real",
+        Integer = "Integer",
+        Boolean = "Boolean",
+        String = "String",
+        Enumeration = "Enumeration",
+    }
+);
+
+/// A combination of causality and variability that FMI 2.0 forbids.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct IllegalCombination;
+
+/// The default `initial` for a causality and variability (FMI 2.0, section 2.2.7, as fmpy
+/// tabulates it): `Ok(None)` where the standard defines no `initial` (the independent
+/// variable).
+pub fn default_initial(
+    variability: Variability,
+    causality: Causality,
+) -> Result<Option<Initial>, IllegalCombination> {
+    use Causality as C;
+    use Initial as I;
+    use Variability as V;
+    Ok(Some(match (variability, causality) {
+        (V::Constant, C::Output | C::Local) => I::Exact,
+        (V::Fixed | V::Tunable, C::Parameter) => I::Exact,
+        (V::Fixed | V::Tunable, C::CalculatedParameter | C::Local) => I::Calculated,
+        (V::Discrete | V::Continuous, C::Input) => I::Exact,
+        (V::Discrete | V::Continuous, C::Output | C::Local) => I::Calculated,
+        (V::Continuous, C::Independent) => return Ok(None),
+        _ => return Err(IllegalCombination),
+    }))
+}

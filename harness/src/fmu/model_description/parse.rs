@@ -1,0 +1,382 @@
+//! Parsing `modelDescription.xml` (FMI 2.0) with roxmltree. Errors name the line and the
+//! element or attribute at fault.
+
+use std::collections::HashMap;
+
+use roxmltree::{Document, Node};
+
+use super::{
+    default_initial, parse_real, Causality, CoSimulation, DefaultExperiment, Initial,
+    ModelDescription, ScalarVariable, Value, Variability, VariableType,
+};
+
+/// Parse the text of a `modelDescription.xml`. The error says where and what (the caller
+/// adds the file name).
+pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+    let doc = Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
+    Parser { doc: &doc }.model_description()
+}
+
+struct Parser<'a, 'input> {
+    doc: &'a Document<'input>,
+}
+
+impl<'a, 'input> Parser<'a, 'input> {
+    fn line(&self, node: Node) -> u32 {
+        self.doc.text_pos_at(node.range().start).row
+    }
+
+    fn err(&self, node: Node, message: impl std::fmt::Display) -> String {
+        format!(
+            "line {}: <{}>: {message}",
+            self.line(node),
+            node.tag_name().name()
+        )
+    }
+
+    fn required<'n>(&self, node: Node<'n, 'input>, name: &str) -> Result<&'n str, String> {
+        node.attribute(name)
+            .ok_or_else(|| self.err(node, format!("the attribute {name} is missing")))
+    }
+
+    fn boolean(&self, node: Node, name: &str) -> Result<bool, String> {
+        match node.attribute(name) {
+            None => Ok(false),
+            Some(text) => parse_boolean(text)
+                .ok_or_else(|| self.err(node, format!("{name}={text:?} is not a boolean"))),
+        }
+    }
+
+    fn real(&self, node: Node, name: &str) -> Result<Option<f64>, String> {
+        node.attribute(name)
+            .map(|text| {
+                parse_real(text)
+                    .ok_or_else(|| self.err(node, format!("{name}={text:?} is not a number")))
+            })
+            .transpose()
+    }
+
+    fn unsigned(&self, node: Node, name: &str) -> Result<Option<u32>, String> {
+        node.attribute(name)
+            .map(|text| {
+                text.trim().parse::<u32>().map_err(|_| {
+                    self.err(node, format!("{name}={text:?} is not an unsigned integer"))
+                })
+            })
+            .transpose()
+    }
+
+    fn model_description(&self) -> Result<ModelDescription, String> {
+        let root = self.doc.root_element();
+        if root.tag_name().name() != "fmiModelDescription" {
+            return Err(self.err(root, "the root element must be <fmiModelDescription>"));
+        }
+        let fmi_version = self.required(root, "fmiVersion")?;
+        if fmi_version != "2.0" {
+            return Err(self.err(
+                root,
+                format!("fmiVersion is {fmi_version:?}; only FMI 2.0 (\"2.0\") is supported"),
+            ));
+        }
+        let child = |name: &str| root.children().find(|n| n.has_tag_name(name));
+
+        let co_simulation =
+            match child("CoSimulation") {
+                Some(node) => self.co_simulation(node)?,
+                None => return Err(self.err(
+                    root,
+                    "there is no <CoSimulation> element: this FMU does not support co-simulation",
+                )),
+            };
+        let model_exchange = child("ModelExchange")
+            .map(|n| self.required(n, "modelIdentifier").map(str::to_owned))
+            .transpose()?;
+        let default_experiment = child("DefaultExperiment")
+            .map(|n| -> Result<_, String> {
+                Ok(DefaultExperiment {
+                    start_time: self.real(n, "startTime")?,
+                    stop_time: self.real(n, "stopTime")?,
+                    tolerance: self.real(n, "tolerance")?,
+                    step_size: self.real(n, "stepSize")?,
+                })
+            })
+            .transpose()?;
+
+        let declared_types = self.type_definitions(child("TypeDefinitions"))?;
+        let model_variables = child("ModelVariables")
+            .ok_or_else(|| self.err(root, "there is no <ModelVariables> element"))?;
+        let mut variables = Vec::new();
+        let mut by_name = HashMap::new();
+        let mut derivative_indices = Vec::new();
+        for node in model_variables
+            .children()
+            .filter(|n| n.has_tag_name("ScalarVariable"))
+        {
+            let (variable, derivative) = self.scalar_variable(node, &declared_types)?;
+            if let Some(first) = by_name.insert(variable.name.clone(), variables.len()) {
+                let first: &ScalarVariable = &variables[first];
+                return Err(self.err(
+                    node,
+                    format!(
+                        "the name {:?} is already used on line {}",
+                        variable.name, first.line
+                    ),
+                ));
+            }
+            derivative_indices.push((node, derivative));
+            variables.push(variable);
+        }
+        // `derivative` attributes refer to 1-based indices: resolve after reading them all.
+        for (i, (node, derivative)) in derivative_indices.into_iter().enumerate() {
+            if let Some(index) = derivative {
+                variables[i].derivative = Some(self.index(node, index, variables.len())?);
+            }
+        }
+
+        let structure = child("ModelStructure")
+            .ok_or_else(|| self.err(root, "there is no <ModelStructure> element"))?;
+        let unknowns = |name: &str| -> Result<Vec<usize>, String> {
+            let Some(list) = structure.children().find(|n| n.has_tag_name(name)) else {
+                return Ok(Vec::new());
+            };
+            list.children()
+                .filter(|n| n.has_tag_name("Unknown"))
+                .map(|n| {
+                    let index = self
+                        .unsigned(n, "index")?
+                        .ok_or_else(|| self.err(n, "the attribute index is missing"))?;
+                    self.index(n, index, variables.len())
+                })
+                .collect()
+        };
+        let outputs = unknowns("Outputs")?;
+        let derivatives = unknowns("Derivatives")?;
+        let initial_unknowns = unknowns("InitialUnknowns")?;
+
+        Ok(ModelDescription {
+            fmi_version: fmi_version.to_owned(),
+            model_name: self.required(root, "modelName")?.to_owned(),
+            guid: self.required(root, "guid")?.to_owned(),
+            description: root.attribute("description").map(str::to_owned),
+            generation_tool: root.attribute("generationTool").map(str::to_owned),
+            variable_naming_convention: root
+                .attribute("variableNamingConvention")
+                .unwrap_or("flat")
+                .to_owned(),
+            number_of_event_indicators: self
+                .unsigned(root, "numberOfEventIndicators")?
+                .unwrap_or(0),
+            co_simulation,
+            model_exchange,
+            default_experiment,
+            variables,
+            outputs,
+            derivatives,
+            initial_unknowns,
+            by_name,
+        })
+    }
+
+    /// A 1-based index of a ScalarVariable as a 0-based one.
+    fn index(&self, node: Node, index: u32, count: usize) -> Result<usize, String> {
+        if index == 0 || index as usize > count {
+            return Err(self.err(
+                node,
+                format!(
+                    "index {index} is not one of the {count} ScalarVariables (they count from 1)"
+                ),
+            ));
+        }
+        Ok(index as usize - 1)
+    }
+
+    fn co_simulation(&self, node: Node) -> Result<CoSimulation, String> {
+        let model_identifier = self.required(node, "modelIdentifier")?;
+        // It names the binary: binaries/linux64/<modelIdentifier>.so. Refuse paths.
+        if model_identifier.is_empty()
+            || model_identifier.contains(['/', '\\', '\0'])
+            || model_identifier.starts_with('.')
+        {
+            return Err(self.err(
+                node,
+                format!("modelIdentifier {model_identifier:?} is not a valid file name"),
+            ));
+        }
+        Ok(CoSimulation {
+            model_identifier: model_identifier.to_owned(),
+            needs_execution_tool: self.boolean(node, "needsExecutionTool")?,
+            can_handle_variable_communication_step_size: self
+                .boolean(node, "canHandleVariableCommunicationStepSize")?,
+            can_interpolate_inputs: self.boolean(node, "canInterpolateInputs")?,
+            max_output_derivative_order: self
+                .unsigned(node, "maxOutputDerivativeOrder")?
+                .unwrap_or(0),
+            can_run_asynchronuously: self.boolean(node, "canRunAsynchronuously")?,
+            can_be_instantiated_only_once_per_process: self
+                .boolean(node, "canBeInstantiatedOnlyOncePerProcess")?,
+            can_not_use_memory_management_functions: self
+                .boolean(node, "canNotUseMemoryManagementFunctions")?,
+            can_get_and_set_fmu_state: self.boolean(node, "canGetAndSetFMUstate")?,
+            can_serialize_fmu_state: self.boolean(node, "canSerializeFMUstate")?,
+            provides_directional_derivative: self.boolean(node, "providesDirectionalDerivative")?,
+        })
+    }
+
+    /// SimpleType names and their type element.
+    fn type_definitions(
+        &self,
+        node: Option<Node>,
+    ) -> Result<HashMap<String, VariableType>, String> {
+        let mut types = HashMap::new();
+        let Some(node) = node else { return Ok(types) };
+        for simple in node.children().filter(|n| n.has_tag_name("SimpleType")) {
+            let name = self.required(simple, "name")?;
+            let ty = simple
+                .children()
+                .find_map(|n| n.is_element().then(|| VariableType::from_attribute(n.tag_name().name())).flatten())
+                .ok_or_else(|| self.err(simple, format!("SimpleType {name:?} has no Real, Integer, Boolean, String or Enumeration element")))?;
+            types.insert(name.to_owned(), ty);
+        }
+        Ok(types)
+    }
+
+    /// One ScalarVariable, and its `derivative` attribute (1-based) still unresolved.
+    fn scalar_variable(
+        &self,
+        node: Node,
+        declared_types: &HashMap<String, VariableType>,
+    ) -> Result<(ScalarVariable, Option<u32>), String> {
+        let name = self.required(node, "name")?.to_owned();
+        let fail = |message: String| Err(self.err(node, format!("variable {name:?}: {message}")));
+        let value_reference = match self.unsigned(node, "valueReference")? {
+            Some(vr) => vr,
+            None => return fail("the attribute valueReference is missing".into()),
+        };
+        let causality = match node.attribute("causality") {
+            None => Causality::Local,
+            Some(text) => match Causality::from_attribute(text) {
+                Some(c) => c,
+                None => {
+                    return fail(format!(
+                        "causality {text:?} is not one of {:?}",
+                        Causality::ALL
+                    ))
+                }
+            },
+        };
+        let variability = match node.attribute("variability") {
+            None => Variability::Continuous,
+            Some(text) => match Variability::from_attribute(text) {
+                Some(v) => v,
+                None => {
+                    return fail(format!(
+                        "variability {text:?} is not one of {:?}",
+                        Variability::ALL
+                    ))
+                }
+            },
+        };
+        let declared_initial = match node.attribute("initial") {
+            None => None,
+            Some(text) => match Initial::from_attribute(text) {
+                Some(i) => Some(i),
+                None => return fail(format!("initial {text:?} is not one of {:?}", Initial::ALL)),
+            },
+        };
+        let initial = match default_initial(variability, causality) {
+            Ok(default) => declared_initial.or(default),
+            Err(_) => {
+                return fail(format!(
+                    "causality={causality:?} with variability={variability:?} is not allowed by FMI 2.0",
+                    causality = causality.as_str(),
+                    variability = variability.as_str()
+                ))
+            }
+        };
+
+        let mut type_elements = node
+            .children()
+            .filter(|n| n.is_element())
+            .filter_map(|n| VariableType::from_attribute(n.tag_name().name()).map(|t| (n, t)));
+        let Some((type_node, ty)) = type_elements.next() else {
+            return fail(
+                "there is no Real, Integer, Boolean, String or Enumeration element".into(),
+            );
+        };
+        if type_elements.next().is_some() {
+            return fail("there is more than one type element".into());
+        }
+        let declared_type = type_node.attribute("declaredType").map(str::to_owned);
+        if let Some(declared) = &declared_type {
+            match declared_types.get(declared) {
+                None => {
+                    return fail(format!(
+                        "declaredType {declared:?} is not defined in TypeDefinitions"
+                    ))
+                }
+                Some(t) if *t != ty => {
+                    return fail(format!(
+                        "declaredType {declared:?} is a {t}, the variable a {ty}"
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+        if ty == VariableType::Enumeration && declared_type.is_none() {
+            return fail("an Enumeration needs a declaredType".into());
+        }
+        let start = match type_node.attribute("start") {
+            None => None,
+            Some(text) => Some(match ty {
+                VariableType::Real => match parse_real(text) {
+                    Some(x) => Value::Real(x),
+                    None => return fail(format!("start {text:?} is not a number")),
+                },
+                VariableType::Integer | VariableType::Enumeration => {
+                    match text.trim().parse::<i32>() {
+                        Ok(i) => Value::Integer(i),
+                        Err(_) => return fail(format!("start {text:?} is not a 32-bit integer")),
+                    }
+                }
+                VariableType::Boolean => match parse_boolean(text) {
+                    Some(b) => Value::Boolean(b),
+                    None => {
+                        return fail(format!(
+                            "start {text:?} is not a boolean (true, false, 1, 0)"
+                        ))
+                    }
+                },
+                VariableType::String => Value::String(text.to_owned()),
+            }),
+        };
+        let derivative = match (ty, type_node.attribute("derivative")) {
+            (_, None) => None,
+            (VariableType::Real, Some(_)) => self.unsigned(type_node, "derivative")?,
+            (_, Some(_)) => return fail("only a Real can have a derivative attribute".into()),
+        };
+        let variable = ScalarVariable {
+            name: name.clone(),
+            value_reference,
+            causality,
+            variability,
+            initial,
+            ty,
+            start,
+            description: node.attribute("description").map(str::to_owned),
+            declared_type,
+            unit: type_node.attribute("unit").map(str::to_owned),
+            derivative: None,
+            line: self.line(node),
+        };
+        Ok((variable, derivative))
+    }
+}
+
+/// `xs:boolean`: `true`, `false`, `1`, `0`.
+fn parse_boolean(text: &str) -> Option<bool> {
+    match text.trim() {
+        "true" | "1" => Some(true),
+        "false" | "0" => Some(false),
+        _ => None,
+    }
+}

@@ -1,0 +1,173 @@
+//! Injected faults, for tests of importers: an FMU packed with a `resources/faults.txt`
+//! misbehaves on purpose. Each instance reads the file of its own FMU in `fmi2Instantiate`,
+//! so broken and healthy FMUs can run side by side in one process.
+//!
+//! The file holds `key = value` lines (`#` starts a comment):
+//! - `instantiate = fail`: `fmi2Instantiate` logs an error and returns NULL;
+//! - `do_step_error_at = T`: the `fmi2DoStep` whose step `[t, t + h)` contains `T` returns
+//!   `fmi2Error`;
+//! - `do_step_discard_at = T`: that step returns `fmi2Discard` and the instance reports
+//!   `fmi2Terminated = true` with last successful time `t`;
+//! - `do_step_abort_at = T`: that step aborts the process (a crashing FMU).
+
+use std::path::{Path, PathBuf};
+
+/// The name of the file inside `resources/`.
+pub const FILE_NAME: &str = "faults.txt";
+
+/// What to break. The default breaks nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Faults {
+    pub fail_instantiate: bool,
+    pub do_step_error_at: Option<f64>,
+    pub do_step_discard_at: Option<f64>,
+    pub do_step_abort_at: Option<f64>,
+}
+
+impl Faults {
+    /// Parse the text of a faults file; the error names the line and the problem.
+    pub fn parse(text: &str) -> Result<Faults, String> {
+        let mut faults = Faults::default();
+        for (number, line) in text.lines().enumerate() {
+            let line = line.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let (key, value) = line.split_once('=').ok_or_else(|| {
+                format!("line {}: expected `key = value`, got {line:?}", number + 1)
+            })?;
+            let (key, value) = (key.trim(), value.trim());
+            let time = || {
+                value
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|t| t.is_finite())
+                    .ok_or_else(|| {
+                        format!(
+                            "line {}: {key} needs a finite time, got {value:?}",
+                            number + 1
+                        )
+                    })
+            };
+            match key {
+                "instantiate" if value == "fail" => faults.fail_instantiate = true,
+                "instantiate" => {
+                    return Err(format!(
+                        "line {}: instantiate can only be `fail`, got {value:?}",
+                        number + 1
+                    ))
+                }
+                "do_step_error_at" => faults.do_step_error_at = Some(time()?),
+                "do_step_discard_at" => faults.do_step_discard_at = Some(time()?),
+                "do_step_abort_at" => faults.do_step_abort_at = Some(time()?),
+                _ => return Err(format!("line {}: unknown key {key:?}", number + 1)),
+            }
+        }
+        Ok(faults)
+    }
+
+    /// Read `resources/faults.txt` under the resource directory, if there is one.
+    pub fn load(resources: &Path) -> Result<Faults, String> {
+        let path = resources.join(FILE_NAME);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => Faults::parse(&text).map_err(|e| format!("{}: {e}", path.display())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Faults::default()),
+            Err(e) => Err(format!("{}: {e}", path.display())),
+        }
+    }
+}
+
+/// Does the step `[t, t + h)` contain `at`?
+pub fn step_contains(at: Option<f64>, t: f64, h: f64) -> bool {
+    at.is_some_and(|at| t <= at && at < t + h)
+}
+
+/// The directory named by an FMI resource location: `file:///abs/dir`, `file:///abs/dir/`,
+/// `file:/abs/dir` or `file://localhost/abs/dir`, percent-decoded.
+pub fn resource_dir(uri: &str) -> Option<PathBuf> {
+    let rest = uri.strip_prefix("file:")?;
+    let path = if let Some(after) = rest.strip_prefix("//") {
+        // An authority: empty or `localhost`.
+        let slash = after.find('/')?;
+        let (authority, path) = after.split_at(slash);
+        if !(authority.is_empty() || authority == "localhost") {
+            return None;
+        }
+        path
+    } else {
+        rest
+    };
+    if !path.starts_with('/') {
+        return None;
+    }
+    Some(PathBuf::from(percent_decode(path)?))
+}
+
+fn percent_decode(text: &str) -> Option<String> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_every_key_and_rejects_typos() {
+        let f = Faults::parse(
+            "# broken\ninstantiate = fail\ndo_step_error_at = 0.5\ndo_step_discard_at=1\ndo_step_abort_at = 2 # crash\n",
+        )
+        .unwrap();
+        assert!(f.fail_instantiate);
+        assert_eq!(f.do_step_error_at, Some(0.5));
+        assert_eq!(f.do_step_discard_at, Some(1.0));
+        assert_eq!(f.do_step_abort_at, Some(2.0));
+        assert_eq!(Faults::parse("").unwrap(), Faults::default());
+        let e = Faults::parse("\ndo_step_eror_at = 1").unwrap_err();
+        assert!(e.contains("line 2") && e.contains("do_step_eror_at"), "{e}");
+        assert!(Faults::parse("do_step_error_at = soon").is_err());
+        assert!(Faults::parse("do_step_error_at = nan").is_err());
+    }
+
+    #[test]
+    fn step_contains_its_left_end_only() {
+        assert!(step_contains(Some(0.5), 0.5, 0.1));
+        assert!(step_contains(Some(0.55), 0.5, 0.1));
+        assert!(!step_contains(Some(0.6), 0.5, 0.1));
+        assert!(!step_contains(None, 0.5, 0.1));
+    }
+
+    #[test]
+    fn resource_uris() {
+        for uri in [
+            "file:///tmp/a%20b/resources",
+            "file:///tmp/a%20b/resources/",
+            "file:/tmp/a%20b/resources",
+            "file://localhost/tmp/a%20b/resources",
+        ] {
+            let dir = resource_dir(uri).unwrap();
+            assert_eq!(
+                dir.components().collect::<Vec<_>>(),
+                Path::new("/tmp/a b/resources")
+                    .components()
+                    .collect::<Vec<_>>(),
+                "{uri}"
+            );
+        }
+        assert_eq!(resource_dir("http://x/y"), None);
+        assert_eq!(resource_dir("file://host/y"), None);
+        assert_eq!(resource_dir("file:relative"), None);
+    }
+}
