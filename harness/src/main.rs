@@ -16,12 +16,15 @@ struct Cli {
 enum Command {
     /// Print an FMU's model, capabilities, default experiment and variables.
     Info(harness::info::InfoArgs),
+    /// Simulate one co-simulation FMU the way fmpy's simulate_fmu does and write CSV.
+    Simulate(harness::simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Info(args) => harness::info::run(args),
+        Command::Simulate(args) => harness::simulate::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

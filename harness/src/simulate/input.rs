@@ -1,0 +1,332 @@
+//! Inputs from a signal table, applied to the FMU exactly as fmpy's `Input` class does
+//! (fmpy 0.3.32, `simulation.py`).
+//!
+//! - The inputs are the variables with causality `input` or variability `tunable` that have
+//!   a column in the table. A Real that is neither discrete nor tunable is continuous and
+//!   interpolated linearly; everything else is held (the last row at or before the time).
+//! - Time events are the times of repeated rows and the times where the column of a
+//!   discrete or tunable variable changes; an FMU that can vary its step stops at them.
+//! - At a repeated time, "after the event" takes the last of the rows with that time.
+//!   Times are compared with Python's `math.isclose` (relative 1e-9).
+
+use crate::fmu::{Causality, FmuError, Instance, ModelDescription, Variability, VariableType};
+
+use super::csv::SignalTable;
+
+/// `math.isclose(a, b)` with its defaults: `|a - b| <= 1e-9 * max(|a|, |b|)`.
+pub fn isclose(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// Which row(s) of the table hold the value at a time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Pick {
+    /// The value of one row.
+    Row(usize),
+    /// `w0 * table[i0] + w1 * table[i0 + 1]`.
+    Blend { i0: usize, w0: f64, w1: f64 },
+}
+
+/// fmpy's `Input.interpolate`, returning which rows rather than the values.
+pub fn locate(t: &[f64], time: f64, discrete: bool, after_event: bool) -> Pick {
+    let n = t.len();
+    if n < 2 {
+        return Pick::Row(0); // only one sample
+    }
+    // np.searchsorted(t, time): the first index with t[i] >= time.
+    let mut i0 = t.partition_point(|&ti| ti < time);
+    if i0 == 0 {
+        return Pick::Row(0); // hold the first value
+    }
+    if i0 == n {
+        return Pick::Row(n - 1); // hold the last value
+    }
+    if discrete {
+        let mut i = i0 - 1;
+        if after_event {
+            while i + 1 < n && (t[i + 1] < time || isclose(time, t[i + 1])) {
+                i += 1;
+            }
+        }
+        return Pick::Row(i);
+    }
+    // A time event: several rows at this time.
+    if isclose(time, t[i0]) && i0 < n - 1 && isclose(t[i0], t[i0 + 1]) {
+        if after_event {
+            while i0 < n - 1 && isclose(t[i0], t[i0 + 1]) {
+                i0 += 1;
+            }
+        }
+        return Pick::Row(i0);
+    }
+    i0 -= 1;
+    let (t0, t1) = (t[i0], t[i0 + 1]);
+    let w0 = (t1 - time) / (t1 - t0);
+    Pick::Blend {
+        i0,
+        w0,
+        w1: 1.0 - w0,
+    }
+}
+
+fn value(column: &[f64], pick: Pick) -> f64 {
+    match pick {
+        Pick::Row(i) => column[i],
+        Pick::Blend { i0, w0, w1 } => w0 * column[i0] + w1 * column[i0 + 1],
+    }
+}
+
+/// The variables of one type set with one call, and their columns.
+struct Group {
+    ty: VariableType,
+    vrs: Vec<u32>,
+    /// Names, for messages.
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+}
+
+/// The input of one simulation: fmpy's `Input`.
+pub struct Input {
+    time: Vec<f64>,
+    events: Vec<f64>,
+    continuous: Vec<Group>,
+    discrete: Vec<Group>,
+}
+
+impl Input {
+    /// Match the table's columns to the model's variables. Inputs without a column are
+    /// reported on stderr, as fmpy does; so are columns that set nothing.
+    pub fn new(md: &ModelDescription, table: &SignalTable) -> Result<Input, String> {
+        let mut continuous: Vec<Group> = Vec::new();
+        let mut discrete: Vec<Group> = Vec::new();
+        let mut used = vec![false; table.names.len()];
+        for v in &md.variables {
+            if v.causality != Causality::Input && v.variability != Variability::Tunable {
+                continue;
+            }
+            let Some(j) = table.names.iter().position(|n| *n == v.name) else {
+                if v.causality == Causality::Input {
+                    eprintln!("Warning: missing input for variable \"{}\"", v.name);
+                }
+                continue;
+            };
+            used[j] = true;
+            let is_continuous = v.ty == VariableType::Real
+                && !matches!(v.variability, Variability::Discrete | Variability::Tunable);
+            let column = convert(&table.columns[j], v.ty, &v.name, &table.time)?;
+            let groups = if is_continuous {
+                &mut continuous
+            } else {
+                &mut discrete
+            };
+            // One group per type, in the order the types first appear (a Python dict).
+            let ty = if v.ty == VariableType::Enumeration {
+                VariableType::Integer
+            } else {
+                v.ty
+            };
+            let group = match groups.iter().position(|g| g.ty == ty) {
+                Some(i) => &mut groups[i],
+                None => {
+                    groups.push(Group {
+                        ty,
+                        vrs: Vec::new(),
+                        names: Vec::new(),
+                        columns: Vec::new(),
+                    });
+                    groups.last_mut().expect("just pushed")
+                }
+            };
+            group.vrs.push(v.value_reference);
+            group.names.push(v.name.clone());
+            group.columns.push(column);
+        }
+        for (name, used) in table.names.iter().zip(used) {
+            if !used {
+                eprintln!("Warning: the input column \"{name}\" is not an input or tunable variable of the model; it sets nothing");
+            }
+        }
+        Ok(Input {
+            time: table.time.clone(),
+            events: find_events(md, table),
+            continuous,
+            discrete,
+        })
+    }
+
+    /// The sorted time events (always ending in +infinity).
+    pub fn events(&self) -> &[f64] {
+        &self.events
+    }
+
+    /// fmpy's `Input.nextEvent`: the first event after `time` that is not close to it.
+    pub fn next_event(&self, time: f64) -> f64 {
+        self.events
+            .iter()
+            .copied()
+            .find(|&t| t > time && !isclose(t, time))
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// fmpy's `Input.apply(time, after_event=...)`: continuous groups first, then the others.
+    pub fn apply(
+        &self,
+        instance: &mut Instance,
+        time: f64,
+        after_event: bool,
+    ) -> Result<(), FmuError> {
+        for (groups, discrete) in [(&self.continuous, false), (&self.discrete, true)] {
+            let pick = locate(&self.time, time, discrete, after_event);
+            for g in groups {
+                let values: Vec<f64> = g.columns.iter().map(|c| value(c, pick)).collect();
+                match g.ty {
+                    VariableType::Real => instance.set_real(&g.vrs, &values)?,
+                    // The columns were checked to hold integers (see `convert`).
+                    VariableType::Integer => {
+                        let ints: Vec<i32> = values.iter().map(|&x| x as i32).collect();
+                        instance.set_integer(&g.vrs, &ints)?
+                    }
+                    VariableType::Boolean => {
+                        let bools: Vec<bool> = values.iter().map(|&x| x != 0.0).collect();
+                        instance.set_boolean(&g.vrs, &bools)?
+                    }
+                    VariableType::String | VariableType::Enumeration => {
+                        unreachable!(
+                            "no String groups (refused in convert), Enumeration grouped as Integer"
+                        )
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Names of the variables the input sets, continuous ones first.
+    pub fn variable_names(&self) -> Vec<&str> {
+        self.continuous
+            .iter()
+            .chain(&self.discrete)
+            .flat_map(|g| g.names.iter().map(String::as_str))
+            .collect()
+    }
+}
+
+/// A column as fmpy hands it to the FMU: doubles for Reals; for Integers and Booleans the
+/// double truncated toward zero (numpy's cast to C int), Boolean true when that is not 0.
+/// A value that C int cannot hold (NaN, infinite, out of range) is an error here.
+fn convert(column: &[f64], ty: VariableType, name: &str, time: &[f64]) -> Result<Vec<f64>, String> {
+    match ty {
+        VariableType::Real => Ok(column.to_vec()),
+        VariableType::String => Err(format!(
+            "the input column {name:?} is a String variable; a CSV input cannot set it"
+        )),
+        VariableType::Integer | VariableType::Enumeration | VariableType::Boolean => column
+            .iter()
+            .zip(time)
+            .map(|(&x, &t)| {
+                if x.is_finite() && x > i32::MIN as f64 - 1.0 && x < i32::MAX as f64 + 1.0 {
+                    Ok(x.trunc())
+                } else {
+                    Err(format!(
+                        "the input column {name:?} at time {t}: {x} is not a 32-bit integer"
+                    ))
+                }
+            })
+            .collect(),
+    }
+}
+
+/// fmpy's `Input.findEvents`: repeated times, and the times where the column of any
+/// discrete or tunable variable changes (a NaN counts as a change, as in numpy).
+fn find_events(md: &ModelDescription, table: &SignalTable) -> Vec<f64> {
+    let t = &table.time;
+    let mut events = vec![f64::INFINITY];
+    if t.len() >= 2 {
+        for i in 0..t.len() - 1 {
+            if t[i + 1] - t[i] == 0.0 {
+                events.push(t[i]);
+            }
+        }
+        for v in &md.variables {
+            if !matches!(v.variability, Variability::Discrete | Variability::Tunable) {
+                continue;
+            }
+            if let Some(y) = table.column(&v.name) {
+                for i in 0..y.len() - 1 {
+                    if y[i + 1] - y[i] != 0.0 || (y[i + 1] - y[i]).is_nan() {
+                        events.push(t[i + 1]);
+                    }
+                }
+            }
+        }
+    }
+    events.sort_by(f64::total_cmp);
+    events.dedup();
+    events
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: [f64; 5] = [0.0, 0.5, 1.0, 1.0, 2.0];
+
+    #[test]
+    fn continuous_values_interpolate_and_jump_after_the_event() {
+        assert_eq!(locate(&T, -1.0, false, true), Pick::Row(0));
+        assert_eq!(locate(&T, 3.0, false, true), Pick::Row(4));
+        assert_eq!(
+            locate(&T, 0.25, false, true),
+            Pick::Blend {
+                i0: 0,
+                w0: 0.5,
+                w1: 0.5
+            }
+        );
+        // At the repeated time 1.0: the first row before the event, the last one after it.
+        assert_eq!(locate(&T, 1.0, false, false), Pick::Row(2));
+        assert_eq!(locate(&T, 1.0, false, true), Pick::Row(3));
+        // Just past it: interpolate from the last row at 1.0.
+        assert_eq!(
+            locate(&T, 1.5, false, true),
+            Pick::Blend {
+                i0: 3,
+                w0: 0.5,
+                w1: 0.5
+            }
+        );
+        // At a plain row: w0 = 0, i.e. that row's value.
+        assert_eq!(
+            locate(&T, 0.5, false, true),
+            Pick::Blend {
+                i0: 0,
+                w0: 0.0,
+                w1: 1.0
+            }
+        );
+    }
+
+    #[test]
+    fn discrete_values_hold_the_last_row_at_or_before_the_time() {
+        assert_eq!(locate(&T, 0.25, true, true), Pick::Row(0));
+        assert_eq!(locate(&T, 0.5, true, true), Pick::Row(1));
+        // fmpy without after_event takes the row before an exact hit.
+        assert_eq!(locate(&T, 0.5, true, false), Pick::Row(0));
+        assert_eq!(locate(&T, 1.0, true, true), Pick::Row(3));
+        assert_eq!(
+            locate(&T, 0.5 - 1e-12, true, true),
+            Pick::Row(1),
+            "isclose counts as reached"
+        );
+        assert_eq!(locate(&T, 0.0, true, true), Pick::Row(0));
+        assert_eq!(locate(&[3.0], 7.0, true, true), Pick::Row(0));
+    }
+
+    #[test]
+    fn isclose_is_pythons() {
+        assert!(isclose(1.0, 1.0 + 1e-10));
+        assert!(!isclose(1.0, 1.0 + 1e-8));
+        assert!(!isclose(0.0, 1e-300));
+        assert!(isclose(f64::INFINITY, f64::INFINITY));
+    }
+}

@@ -1,0 +1,454 @@
+//! `harness simulate FMU`: one co-simulation FMU, simulated exactly as fmpy 0.3.32's
+//! `simulate_fmu` does it (`simulation.py`: `simulate_fmu`, `simulateCS`, `Input`,
+//! `Recorder`), so that the two give the same numbers.
+//!
+//! The loop: `fmi2Instantiate`, `fmi2SetupExperiment(tolerance, start, stop)`, start values
+//! settable in Instantiated, `fmi2EnterInitializationMode`, start values settable in
+//! Initialization Mode, inputs at the start time, `fmi2ExitInitializationMode`, record. Then
+//! per step: the next regular point is `start + (n + 1) * interval` (multiplied, never
+//! accumulated); an FMU that can vary its step also stops at input events and at the stop
+//! time; inputs are applied at the step's left end (after any event there);
+//! `fmi2DoStep(t, h, fmi2True)`; record; `n` advances when the regular point was reached. A
+//! step discarded with `fmi2Terminated` ends the simulation at the last successful time.
+
+mod csv;
+mod input;
+mod recorder;
+
+use std::path::{Path, PathBuf};
+
+use fmi::{fmi2Status, fmi2StatusKind};
+
+pub use csv::{parse_signals, python_repr, read_signals, SignalTable};
+pub use input::{isclose, locate, Input, Pick};
+pub use recorder::{default_output_variables, Column, Recorder, SimulationResult, Values};
+
+use crate::fmu::{
+    Causality, Fmu, FmuError, Initial, Instance, ModelDescription, ScalarVariable, Value,
+    Variability, VariableType,
+};
+
+/// Arguments of `harness simulate`, named like fmpy's and fmusim's options.
+#[derive(Debug, Default, clap::Args)]
+pub struct SimulateArgs {
+    /// The FMU file.
+    pub fmu: PathBuf,
+    /// Start time (default: the DefaultExperiment's, else 0).
+    #[arg(long)]
+    pub start_time: Option<f64>,
+    /// Stop time (default: the DefaultExperiment's, else start time + 1).
+    #[arg(long)]
+    pub stop_time: Option<f64>,
+    /// Output interval (default: the DefaultExperiment's stepSize, doubled until there are at
+    /// most 1000 steps; without one, fmpy's automatic interval).
+    #[arg(long)]
+    pub output_interval: Option<f64>,
+    /// Tolerance passed to fmi2SetupExperiment (default: the DefaultExperiment's).
+    #[arg(long)]
+    pub relative_tolerance: Option<f64>,
+    /// CSV file with the input signals (first column the time).
+    #[arg(long)]
+    pub input_file: Option<PathBuf>,
+    /// CSV file to write the result to (default: stdout).
+    #[arg(long)]
+    pub output_file: Option<PathBuf>,
+    /// A start value, NAME=VALUE (repeatable).
+    #[arg(long = "start-value", value_name = "NAME=VALUE")]
+    pub start_values: Vec<String>,
+    /// A variable to record (repeatable; default: all outputs).
+    #[arg(long = "output-variable", value_name = "NAME")]
+    pub output_variables: Vec<String>,
+    /// Turn on the FMU's debug logging and show all its messages.
+    #[arg(long)]
+    pub debug_logging: bool,
+}
+
+/// What to simulate, besides the FMU.
+#[derive(Clone, Debug, Default)]
+pub struct SimulationOptions {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub output_interval: Option<f64>,
+    pub relative_tolerance: Option<f64>,
+    /// Start values as text, converted by the variable's type as fmpy converts them.
+    pub start_values: Vec<(String, String)>,
+    pub input: Option<SignalTable>,
+    /// Variables to record; `None`: [`default_output_variables`].
+    pub output_variables: Option<Vec<String>>,
+    pub debug_logging: bool,
+}
+
+/// The resolved times of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Experiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub output_interval: f64,
+    pub tolerance: Option<f64>,
+}
+
+/// Why a simulation stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulateError {
+    /// Bad options or input, found before the FMU ran.
+    #[error("{0}")]
+    Setup(String),
+    /// The FMU failed; `partial` holds what was recorded until then.
+    #[error("at t = {time}: {source}")]
+    Fmu {
+        time: f64,
+        partial: Box<SimulationResult>,
+        source: FmuError,
+    },
+}
+
+/// fmpy's `auto_interval`: a round interval giving 500 to 1000 steps over `duration`.
+pub fn auto_interval(duration: f64) -> f64 {
+    let mut h = 10f64.powf(duration.log10().round_ties_even() - 3.0);
+    let n = duration / h;
+    if n >= 2500.0 {
+        h *= 5.0;
+    } else if n >= 2000.0 {
+        h *= 4.0;
+    } else if n >= 1000.0 {
+        h *= 2.0;
+    } else if n <= 200.0 {
+        h /= 5.0;
+    } else if n <= 250.0 {
+        h /= 4.0;
+    } else if n <= 500.0 {
+        h /= 2.0;
+    }
+    h
+}
+
+/// The start, stop, interval and tolerance, defaulted from the DefaultExperiment exactly as
+/// `simulate_fmu` and `simulateCS` derive them.
+pub fn experiment(
+    md: &ModelDescription,
+    options: &SimulationOptions,
+) -> Result<Experiment, String> {
+    let default = md.default_experiment.unwrap_or_default();
+    let start_time = options.start_time.or(default.start_time).unwrap_or(0.0);
+    let stop_time = options
+        .stop_time
+        .or(default.stop_time)
+        .unwrap_or(start_time + 1.0);
+    let tolerance = options.relative_tolerance.or(default.tolerance);
+    if !start_time.is_finite() || !stop_time.is_finite() {
+        return Err(format!(
+            "the start time {start_time} and stop time {stop_time} must be finite"
+        ));
+    }
+    if stop_time < start_time {
+        return Err(format!(
+            "the stop time {stop_time} is before the start time {start_time}"
+        ));
+    }
+    let output_interval = match options.output_interval {
+        Some(h) => h,
+        None => match default.step_size {
+            Some(mut h) => {
+                if h > 0.0 {
+                    while (stop_time - start_time) / h > 1000.0 {
+                        h *= 2.0;
+                    }
+                }
+                h
+            }
+            None => auto_interval(stop_time - start_time),
+        },
+    };
+    if stop_time > start_time && !(output_interval > 0.0 && output_interval.is_finite()) {
+        return Err(format!(
+            "the output interval {output_interval} must be positive and finite"
+        ));
+    }
+    Ok(Experiment {
+        start_time,
+        stop_time,
+        output_interval,
+        tolerance,
+    })
+}
+
+/// fmpy's `settable_in_instantiated`.
+fn settable_in_instantiated(v: &ScalarVariable) -> bool {
+    v.causality == Causality::Input
+        || (v.variability != Variability::Constant
+            && matches!(v.initial, Some(Initial::Approx | Initial::Exact)))
+}
+
+/// fmpy's `settable_in_initialization_mode`.
+fn settable_in_initialization_mode(v: &ScalarVariable) -> bool {
+    v.causality == Causality::Input
+        || (v.causality != Causality::Parameter && v.variability == Variability::Tunable)
+        || (v.variability != Variability::Constant && v.initial == Some(Initial::Exact))
+}
+
+/// Start values still to set, in model order, with their converted values.
+struct StartValues(Vec<(usize, Value)>);
+
+impl StartValues {
+    fn new(md: &ModelDescription, given: &[(String, String)]) -> Result<StartValues, String> {
+        let mut values = Vec::new();
+        for (name, text) in given {
+            let index = md.variable_index(name).ok_or_else(|| {
+                format!(
+                    "--start-value {name}={text}: the model {:?} has no variable {name:?}",
+                    md.model_name
+                )
+            })?;
+            let value = md.variables[index]
+                .parse_value(text)
+                .map_err(|e| format!("--start-value {name}={text}: {e}"))?;
+            values.retain(|(i, _)| *i != index); // the last one given wins, as in a dict
+            values.push((index, value));
+        }
+        values.sort_by_key(|(i, _)| *i);
+        Ok(StartValues(values))
+    }
+
+    /// fmpy's `apply_start_values`: set (one call per variable) those `settable` allows.
+    fn apply(
+        &mut self,
+        instance: &mut Instance,
+        md: &ModelDescription,
+        settable: fn(&ScalarVariable) -> bool,
+    ) -> Result<(), FmuError> {
+        let mut remaining = Vec::new();
+        for (index, value) in std::mem::take(&mut self.0) {
+            let v = &md.variables[index];
+            if !settable(v) {
+                remaining.push((index, value));
+                continue;
+            }
+            match (&value, v.ty) {
+                (Value::Real(x), _) => instance.set_real(&[v.value_reference], &[*x])?,
+                (Value::Integer(i), _) => instance.set_integer(&[v.value_reference], &[*i])?,
+                (Value::Boolean(b), _) => instance.set_boolean(&[v.value_reference], &[*b])?,
+                (Value::String(s), VariableType::String) => {
+                    instance.set_string(&[v.value_reference], &[s])?
+                }
+                (Value::String(_), _) => {
+                    unreachable!("parse_value gives Strings only for String variables")
+                }
+            }
+        }
+        self.0 = remaining;
+        Ok(())
+    }
+}
+
+/// Simulate `fmu` as fmpy's `simulate_fmu` does (co-simulation).
+pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResult, SimulateError> {
+    let md = fmu.model_description();
+    let setup = SimulateError::Setup;
+    let exp = experiment(md, options).map_err(setup)?;
+    let mut start_values = StartValues::new(md, &options.start_values).map_err(setup)?;
+    let input = match &options.input {
+        Some(table) => Some(Input::new(md, table).map_err(setup)?),
+        None => None,
+    };
+    let mut recorder = Recorder::new(md, options.output_variables.as_deref()).map_err(setup)?;
+    let can_vary_step = md.co_simulation.can_handle_variable_communication_step_size;
+
+    let name = md.co_simulation.model_identifier.clone();
+    let mut instance = fmu
+        .instantiate(&name, options.debug_logging)
+        .map_err(|source| SimulateError::Fmu {
+            time: exp.start_time,
+            partial: Box::default(),
+            source,
+        })?;
+
+    let mut time = exp.start_time;
+    let mut run = |instance: &mut Instance,
+                   recorder: &mut Recorder,
+                   time: &mut f64|
+     -> Result<Result<(), String>, FmuError> {
+        instance.setup_experiment(exp.tolerance, *time, Some(exp.stop_time))?;
+        start_values.apply(instance, md, settable_in_instantiated)?;
+        instance.enter_initialization_mode()?;
+        start_values.apply(instance, md, settable_in_initialization_mode)?;
+        if let Some(input) = &input {
+            input.apply(instance, *time, false)?;
+        }
+        instance.exit_initialization_mode()?;
+        if !start_values.0.is_empty() {
+            let names: Vec<&str> = start_values
+                .0
+                .iter()
+                .map(|(i, _)| md.variables[*i].name.as_str())
+                .collect();
+            return Ok(Err(format!(
+                "the start values for the following variables could not be set: {}",
+                names.join(", ")
+            )));
+        }
+        recorder.sample(instance, *time)?;
+
+        let mut n_steps: u64 = 0;
+        loop {
+            if *time > exp.stop_time || isclose(*time, exp.stop_time) {
+                break;
+            }
+            let next_regular_point = exp.start_time + (n_steps + 1) as f64 * exp.output_interval;
+            let mut next_point = next_regular_point;
+            let next_input_event = input
+                .as_ref()
+                .map_or(f64::INFINITY, |i| i.next_event(*time));
+            if can_vary_step
+                && next_point > next_input_event
+                && !isclose(next_point, next_input_event)
+            {
+                next_point = next_input_event;
+            }
+            if next_point > exp.stop_time && !isclose(next_point, exp.stop_time) {
+                if can_vary_step {
+                    next_point = exp.stop_time;
+                } else {
+                    break;
+                }
+            }
+            let step_size = next_point - *time;
+            if let Some(input) = &input {
+                input.apply(instance, *time, true)?;
+            }
+            match instance.do_step(*time, step_size, true) {
+                Ok(_) => *time = next_point,
+                Err(e) if e.status() == Some(fmi2Status::Discard) => {
+                    if instance.get_boolean_status(fmi2StatusKind::Terminated)? {
+                        *time = instance.get_real_status(fmi2StatusKind::LastSuccessfulTime)?;
+                        recorder.sample(instance, *time)?;
+                        break;
+                    }
+                    return Ok(Err(format!(
+                        "{e}\nThe FMU discarded the step without reporting fmi2Terminated; fmpy would retry it forever"
+                    )));
+                }
+                Err(e) => return Err(e),
+            }
+            recorder.sample(instance, *time)?;
+            if isclose(*time, next_regular_point) {
+                n_steps += 1;
+            }
+        }
+        instance.terminate()?;
+        Ok(Ok(()))
+    };
+    match run(&mut instance, &mut recorder, &mut time) {
+        Ok(Ok(())) => Ok(recorder.into_result()),
+        Ok(Err(message)) => Err(SimulateError::Setup(message)),
+        Err(source) => Err(SimulateError::Fmu {
+            time,
+            partial: Box::new(recorder.into_result()),
+            source,
+        }),
+    }
+}
+
+/// Parse `NAME=VALUE`.
+fn split_start_value(text: &str) -> Result<(String, String), String> {
+    match text.split_once('=') {
+        Some((name, value)) if !name.trim().is_empty() => {
+            Ok((name.trim().to_owned(), value.to_owned()))
+        }
+        _ => Err(format!("--start-value {text:?}: expected NAME=VALUE")),
+    }
+}
+
+/// Run `harness simulate`: write the CSV (also what was recorded before an FMU failure).
+pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    let start_values = args
+        .start_values
+        .iter()
+        .map(|s| split_start_value(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(anyhow::Error::msg)?;
+    let input = match &args.input_file {
+        Some(path) => Some(read_signals(path).map_err(anyhow::Error::msg)?),
+        None => None,
+    };
+    let options = SimulationOptions {
+        start_time: args.start_time,
+        stop_time: args.stop_time,
+        output_interval: args.output_interval,
+        relative_tolerance: args.relative_tolerance,
+        start_values,
+        input,
+        output_variables: (!args.output_variables.is_empty())
+            .then(|| args.output_variables.clone()),
+        debug_logging: args.debug_logging,
+    };
+    let fmu = Fmu::open(&args.fmu)?;
+    let (result, failure) = match simulate(&fmu, &options) {
+        Ok(result) => (result, None),
+        Err(SimulateError::Fmu {
+            time,
+            partial,
+            source,
+        }) => (
+            *partial,
+            Some(anyhow::anyhow!(
+                "{}: simulation stopped at t = {time}: {source}",
+                args.fmu.display()
+            )),
+        ),
+        Err(SimulateError::Setup(message)) => {
+            return Err(anyhow::anyhow!("{}: {message}", args.fmu.display()))
+        }
+    };
+    write_result(&result, args.output_file.as_deref())?;
+    match failure {
+        None => Ok(()),
+        Some(e) => Err(e),
+    }
+}
+
+fn write_result(result: &SimulationResult, path: Option<&Path>) -> anyhow::Result<()> {
+    match path {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            let mut out = std::io::BufWriter::new(file);
+            result
+                .write_csv(&mut out)
+                .and_then(|()| std::io::Write::flush(&mut out))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+        }
+        None => {
+            let stdout = std::io::stdout();
+            result.write_csv(&mut stdout.lock())?;
+            Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn auto_interval_matches_fmpy() {
+        // fmpy.util.auto_interval of these durations (Python 3.11, numpy).
+        for (duration, expected) in [
+            (1.0, 0.002),
+            (2.0, 0.004),
+            (10.0, 0.02),
+            (3.0, 0.005),
+            (0.5, 0.0005),
+            (100.0, 0.2),
+            (7.0, 0.01),
+        ] {
+            assert_eq!(auto_interval(duration), expected, "{duration}");
+        }
+    }
+
+    #[test]
+    fn start_values_need_name_and_value() {
+        assert_eq!(split_start_value("a=1=2"), Ok(("a".into(), "1=2".into())));
+        assert!(split_start_value("=1").is_err());
+        assert!(split_start_value("a").is_err());
+    }
+}
