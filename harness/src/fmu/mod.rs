@@ -220,6 +220,15 @@ pub fn file_uri(path: &Path) -> String {
     uri
 }
 
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fmu")
+            .field("path", &self.shared.path)
+            .field("model", &self.shared.model_description.model_name)
+            .finish_non_exhaustive()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

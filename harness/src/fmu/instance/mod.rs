@@ -396,7 +396,7 @@ impl Instance {
             (VariableType::Boolean, Value::Boolean(b)) => self.set_boolean(&[vr], &[*b]),
             (VariableType::String, Value::String(s)) => self.set_string(&[vr], &[s]),
             _ => Err(self.usage(format!(
-                "variable {name:?} is a {ty}, the value {value} is not"
+                "variable {name:?} has type {ty}; the value {value} does not"
             ))),
         }
     }
@@ -445,5 +445,14 @@ impl Instance {
             instance: self.name().to_owned(),
             message: message.into(),
         }
+    }
+}
+
+impl std::fmt::Debug for Instance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance")
+            .field("name", &self.component.name)
+            .field("fmu", &self.component.shared.path)
+            .finish_non_exhaustive()
     }
 }

@@ -91,3 +91,11 @@ impl Instance {
         }
     }
 }
+
+impl std::fmt::Debug for FmuState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FmuState")
+            .field("instance", &self.component.name)
+            .finish_non_exhaustive()
+    }
+}
