@@ -1,5 +1,11 @@
-//! SKELETON: the interface is fixed; the bodies are being written (issue 2).
-use super::{Inputs, Outputs, Params};
+//! One vehicle's controller: the sampled-data loop around the laws, the observers and the
+//! depth PI.
+use super::depth::{DepthGains, DepthPi};
+use super::laws::{self, CircularTerm};
+use super::lti::TransitionCache;
+use super::observer::{self, Estimate, ObserverConfig, StepEnds};
+use super::state::{Reader, Writer};
+use super::{Formation, Inputs, NeighbourInputs, NeighbourOutputs, Outputs, OwnInputs, Params};
 
 /// A parameter value that the controller refuses, naming the parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -9,22 +15,67 @@ pub struct ParamError {
     pub message: String,
 }
 
+impl std::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "parameter {}: {}", self.name, self.message)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
 /// A serialized state that cannot be restored.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateError(pub String);
 
+impl std::fmt::Display for StateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for StateError {}
+
+/// The inputs of the previous sample, which the next step integrates from.
+#[derive(Clone, Debug)]
+struct Sample {
+    time: f64,
+    own: OwnInputs,
+    neighbours: Vec<NeighbourInputs>,
+}
+
 /// One vehicle's controller: parameters, the per-neighbour observers, the depth integrator.
+///
+/// Every neighbour's observer runs whether or not `use_observer` is set, so the `est_*`
+/// outputs can be watched, and switching `use_observer` between steps needs no restart.
 #[derive(Clone, Debug)]
 pub struct Controller {
     params: Params,
     capacity: usize,
+    /// The previous sample; None before the first step.
+    previous: Option<Sample>,
+    /// Per neighbour: the estimate at the previous sample, None while not tracked.
+    estimates: Vec<Option<Estimate>>,
+    depth: DepthPi,
+    /// e^{Ah} for the last step size (not part of the state: a function of K1, K2, h).
+    transitions: TransitionCache,
 }
+
+/// First bytes of a serialized state, and the format version.
+const STATE_MAGIC: &[u8; 4] = b"FCst";
+const STATE_VERSION: u16 = 1;
 
 impl Controller {
     /// A controller for a vehicle with up to `capacity` neighbours.
     pub fn new(params: Params, capacity: usize) -> Result<Self, ParamError> {
         params.validate()?;
-        Ok(Self { params, capacity })
+        Ok(Self {
+            params,
+            capacity,
+            previous: None,
+            estimates: vec![None; capacity],
+            depth: DepthPi::default(),
+            transitions: TransitionCache::default(),
+        })
     }
     pub fn params(&self) -> &Params {
         &self.params
@@ -32,7 +83,8 @@ impl Controller {
     pub fn capacity(&self) -> usize {
         self.capacity
     }
-    /// Change parameters between steps (tunable gains).
+    /// Change parameters between steps (tunable gains). The observer and depth states are
+    /// kept.
     pub fn set_params(&mut self, params: Params) -> Result<(), ParamError> {
         params.validate()?;
         self.params = params;
@@ -40,33 +92,282 @@ impl Controller {
     }
     /// Forget all observer and integrator state, as after construction.
     pub fn reset(&mut self) {
-        todo!()
+        self.previous = None;
+        self.estimates = vec![None; self.capacity];
+        self.depth = DepthPi::default();
     }
+
     /// One sample: advance the observers to `t`, compute the commands at `t`.
-    /// `inputs.neighbours.len()` must equal `capacity()`.
-    pub fn step(&mut self, _t: f64, _inputs: &Inputs) -> Outputs {
-        todo!()
+    /// `inputs.neighbours.len()` must equal `capacity()`; missing entries count as invalid
+    /// and extra ones are ignored.
+    ///
+    /// The first call initialises the observers from the inputs and advances nothing. A call
+    /// at a time not after the previous one (a repeated call at the same `t`, or `t` going
+    /// back) advances nothing either: the observers keep their state, the depth integral
+    /// does not grow, and the inputs given become the sample at `t`. Never panics, whatever
+    /// the inputs (non-finite values propagate to the outputs; the FMI layer refuses them).
+    pub fn step(&mut self, t: f64, inputs: &Inputs) -> Outputs {
+        let own = inputs.own;
+        let neighbours: Vec<NeighbourInputs> = (0..self.capacity)
+            .map(|j| {
+                inputs
+                    .neighbours
+                    .get(j)
+                    .copied()
+                    .unwrap_or(NeighbourInputs {
+                        valid: false,
+                        ..NeighbourInputs::default()
+                    })
+            })
+            .collect();
+        let h = match &self.previous {
+            Some(previous) if t > previous.time => t - previous.time,
+            _ => 0.0,
+        };
+        self.advance_observers(&own, &neighbours, h);
+        let depth_cmd = self.depth.update(
+            &DepthGains {
+                setpoint: self.params.depth_setpoint,
+                kp: self.params.depth_kp,
+                ki: self.params.depth_ki,
+                limit: self.params.elevator_limit,
+            },
+            own.depth,
+            h,
+        );
+        let outputs = self.commands(&own, &neighbours, depth_cmd);
+        self.previous = Some(Sample {
+            time: t,
+            own,
+            neighbours,
+        });
+        outputs
     }
+
+    /// Bring every tracked neighbour's estimate from the previous sample to this one;
+    /// start the new and reacquired ones, drop the invalid ones.
+    fn advance_observers(&mut self, own: &OwnInputs, neighbours: &[NeighbourInputs], h: f64) {
+        let config = ObserverConfig {
+            kind: self.params.observer_kind,
+            integrator: self.params.observer_integrator,
+            k1: self.params.k1,
+            k2: self.params.k2,
+        };
+        for (j, nb) in neighbours.iter().enumerate() {
+            let position = [nb.x, nb.y];
+            let estimate = &mut self.estimates[j];
+            *estimate = match (nb.valid, *estimate, &self.previous) {
+                (false, _, _) => None,
+                (true, Some(est), Some(previous)) if previous.neighbours[j].valid => {
+                    if h > 0.0 {
+                        let before = &previous.neighbours[j];
+                        let ends = StepEnds {
+                            own0: &previous.own,
+                            own1: own,
+                            neighbour0: [before.x, before.y],
+                            neighbour1: position,
+                            h,
+                        };
+                        Some(observer::advance(
+                            &config,
+                            &mut self.transitions,
+                            est,
+                            &ends,
+                        ))
+                    } else {
+                        Some(est)
+                    }
+                }
+                (true, _, _) => Some(observer::initial_estimate(own, position)),
+            };
+        }
+    }
+
+    /// The laws at this sample from the estimates (or measured courses) and the inputs.
+    fn commands(
+        &self,
+        own: &OwnInputs,
+        neighbours: &[NeighbourInputs],
+        elevator_cmd: f64,
+    ) -> Outputs {
+        let p = &self.params;
+        let mut per_neighbour = vec![NeighbourOutputs::default(); self.capacity];
+        let mut courses = Vec::with_capacity(self.capacity);
+        let mut sines = Vec::with_capacity(self.capacity);
+        let mut circular_terms = Vec::with_capacity(self.capacity);
+        for (j, nb) in neighbours.iter().enumerate() {
+            let Some(est) = self.estimates[j].filter(|_| nb.valid) else {
+                continue;
+            };
+            let (course, sine) = if p.use_observer {
+                (
+                    laws::estimated_relative_course(est, own.speed, own.turn_rate),
+                    laws::estimated_relative_course_sine(est, own.speed, own.turn_rate),
+                )
+            } else {
+                let d = laws::wrap_angle(nb.course - own.course);
+                (d, d.sin())
+            };
+            let along = observer::relative_position(own, [nb.x, nb.y])[0];
+            per_neighbour[j] = NeighbourOutputs {
+                rel_course: course,
+                est_x: est[0],
+                est_y: est[1],
+                est_s: est[2],
+                est_v: est[3],
+            };
+            courses.push(course);
+            sines.push(sine);
+            circular_terms.push(CircularTerm {
+                along,
+                course_sine: sine,
+            });
+        }
+        let order_estimate = laws::order_parameter(&courses);
+        let (turn_rate, k_effective) = match p.formation {
+            Formation::Parallel => {
+                let k = if p.gain_schedule {
+                    laws::scheduled_gain(p.schedule_slope, p.schedule_offset, order_estimate)
+                } else {
+                    p.k
+                };
+                (laws::parallel_turn_rate(k, &sines), k)
+            }
+            Formation::Circular => (
+                laws::circular_turn_rate(p.k, p.omega0, own.speed, &circular_terms),
+                p.k,
+            ),
+        };
+        let (turn_rate_cmd, steer_cmd) =
+            laws::steering(turn_rate, p.turn_rate_limit, p.kp, own.turn_rate);
+        Outputs {
+            turn_rate_cmd,
+            steer_cmd,
+            elevator_cmd,
+            thrust_cmd: p.thrust,
+            order_estimate,
+            k_effective,
+            neighbours: per_neighbour,
+        }
+    }
+
     /// Append the dynamic state (not the parameters) as bytes.
-    pub fn serialize_state(&self, _out: &mut Vec<u8>) {
-        todo!()
+    ///
+    /// Format, little-endian, version 1: magic `FCst`, u16 version, u32 capacity,
+    /// u8 has-previous, f64 previous time, 6 f64 previous own inputs (x, y, course, speed,
+    /// turn_rate, depth), f64 depth integral, then per neighbour u8 valid, 3 f64
+    /// (x, y, course), u8 tracked, 4 f64 estimate. Fixed length for a given capacity.
+    pub fn serialize_state(&self, out: &mut Vec<u8>) {
+        let mut w = Writer(out);
+        w.bytes(STATE_MAGIC);
+        w.u16(STATE_VERSION);
+        w.u32(self.capacity as u32);
+        w.bool(self.previous.is_some());
+        let empty = Sample {
+            time: 0.0,
+            own: OwnInputs::default(),
+            neighbours: vec![NeighbourInputs::default(); self.capacity],
+        };
+        let sample = self.previous.as_ref().unwrap_or(&empty);
+        w.f64(sample.time);
+        let o = &sample.own;
+        for v in [o.x, o.y, o.course, o.speed, o.turn_rate, o.depth] {
+            w.f64(v);
+        }
+        w.f64(self.depth.integral);
+        for (nb, est) in sample.neighbours.iter().zip(&self.estimates) {
+            w.bool(nb.valid);
+            for v in [nb.x, nb.y, nb.course] {
+                w.f64(v);
+            }
+            w.bool(est.is_some());
+            for v in est.unwrap_or_default() {
+                w.f64(v);
+            }
+        }
     }
+
     /// Restore the dynamic state written by [`Controller::serialize_state`] of a controller
-    /// with the same capacity; returns the number of bytes read.
-    pub fn restore_state(&mut self, _bytes: &[u8]) -> Result<usize, StateError> {
-        todo!()
+    /// with the same capacity; returns the number of bytes read (bytes after them are left
+    /// to the caller). On error the controller is unchanged.
+    pub fn restore_state(&mut self, bytes: &[u8]) -> Result<usize, StateError> {
+        let mut r = Reader::new(bytes);
+        let parsed = self.parse_state(&mut r).map_err(StateError)?;
+        let (previous, estimates, depth) = parsed;
+        self.previous = previous;
+        self.estimates = estimates;
+        self.depth = depth;
+        Ok(r.position)
     }
-}
 
-impl Params {
-    /// Refuse values out of range, naming the parameter.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        Ok(())
-    }
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        todo!()
+    #[allow(clippy::type_complexity)]
+    fn parse_state(
+        &self,
+        r: &mut Reader,
+    ) -> Result<(Option<Sample>, Vec<Option<Estimate>>, DepthPi), String> {
+        if r.take(4, "magic")? != STATE_MAGIC {
+            return Err("not a controller state (bad magic)".into());
+        }
+        let version = r.u16("version")?;
+        if version != STATE_VERSION {
+            return Err(format!(
+                "controller state version {version} not supported (expected {STATE_VERSION})"
+            ));
+        }
+        let capacity = r.u32("capacity")? as usize;
+        if capacity != self.capacity {
+            return Err(format!(
+                "controller state is for {capacity} neighbours, this controller has {}",
+                self.capacity
+            ));
+        }
+        let has_previous = r.bool("has_previous")?;
+        let time = r.f64("previous time")?;
+        let mut own = [0.0; 6];
+        for (i, v) in own.iter_mut().enumerate() {
+            *v = r.f64(&format!("own input {i}"))?;
+        }
+        let depth = DepthPi {
+            integral: r.f64("depth integral")?,
+        };
+        let mut neighbours = Vec::with_capacity(capacity);
+        let mut estimates = Vec::with_capacity(capacity);
+        for j in 0..capacity {
+            let valid = r.bool(&format!("neighbour {} valid", j + 1))?;
+            let x = r.f64(&format!("neighbour {} x", j + 1))?;
+            let y = r.f64(&format!("neighbour {} y", j + 1))?;
+            let course = r.f64(&format!("neighbour {} course", j + 1))?;
+            neighbours.push(NeighbourInputs {
+                x,
+                y,
+                course,
+                valid,
+            });
+            let tracked = r.bool(&format!("neighbour {} tracked", j + 1))?;
+            let mut est = [0.0; 4];
+            for (i, v) in est.iter_mut().enumerate() {
+                *v = r.f64(&format!("neighbour {} estimate {i}", j + 1))?;
+            }
+            if tracked && !(has_previous && valid) {
+                return Err(format!(
+                    "controller state: neighbour {} tracked without a valid previous sample",
+                    j + 1
+                ));
+            }
+            estimates.push(tracked.then_some(est));
+        }
+        let previous = has_previous.then(|| Sample {
+            time,
+            own: OwnInputs {
+                x: own[0],
+                y: own[1],
+                course: own[2],
+                speed: own[3],
+                turn_rate: own[4],
+                depth: own[5],
+            },
+            neighbours,
+        });
+        Ok((previous, estimates, depth))
     }
 }

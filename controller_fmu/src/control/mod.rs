@@ -136,4 +136,10 @@ pub struct Outputs {
 }
 
 mod controller;
+mod depth;
+pub mod laws;
+pub mod lti;
+pub mod observer;
+mod params;
+mod state;
 pub use controller::{Controller, ParamError, StateError};

@@ -1,0 +1,213 @@
+//! The relative-velocity observer of section 3.2, one per neighbour, in the path frame B_k.
+//!
+//! The state is [x_hat, y_hat, s_hat, v_hat]: the estimated position of neighbour j relative
+//! to vehicle k and its estimated path-frame velocity (the time derivative seen in B_k), both
+//! in components of B_k, as in (3.9). A new or reacquired neighbour starts at its measured
+//! relative position with zero relative velocity ([`initial_estimate`]).
+//!
+//! Two observers ([`ObserverKind`]) and two integrators ([`ObserverIntegrator`]):
+//!
+//! **Thesis** (3.9): x_hat' = -K1 (x_hat - x) + s_hat, s_hat' = -K2 (x_hat - x), likewise
+//! for y, v. Its error obeys (3.8), driven by the path-frame acceleration of j relative to k.
+//! When k turns, that acceleration contains the rotating-frame terms (centrifugal, Coriolis,
+//! Euler) of every neighbour, which grow with its distance: the estimate of a distant
+//! neighbour lags (DESIGN.md, section 4.3.2). Euler: forward Euler with the sample at the
+//! previous time (section 4.3.2). Exact: the closed-form first-order hold of [`super::lti`],
+//! per axis in B_k, exact whenever the relative position moves on a straight line in B_k.
+//!
+//! **OwnTurnFeedForward** (ours, not the thesis's). Vehicle k knows its own motion: omega_k,
+//! its rate, s_k and its rate. Write r = r_{j/k} and v = its path-frame derivative in B_k
+//! components, J r = z_k x r = [-y, x], and w = R(-theta_k)(v_j - v_k) the inertial relative
+//! velocity in B_k. The transport equation (3.3), in components as (3.5), is r' = w - omega J r.
+//! Differentiating w (the frame turns at omega, so the components of a fixed vector change
+//! by -omega J), w' = -omega J w + a_j - a_k with k's own acceleration in B_k,
+//! a_k = [s_k', s_k omega_k] (tangential, normal), and a_j the neighbour's own acceleration.
+//! Substituting w = v + omega J r and J^2 = -I:
+//!
+//! ```text
+//!     v' = -2 omega J v + omega^2 r - omega' J r - [s_k', s_k omega_k] + a_j.
+//! ```
+//!
+//! Every term but a_j is known to k. The observer feeds them forward into the
+//! velocity-estimate equation (with the Delta = r_hat - r injection rotated into the turning
+//! frame, the extra K1 omega J Delta below):
+//!
+//! ```text
+//!     r_hat' = -K1 Delta + v_hat
+//!     v_hat' = -K2 Delta + K1 omega J Delta - 2 omega J v_hat + omega^2 r_hat
+//!              - omega' J r_hat - [s_k', s_k omega_k].
+//! ```
+//!
+//! With e_r = r_hat - r, e_v = v_hat - v, the inertial-frame errors E_r = R(theta_k) e_r,
+//! E_w = R(theta_k)(e_v + omega J e_r) obey E_r' = -K1 E_r + E_w, E_w' = -K2 E_r - a_j:
+//! the thesis's error system (3.8) with the neighbour's own acceleration as the only
+//! perturbation, whatever vehicle k does. The distance-dependent lag is gone.
+//!
+//! The same observer, written in a frame that does not turn, is the thesis observer applied to
+//! the neighbour's inertial motion: estimate q = R(-theta_k(t0))(r_j - r_k(t0)) and the
+//! neighbour's own velocity u = R(-theta_k(t0)) v_j in the frame F0 frozen at the previous
+//! sample (origin r_k(t0), axes of B_k(t0)); then q_hat' = -K1 (q_hat - q) + u_hat,
+//! u_hat' = -K2 (q_hat - q). Euler integrates the B_k form above with omega, s_k at the
+//! previous sample and omega', s_k' from the differences of consecutive own samples. Exact
+//! (documented instead of a 4x4 matrix exponential with omega held): convert the estimate at
+//! t0 to F0, take the closed-form first-order-hold step of [`super::lti`] per axis of F0, and
+//! convert back with the own position, course, speed and turn rate sampled at t1. This is
+//! exact for a neighbour moving on a straight line, however vehicle k turns or accelerates,
+//! and needs no assumption on omega between the samples.
+use super::laws::{perp, rotate_into, Vec2};
+use super::lti::{first_order_hold_step, TransitionCache};
+use super::{ObserverIntegrator, ObserverKind, OwnInputs};
+
+/// [x_hat, y_hat, s_hat, v_hat] of (3.9): relative position (m) and path-frame relative
+/// velocity (m/s) of a neighbour in components of B_k.
+pub type Estimate = [f64; 4];
+
+/// The position of a neighbour at `neighbour` (inertial, m) relative to the vehicle, in B_k.
+pub fn relative_position(own: &OwnInputs, neighbour: Vec2) -> Vec2 {
+    rotate_into(own.course, [neighbour[0] - own.x, neighbour[1] - own.y])
+}
+
+/// The observer's start: the measured relative position, zero relative velocity in B_k.
+pub fn initial_estimate(own: &OwnInputs, neighbour: Vec2) -> Estimate {
+    let r = relative_position(own, neighbour);
+    [r[0], r[1], 0.0, 0.0]
+}
+
+/// Both ends of one observer step: own samples and the neighbour's inertial positions at the
+/// previous sample (0) and at the current one (1), `h` seconds apart (h > 0).
+#[derive(Clone, Copy, Debug)]
+pub struct StepEnds<'a> {
+    pub own0: &'a OwnInputs,
+    pub own1: &'a OwnInputs,
+    pub neighbour0: Vec2,
+    pub neighbour1: Vec2,
+    pub h: f64,
+}
+
+/// The observer's configuration.
+#[derive(Clone, Copy, Debug)]
+pub struct ObserverConfig {
+    pub kind: ObserverKind,
+    pub integrator: ObserverIntegrator,
+    /// K1, 1/s, and K2, 1/s^2, of (3.9).
+    pub k1: f64,
+    pub k2: f64,
+}
+
+/// Advance one neighbour's estimate from the previous sample to the current one.
+pub fn advance(
+    config: &ObserverConfig,
+    transitions: &mut TransitionCache,
+    estimate: Estimate,
+    ends: &StepEnds,
+) -> Estimate {
+    match (config.kind, config.integrator) {
+        (ObserverKind::Thesis, ObserverIntegrator::Euler) => thesis_euler(config, estimate, ends),
+        (ObserverKind::Thesis, ObserverIntegrator::Exact) => {
+            thesis_exact(config, transitions, estimate, ends)
+        }
+        (ObserverKind::OwnTurnFeedForward, ObserverIntegrator::Euler) => {
+            feed_forward_euler(config, estimate, ends)
+        }
+        (ObserverKind::OwnTurnFeedForward, ObserverIntegrator::Exact) => {
+            feed_forward_exact(config, transitions, estimate, ends)
+        }
+    }
+}
+
+/// (3.9) by forward Euler, with the sample at the previous time (section 4.3.2).
+fn thesis_euler(config: &ObserverConfig, est: Estimate, ends: &StepEnds) -> Estimate {
+    let [x, y, s, v] = est;
+    let m = relative_position(ends.own0, ends.neighbour0);
+    let (dx, dy) = (x - m[0], y - m[1]);
+    let h = ends.h;
+    [
+        x + h * (-config.k1 * dx + s),
+        y + h * (-config.k1 * dy + v),
+        s + h * (-config.k2 * dx),
+        v + h * (-config.k2 * dy),
+    ]
+}
+
+/// (3.9) exactly, per axis of B_k, with the first-order hold of the measured relative
+/// position between the two samples.
+fn thesis_exact(
+    config: &ObserverConfig,
+    transitions: &mut TransitionCache,
+    est: Estimate,
+    ends: &StepEnds,
+) -> Estimate {
+    let transition = transitions.get(config.k1, config.k2, ends.h);
+    let m0 = relative_position(ends.own0, ends.neighbour0);
+    let m1 = relative_position(ends.own1, ends.neighbour1);
+    let [x, s] = first_order_hold_step(&transition, [est[0], est[2]], m0[0], m1[0], ends.h);
+    let [y, v] = first_order_hold_step(&transition, [est[1], est[3]], m0[1], m1[1], ends.h);
+    [x, y, s, v]
+}
+
+/// The own-turn feed-forward observer in B_k (module docs) by forward Euler: omega_k and
+/// s_k at the previous sample, their rates from the differences of the two own samples.
+fn feed_forward_euler(config: &ObserverConfig, est: Estimate, ends: &StepEnds) -> Estimate {
+    let h = ends.h;
+    let r = [est[0], est[1]];
+    let vel = [est[2], est[3]];
+    let m = relative_position(ends.own0, ends.neighbour0);
+    let delta = [r[0] - m[0], r[1] - m[1]];
+    let omega = ends.own0.turn_rate;
+    let omega_rate = (ends.own1.turn_rate - omega) / h;
+    let speed = ends.own0.speed;
+    let speed_rate = (ends.own1.speed - speed) / h;
+    let (j_delta, j_vel, j_r) = (perp(delta), perp(vel), perp(r));
+    let own_acceleration = [speed_rate, speed * omega];
+    let acceleration = |i: usize| {
+        -config.k2 * delta[i] + config.k1 * omega * j_delta[i] - 2.0 * omega * j_vel[i]
+            + omega * omega * r[i]
+            - omega_rate * j_r[i]
+            - own_acceleration[i]
+    };
+    [
+        r[0] + h * (-config.k1 * delta[0] + vel[0]),
+        r[1] + h * (-config.k1 * delta[1] + vel[1]),
+        vel[0] + h * acceleration(0),
+        vel[1] + h * acceleration(1),
+    ]
+}
+
+/// The own-turn feed-forward observer, exactly: the first-order-hold step in the frame F0
+/// frozen at the previous sample (module docs), converted back to B_k at the current sample.
+fn feed_forward_exact(
+    config: &ObserverConfig,
+    transitions: &mut TransitionCache,
+    est: Estimate,
+    ends: &StepEnds,
+) -> Estimate {
+    let transition = transitions.get(config.k1, config.k2, ends.h);
+    let (own0, own1) = (ends.own0, ends.own1);
+    let r0 = [est[0], est[1]];
+    // Neighbour's own velocity in F0: w = v + omega J r (3.5), plus our own [s_k, 0].
+    let j_r0 = perp(r0);
+    let u0 = [
+        est[2] + own0.turn_rate * j_r0[0] + own0.speed,
+        est[3] + own0.turn_rate * j_r0[1],
+    ];
+    let q0 = relative_position(own0, ends.neighbour0);
+    let q1 = rotate_into(
+        own0.course,
+        [ends.neighbour1[0] - own0.x, ends.neighbour1[1] - own0.y],
+    );
+    let [qx, ux] = first_order_hold_step(&transition, [r0[0], u0[0]], q0[0], q1[0], ends.h);
+    let [qy, uy] = first_order_hold_step(&transition, [r0[1], u0[1]], q0[1], q1[1], ends.h);
+    // Back to B_k(t1): subtract our own displacement, turn by the course change.
+    let own_shift = rotate_into(own0.course, [own1.x - own0.x, own1.y - own0.y]);
+    let turn = own1.course - own0.course;
+    let r1 = rotate_into(turn, [qx - own_shift[0], qy - own_shift[1]]);
+    let u1 = rotate_into(turn, [ux, uy]);
+    let w1 = [u1[0] - own1.speed, u1[1]];
+    let j_r1 = perp(r1);
+    [
+        r1[0],
+        r1[1],
+        w1[0] - own1.turn_rate * j_r1[0],
+        w1[1] - own1.turn_rate * j_r1[1],
+    ]
+}
