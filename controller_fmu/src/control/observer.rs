@@ -47,13 +47,20 @@
 //! the neighbour's inertial motion: estimate q = R(-theta_k(t0))(r_j - r_k(t0)) and the
 //! neighbour's own velocity u = R(-theta_k(t0)) v_j in the frame F0 frozen at the previous
 //! sample (origin r_k(t0), axes of B_k(t0)); then q_hat' = -K1 (q_hat - q) + u_hat,
-//! u_hat' = -K2 (q_hat - q). Euler integrates the B_k form above with omega, s_k at the
-//! previous sample and omega', s_k' from the differences of consecutive own samples. Exact
-//! (documented instead of a 4x4 matrix exponential with omega held): convert the estimate at
-//! t0 to F0, take the closed-form first-order-hold step of [`super::lti`] per axis of F0, and
-//! convert back with the own position, course, speed and turn rate sampled at t1. This is
-//! exact for a neighbour moving on a straight line, however vehicle k turns or accelerates,
-//! and needs no assumption on omega between the samples.
+//! u_hat' = -K2 (q_hat - q). Both integrators use this form (instead of a 4x4 matrix
+//! exponential of the B_k form with omega held over the step): convert the estimate at t0 to
+//! F0 (u = v + omega J r + [s_k, 0]), take one step per axis of F0, and convert back to
+//! B_k(t1) with the own position, course, speed and turn rate sampled at t1. The own motion
+//! between the samples thus enters through the samples themselves (the course change is the
+//! integral of omega_k, the displacement that of the velocity), and nothing is assumed about
+//! omega_k in between. Exact: the closed-form first-order-hold step of [`super::lti`], exact
+//! for a neighbour moving on a straight line however vehicle k turns or accelerates. Euler:
+//! forward Euler with the sample at the previous time, as for the thesis kind, which in
+//! steady state is also exact for a straight-line neighbour. (Forward Euler of the B_k form
+//! itself, with omega' and s_k' from differences of the own samples, was tried first: its
+//! discretisation error of the rotating-frame terms grows with distance, a quarter of the
+//! thesis observer's lag at 25 m, which would partly bring back what the feed-forward
+//! removes.)
 use super::laws::{perp, rotate_into, Vec2};
 use super::lti::{first_order_hold_step, TransitionCache};
 use super::{ObserverIntegrator, ObserverKind, OwnInputs};
@@ -106,11 +113,8 @@ pub fn advance(
         (ObserverKind::Thesis, ObserverIntegrator::Exact) => {
             thesis_exact(config, transitions, estimate, ends)
         }
-        (ObserverKind::OwnTurnFeedForward, ObserverIntegrator::Euler) => {
-            feed_forward_euler(config, estimate, ends)
-        }
-        (ObserverKind::OwnTurnFeedForward, ObserverIntegrator::Exact) => {
-            feed_forward_exact(config, transitions, estimate, ends)
+        (ObserverKind::OwnTurnFeedForward, integrator) => {
+            feed_forward(config, integrator, transitions, estimate, ends)
         }
     }
 }
@@ -145,43 +149,15 @@ fn thesis_exact(
     [x, y, s, v]
 }
 
-/// The own-turn feed-forward observer in B_k (module docs) by forward Euler: omega_k and
-/// s_k at the previous sample, their rates from the differences of the two own samples.
-fn feed_forward_euler(config: &ObserverConfig, est: Estimate, ends: &StepEnds) -> Estimate {
-    let h = ends.h;
-    let r = [est[0], est[1]];
-    let vel = [est[2], est[3]];
-    let m = relative_position(ends.own0, ends.neighbour0);
-    let delta = [r[0] - m[0], r[1] - m[1]];
-    let omega = ends.own0.turn_rate;
-    let omega_rate = (ends.own1.turn_rate - omega) / h;
-    let speed = ends.own0.speed;
-    let speed_rate = (ends.own1.speed - speed) / h;
-    let (j_delta, j_vel, j_r) = (perp(delta), perp(vel), perp(r));
-    let own_acceleration = [speed_rate, speed * omega];
-    let acceleration = |i: usize| {
-        -config.k2 * delta[i] + config.k1 * omega * j_delta[i] - 2.0 * omega * j_vel[i]
-            + omega * omega * r[i]
-            - omega_rate * j_r[i]
-            - own_acceleration[i]
-    };
-    [
-        r[0] + h * (-config.k1 * delta[0] + vel[0]),
-        r[1] + h * (-config.k1 * delta[1] + vel[1]),
-        vel[0] + h * acceleration(0),
-        vel[1] + h * acceleration(1),
-    ]
-}
-
-/// The own-turn feed-forward observer, exactly: the first-order-hold step in the frame F0
-/// frozen at the previous sample (module docs), converted back to B_k at the current sample.
-fn feed_forward_exact(
+/// The own-turn feed-forward observer: one step in the frame F0 frozen at the previous
+/// sample (module docs), converted back to B_k at the current sample.
+fn feed_forward(
     config: &ObserverConfig,
+    integrator: ObserverIntegrator,
     transitions: &mut TransitionCache,
     est: Estimate,
     ends: &StepEnds,
 ) -> Estimate {
-    let transition = transitions.get(config.k1, config.k2, ends.h);
     let (own0, own1) = (ends.own0, ends.own1);
     let r0 = [est[0], est[1]];
     // Neighbour's own velocity in F0: w = v + omega J r (3.5), plus our own [s_k, 0].
@@ -195,8 +171,26 @@ fn feed_forward_exact(
         own0.course,
         [ends.neighbour1[0] - own0.x, ends.neighbour1[1] - own0.y],
     );
-    let [qx, ux] = first_order_hold_step(&transition, [r0[0], u0[0]], q0[0], q1[0], ends.h);
-    let [qy, uy] = first_order_hold_step(&transition, [r0[1], u0[1]], q0[1], q1[1], ends.h);
+    let h = ends.h;
+    let ([qx, ux], [qy, uy]) = match integrator {
+        ObserverIntegrator::Exact => {
+            let transition = transitions.get(config.k1, config.k2, h);
+            (
+                first_order_hold_step(&transition, [r0[0], u0[0]], q0[0], q1[0], h),
+                first_order_hold_step(&transition, [r0[1], u0[1]], q0[1], q1[1], h),
+            )
+        }
+        ObserverIntegrator::Euler => {
+            let euler = |q_hat: f64, u_hat: f64, q: f64| {
+                let delta = q_hat - q;
+                [
+                    q_hat + h * (-config.k1 * delta + u_hat),
+                    u_hat + h * (-config.k2 * delta),
+                ]
+            };
+            (euler(r0[0], u0[0], q0[0]), euler(r0[1], u0[1], q0[1]))
+        }
+    };
     // Back to B_k(t1): subtract our own displacement, turn by the course change.
     let own_shift = rotate_into(own0.course, [own1.x - own0.x, own1.y - own0.y]);
     let turn = own1.course - own0.course;

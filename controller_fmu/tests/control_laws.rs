@@ -1,0 +1,688 @@
+//! The controller's laws through `Controller::step`, against hand calculations; invariance
+//! under rotation and translation; parameters; state save and restore.
+use controller_fmu::control::{
+    Controller, Formation, Inputs, NeighbourInputs, ObserverIntegrator, ObserverKind, OwnInputs,
+    Params,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::PI;
+
+fn own(x: f64, y: f64, course: f64, speed: f64, turn_rate: f64) -> OwnInputs {
+    OwnInputs {
+        x,
+        y,
+        course,
+        speed,
+        turn_rate,
+        depth: 2.0,
+    }
+}
+
+fn nbr(x: f64, y: f64, course: f64) -> NeighbourInputs {
+    NeighbourInputs {
+        x,
+        y,
+        course,
+        valid: true,
+    }
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+/// Parallel, measured courses: own course 0.3, neighbours at +90 deg and +30 deg relative,
+/// K = -1, Kp = 1, own turn rate 0.1. nu = (1/3)(1 + 0.5) = 0.5, u = 0.5 - 0.1 = 0.4,
+/// |p| = |[1 + 0 + cos 30, 1 + 0.5]| / 3.
+#[test]
+fn parallel_by_hand() {
+    let mut c = Controller::new(Params::default(), 3).unwrap();
+    let mut inputs = Inputs {
+        own: own(1.0, 2.0, 0.3, 1.0, 0.1),
+        neighbours: vec![
+            nbr(5.0, 5.0, 0.3 + PI / 2.0),
+            nbr(-3.0, 1.0, 0.3 + PI / 6.0),
+            NeighbourInputs {
+                valid: false,
+                course: 2.0,
+                ..Default::default()
+            },
+        ],
+    };
+    let out = c.step(0.0, &inputs);
+    assert!(
+        close(out.turn_rate_cmd, 0.5, 1e-15),
+        "{}",
+        out.turn_rate_cmd
+    );
+    assert!(close(out.steer_cmd, 0.4, 1e-15));
+    let p = (1.0 + (PI / 6.0).cos()).hypot(1.5) / 3.0;
+    assert!(close(out.order_estimate, p, 1e-15));
+    assert_eq!(out.k_effective, -1.0);
+    assert_eq!(out.thrust_cmd, 0.1);
+    assert!(close(out.neighbours[0].rel_course, PI / 2.0, 1e-15));
+    assert!(close(out.neighbours[1].rel_course, PI / 6.0, 1e-15));
+    // The invalid neighbour reads 0 everywhere.
+    assert_eq!(out.neighbours[2], Default::default());
+    // Without neighbour 2 of the sum (valid -> invalid), N drops to 2: nu = -(-1/2)(1) = 0.5.
+    inputs.neighbours[1].valid = false;
+    let out = c.step(0.05, &inputs);
+    assert!(close(out.turn_rate_cmd, 0.5, 1e-15));
+    assert!(close(out.order_estimate, 2f64.sqrt() / 2.0, 1e-15));
+    assert_eq!(out.neighbours[1], Default::default());
+}
+
+/// The schedule: K = 9.99 |p| - 10 for the parallel law; reported in K_effective.
+#[test]
+fn gain_schedule_by_hand() {
+    let params = Params {
+        gain_schedule: true,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 1).unwrap();
+    let inputs = Inputs {
+        own: own(0.0, 0.0, 0.0, 1.0, 0.0),
+        neighbours: vec![nbr(1.0, 1.0, PI / 2.0)],
+    };
+    let out = c.step(0.0, &inputs);
+    let p = 2f64.sqrt() / 2.0;
+    let k = 9.99 * p - 10.0;
+    assert!(close(out.k_effective, k, 1e-14));
+    assert!(close(out.turn_rate_cmd, -k / 2.0, 1e-14));
+    // Circular: the schedule does not act, K_effective is K.
+    let params = Params {
+        gain_schedule: true,
+        formation: Formation::Circular,
+        k: 0.7,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 1).unwrap();
+    assert_eq!(c.step(0.0, &inputs).k_effective, 0.7);
+}
+
+/// Circular, measured courses, omega0 = 0.5, K = 2, speed 1.2: one neighbour 3 m ahead
+/// (own course pi/2, so "ahead" is +y) with relative course +90 deg.
+/// P_k c . x_k = -(1/2)(3 - 1/0.5) = -0.5, nu = 0.5 (1.2 + 2 (-0.5)) = 0.1.
+#[test]
+fn circular_by_hand() {
+    let params = Params {
+        formation: Formation::Circular,
+        k: 2.0,
+        omega0: 0.5,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 1).unwrap();
+    let inputs = Inputs {
+        own: own(1.0, 1.0, PI / 2.0, 1.2, 0.3),
+        neighbours: vec![nbr(1.0, 4.0, PI)],
+    };
+    let out = c.step(0.0, &inputs);
+    assert!(
+        close(out.turn_rate_cmd, 0.1, 1e-14),
+        "{}",
+        out.turn_rate_cmd
+    );
+    assert!(close(out.steer_cmd, 0.1 - 0.3, 1e-14));
+    assert_eq!(out.k_effective, 2.0);
+    // Alone the vehicle turns at s_k omega0.
+    let mut alone = Controller::new(c.params().clone(), 0).unwrap();
+    let out = alone.step(
+        0.0,
+        &Inputs {
+            own: inputs.own,
+            neighbours: vec![],
+        },
+    );
+    assert!(close(out.turn_rate_cmd, 0.6, 1e-15));
+}
+
+#[test]
+fn turn_rate_limit_applies_before_steering() {
+    let params = Params {
+        k: -100.0,
+        turn_rate_limit: 0.7,
+        kp: 2.0,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 1).unwrap();
+    let inputs = Inputs {
+        own: own(0.0, 0.0, 0.0, 1.0, 0.2),
+        neighbours: vec![nbr(1.0, 0.0, 1.0)],
+    };
+    let out = c.step(0.0, &inputs);
+    assert_eq!(out.turn_rate_cmd, 0.7);
+    assert!(close(out.steer_cmd, 2.0 * (0.7 - 0.2), 1e-15));
+}
+
+/// With the observer, at the first sample the estimate is the measured relative position in
+/// B_k with zero velocity, and the relative course is (3.16) with s_k:
+/// atan2(omega x, s_k - omega y). The parallel law then uses (3.17), its sine.
+#[test]
+fn observer_start_and_relative_course_by_hand() {
+    let params = Params {
+        use_observer: true,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 2).unwrap();
+    // Own course pi/2: x_k = +y inertial, y_k = -x inertial.
+    let inputs = Inputs {
+        own: own(1.0, 1.0, PI / 2.0, 1.5, 0.4),
+        neighbours: vec![nbr(1.0, 4.0, 0.0), nbr(-1.0, 1.0, 0.0)],
+    };
+    let out = c.step(0.0, &inputs);
+    let n0 = out.neighbours[0];
+    assert!(close(n0.est_x, 3.0, 1e-15) && close(n0.est_y, 0.0, 1e-15));
+    assert_eq!((n0.est_s, n0.est_v), (0.0, 0.0));
+    assert!(close(n0.rel_course, (0.4f64 * 3.0).atan2(1.5), 1e-15));
+    let n1 = out.neighbours[1];
+    assert!(close(n1.est_x, 0.0, 1e-15) && close(n1.est_y, 2.0, 1e-15));
+    assert!(close(n1.rel_course, 0.0f64.atan2(1.5 - 0.8), 1e-15));
+    let expected = -(-1.0 / 3.0) * (n0.rel_course.sin() + n1.rel_course.sin());
+    assert!(close(out.turn_rate_cmd, expected, 1e-15));
+}
+
+/// A new or reacquired neighbour restarts at its measured relative position, zero velocity.
+#[test]
+fn reacquired_neighbour_restarts() {
+    let params = Params {
+        use_observer: true,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 1).unwrap();
+    let mut t = 0.0;
+    let mut inputs = Inputs {
+        own: own(0.0, 0.0, 0.0, 1.0, 0.0),
+        neighbours: vec![nbr(2.0, 1.0, 0.0)],
+    };
+    for n in 0..40 {
+        t = n as f64 * 0.05;
+        inputs.own.x = t;
+        inputs.neighbours[0].x = 2.0 + 0.5 * t; // slower than us: s = -0.5 in B_k
+        c.step(t, &inputs);
+    }
+    let out = c.step(t, &inputs);
+    assert!(
+        out.neighbours[0].est_s < -0.3,
+        "converging to -0.5: {}",
+        out.neighbours[0].est_s
+    );
+    inputs.neighbours[0].valid = false;
+    let out = c.step(t + 0.05, &inputs);
+    assert_eq!(out.neighbours[0], Default::default());
+    inputs.neighbours[0] = nbr(7.0, -3.0, 0.0);
+    inputs.own.x = t + 0.1;
+    let out = c.step(t + 0.1, &inputs);
+    let n = out.neighbours[0];
+    assert!(close(n.est_x, 7.0 - (t + 0.1), 1e-12) && close(n.est_y, -3.0, 1e-15));
+    assert_eq!((n.est_s, n.est_v), (0.0, 0.0));
+}
+
+fn all_configs() -> Vec<Params> {
+    let mut configs = Vec::new();
+    for formation in [Formation::Parallel, Formation::Circular] {
+        for use_observer in [false, true] {
+            for kind in [ObserverKind::Thesis, ObserverKind::OwnTurnFeedForward] {
+                for integrator in [ObserverIntegrator::Euler, ObserverIntegrator::Exact] {
+                    configs.push(Params {
+                        formation,
+                        use_observer,
+                        observer_kind: kind,
+                        observer_integrator: integrator,
+                        k: if formation == Formation::Circular {
+                            1.0
+                        } else {
+                            -1.0
+                        },
+                        gain_schedule: formation == Formation::Parallel && use_observer,
+                        ..Params::default()
+                    });
+                }
+            }
+        }
+    }
+    configs
+}
+
+fn random_inputs(rng: &mut ChaCha8Rng, n: usize) -> Vec<Inputs> {
+    // A random walk of samples, so the observers advance over varied motion.
+    let mut own_state = own(
+        rng.random_range(-5.0..5.0),
+        rng.random_range(-5.0..5.0),
+        0.3,
+        1.0,
+        0.0,
+    );
+    let mut nbrs: Vec<NeighbourInputs> = (0..n)
+        .map(|_| {
+            nbr(
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-PI..PI),
+            )
+        })
+        .collect();
+    let mut samples = Vec::new();
+    for step in 0..30 {
+        own_state.turn_rate = rng.random_range(-0.5..0.5);
+        own_state.speed = rng.random_range(0.8..1.2);
+        own_state.course += 0.05 * own_state.turn_rate;
+        own_state.x += 0.05 * own_state.speed * own_state.course.cos();
+        own_state.y += 0.05 * own_state.speed * own_state.course.sin();
+        own_state.depth = 2.0 + rng.random_range(-0.5..0.5);
+        for (j, nb) in nbrs.iter_mut().enumerate() {
+            nb.course += rng.random_range(-0.05..0.05);
+            nb.x += 0.05 * nb.course.cos();
+            nb.y += 0.05 * nb.course.sin();
+            nb.valid = !(j == 1 && (10..14).contains(&step));
+        }
+        samples.push(Inputs {
+            own: own_state,
+            neighbours: nbrs.clone(),
+        });
+    }
+    samples
+}
+
+/// Rotate every input by `angle` about the origin, then translate by `shift`.
+fn transform(inputs: &Inputs, angle: f64, shift: [f64; 2]) -> Inputs {
+    let (s, c) = angle.sin_cos();
+    let map = |x: f64, y: f64| (c * x - s * y + shift[0], s * x + c * y + shift[1]);
+    let (x, y) = map(inputs.own.x, inputs.own.y);
+    Inputs {
+        own: OwnInputs {
+            x,
+            y,
+            course: inputs.own.course + angle,
+            ..inputs.own
+        },
+        neighbours: inputs
+            .neighbours
+            .iter()
+            .map(|nb| {
+                let (x, y) = map(nb.x, nb.y);
+                NeighbourInputs {
+                    x,
+                    y,
+                    course: nb.course + angle,
+                    valid: nb.valid,
+                }
+            })
+            .collect(),
+    }
+}
+
+/// Rotating and translating all inputs leaves the commands and every relative output
+/// unchanged, in every formation, observer, kind and integrator.
+#[test]
+fn invariant_under_rotation_and_translation() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let samples = random_inputs(&mut rng, 4);
+    for params in all_configs() {
+        for &(angle, shift) in &[
+            (1.3, [10.0, -4.0]),
+            (-2.9, [-100.0, 250.0]),
+            (PI, [0.0, 0.0]),
+        ] {
+            let mut a = Controller::new(params.clone(), 4).unwrap();
+            let mut b = Controller::new(params.clone(), 4).unwrap();
+            for (n, inputs) in samples.iter().enumerate() {
+                let t = 0.05 * n as f64;
+                let oa = a.step(t, inputs);
+                let ob = b.step(t, &transform(inputs, angle, shift));
+                let tol = 1e-9;
+                let what = format!("{params:?} angle {angle} step {n}");
+                assert!(close(oa.turn_rate_cmd, ob.turn_rate_cmd, tol), "{what}");
+                assert!(close(oa.steer_cmd, ob.steer_cmd, tol), "{what}");
+                assert!(close(oa.order_estimate, ob.order_estimate, tol), "{what}");
+                assert!(close(oa.k_effective, ob.k_effective, tol), "{what}");
+                assert_eq!(oa.elevator_cmd, ob.elevator_cmd);
+                for (na, nb) in oa.neighbours.iter().zip(&ob.neighbours) {
+                    let d = (na.rel_course - nb.rel_course).abs();
+                    assert!(d.min(2.0 * PI - d) < tol, "{what}");
+                    for (u, v) in [
+                        (na.est_x, nb.est_x),
+                        (na.est_y, nb.est_y),
+                        (na.est_s, nb.est_s),
+                        (na.est_v, nb.est_v),
+                    ] {
+                        assert!(close(u, v, 1e-8), "{what}: {u} vs {v}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A repeated call at the same time with the same inputs changes nothing: the same outputs,
+/// and the same future as without the repetition.
+#[test]
+fn repeated_call_is_harmless() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let samples = random_inputs(&mut rng, 3);
+    for params in all_configs() {
+        let mut once = Controller::new(params.clone(), 3).unwrap();
+        let mut twice = Controller::new(params.clone(), 3).unwrap();
+        for (n, inputs) in samples.iter().enumerate() {
+            let t = 0.05 * n as f64;
+            let a = once.step(t, inputs);
+            let b1 = twice.step(t, inputs);
+            let b2 = twice.step(t, inputs);
+            assert_eq!(a, b1);
+            assert_eq!(a, b2, "{params:?} step {n}");
+        }
+    }
+}
+
+/// Save after some steps, restore into a fresh controller: the same future outputs.
+#[test]
+fn state_round_trip_reproduces_the_future() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let samples = random_inputs(&mut rng, 4);
+    for params in all_configs() {
+        let mut a = Controller::new(params.clone(), 4).unwrap();
+        for (n, inputs) in samples[..12].iter().enumerate() {
+            a.step(0.05 * n as f64, inputs);
+        }
+        let mut bytes = vec![0xAA]; // appends after what is there
+        a.serialize_state(&mut bytes);
+        let mut b = Controller::new(params.clone(), 4).unwrap();
+        b.step(99.0, &samples[0]); // some other history, overwritten by the restore
+        assert_eq!(b.restore_state(&bytes[1..]), Ok(bytes.len() - 1));
+        for (n, inputs) in samples.iter().enumerate().skip(12) {
+            let t = 0.05 * n as f64;
+            assert_eq!(a.step(t, inputs), b.step(t, inputs), "{params:?} step {n}");
+        }
+        // A fresh controller's state also round-trips (no previous sample).
+        let fresh = Controller::new(params.clone(), 4).unwrap();
+        let mut bytes = Vec::new();
+        fresh.serialize_state(&mut bytes);
+        let mut c = Controller::new(params.clone(), 4).unwrap();
+        c.step(1.0, &samples[3]);
+        c.restore_state(&bytes).unwrap();
+        let mut d = Controller::new(params, 4).unwrap();
+        assert_eq!(c.step(0.0, &samples[5]), d.step(0.0, &samples[5]));
+    }
+}
+
+#[test]
+fn garbage_state_is_refused_and_leaves_the_controller_alone() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let samples = random_inputs(&mut rng, 2);
+    let params = Params {
+        use_observer: true,
+        ..Params::default()
+    };
+    let mut a = Controller::new(params.clone(), 2).unwrap();
+    for (n, inputs) in samples[..5].iter().enumerate() {
+        a.step(0.05 * n as f64, inputs);
+    }
+    let mut good = Vec::new();
+    a.serialize_state(&mut good);
+    let mut reference = a.clone();
+    let mut cases: Vec<(Vec<u8>, &str)> = vec![
+        (Vec::new(), "truncated"),
+        (good[..good.len() - 1].to_vec(), "truncated"),
+        (b"XXXX".iter().chain(&good[4..]).copied().collect(), "magic"),
+    ];
+    let mut bad_version = good.clone();
+    bad_version[4] = 9;
+    cases.push((bad_version, "version"));
+    let mut bad_bool = good.clone();
+    bad_bool[10] = 7; // has_previous
+    cases.push((bad_bool, "0 or 1"));
+    let mut nan = good.clone();
+    nan[11..19].copy_from_slice(&f64::NAN.to_le_bytes()); // previous time
+    cases.push((nan, "not finite"));
+    for (bytes, why) in &cases {
+        let err = a.restore_state(bytes).unwrap_err();
+        assert!(err.0.contains(why), "{why}: {}", err.0);
+    }
+    let mut other = Controller::new(params, 3).unwrap();
+    assert!(other
+        .restore_state(&good)
+        .unwrap_err()
+        .0
+        .contains("neighbours"));
+    // a is unchanged by the failed restores.
+    for (n, inputs) in samples.iter().enumerate().skip(5) {
+        let t = 0.05 * n as f64;
+        assert_eq!(a.step(t, inputs), reference.step(t, inputs));
+    }
+}
+
+#[test]
+fn never_panics_on_odd_inputs() {
+    let params = Params {
+        use_observer: true,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 3).unwrap();
+    let odd = Inputs {
+        own: OwnInputs {
+            x: f64::NAN,
+            speed: f64::INFINITY,
+            ..Default::default()
+        },
+        neighbours: vec![nbr(f64::NAN, 0.0, f64::NEG_INFINITY)], // fewer than the capacity
+    };
+    let out = c.step(0.0, &odd);
+    assert_eq!(out.neighbours.len(), 3);
+    c.step(f64::NAN, &odd);
+    c.step(-1.0, &odd);
+    let too_many = Inputs {
+        own: own(0.0, 0.0, 0.0, 1.0, 0.0),
+        neighbours: vec![nbr(1.0, 1.0, 0.0); 5],
+    };
+    let out = c.step(0.05, &too_many);
+    assert_eq!(out.neighbours.len(), 3);
+    let mut bytes = Vec::new();
+    c.serialize_state(&mut bytes);
+    c.reset();
+    let mut fresh = Controller::new(c.params().clone(), 3).unwrap();
+    assert_eq!(c.step(0.0, &too_many), fresh.step(0.0, &too_many));
+}
+
+/// The depth PI through the controller: positive (nose up) when deeper than the setpoint,
+/// integrating with the sample interval.
+#[test]
+fn elevator_by_hand() {
+    let params = Params {
+        depth_setpoint: 1.0,
+        depth_kp: 0.4,
+        depth_ki: 0.1,
+        ..Params::default()
+    };
+    let mut c = Controller::new(params, 0).unwrap();
+    let mut inputs = Inputs {
+        own: own(0.0, 0.0, 0.0, 1.0, 0.0),
+        neighbours: vec![],
+    };
+    inputs.own.depth = 1.5;
+    assert!(close(c.step(0.0, &inputs).elevator_cmd, 0.2, 1e-15));
+    assert!(close(
+        c.step(0.5, &inputs).elevator_cmd,
+        0.2 + 0.1 * 0.25,
+        1e-15
+    ));
+    assert!(close(c.step(0.5, &inputs).elevator_cmd, 0.225, 1e-15)); // h = 0
+    assert!(close(
+        c.step(1.5, &inputs).elevator_cmd,
+        0.2 + 0.1 * 0.75,
+        1e-15
+    )); // h = 1
+    inputs.own.depth = -10.0;
+    assert_eq!(c.step(1.6, &inputs).elevator_cmd, -0.5); // the default limit
+}
+
+#[test]
+fn defaults_are_the_thesis_values() {
+    let p = Params::default();
+    assert_eq!(
+        (p.k, p.kp, p.omega0, p.k1, p.k2),
+        (-1.0, 1.0, 0.25, 10.0, 100.0)
+    );
+    assert_eq!(p.formation, Formation::Parallel);
+    assert!(!p.use_observer && !p.gain_schedule);
+    assert_eq!(p.observer_integrator, ObserverIntegrator::Exact);
+    assert_eq!(p.observer_kind, ObserverKind::Thesis);
+    assert_eq!((p.schedule_slope, p.schedule_offset), (9.99, -10.0));
+    assert_eq!((p.thrust, p.turn_rate_limit), (0.1, 10.0));
+    assert!(
+        p.depth_kp > 0.0 && p.depth_ki > 0.0 && p.elevator_limit > 0.0 && p.elevator_limit <= 1.0
+    );
+    assert!(p.validate().is_ok() && p.warnings().is_empty());
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let base = Params::default();
+    let cases: Vec<(Params, &str)> = vec![
+        (
+            Params {
+                k: f64::NAN,
+                ..base.clone()
+            },
+            "K",
+        ),
+        (
+            Params {
+                kp: 0.0,
+                ..base.clone()
+            },
+            "Kp",
+        ),
+        (
+            Params {
+                omega0: 0.0,
+                ..base.clone()
+            },
+            "omega0",
+        ),
+        (
+            Params {
+                omega0: f64::INFINITY,
+                ..base.clone()
+            },
+            "omega0",
+        ),
+        (
+            Params {
+                k1: -1.0,
+                ..base.clone()
+            },
+            "K1",
+        ),
+        (
+            Params {
+                k2: 0.0,
+                ..base.clone()
+            },
+            "K2",
+        ),
+        (
+            Params {
+                schedule_slope: f64::NAN,
+                ..base.clone()
+            },
+            "schedule_slope",
+        ),
+        (
+            Params {
+                schedule_offset: f64::NEG_INFINITY,
+                ..base.clone()
+            },
+            "schedule_offset",
+        ),
+        (
+            Params {
+                depth_setpoint: f64::NAN,
+                ..base.clone()
+            },
+            "depth_setpoint",
+        ),
+        (
+            Params {
+                depth_kp: -0.1,
+                ..base.clone()
+            },
+            "depth_kp",
+        ),
+        (
+            Params {
+                depth_ki: f64::NAN,
+                ..base.clone()
+            },
+            "depth_ki",
+        ),
+        (
+            Params {
+                elevator_limit: 1.5,
+                ..base.clone()
+            },
+            "elevator_limit",
+        ),
+        (
+            Params {
+                elevator_limit: 0.0,
+                ..base.clone()
+            },
+            "elevator_limit",
+        ),
+        (
+            Params {
+                thrust: 1.01,
+                ..base.clone()
+            },
+            "thrust",
+        ),
+        (
+            Params {
+                thrust: -0.01,
+                ..base.clone()
+            },
+            "thrust",
+        ),
+        (
+            Params {
+                turn_rate_limit: 0.0,
+                ..base.clone()
+            },
+            "turn_rate_limit",
+        ),
+    ];
+    for (params, name) in cases {
+        let err = params.validate().unwrap_err();
+        assert_eq!(err.name, name, "{}", err.message);
+        assert!(err.message.contains(name));
+        assert_eq!(Controller::new(params.clone(), 2).unwrap_err(), err);
+        let mut c = Controller::new(base.clone(), 2).unwrap();
+        assert_eq!(c.set_params(params).unwrap_err(), err);
+        assert_eq!(c.params(), &base);
+    }
+}
+
+#[test]
+fn circular_with_non_positive_k_warns() {
+    let p = Params {
+        formation: Formation::Circular,
+        ..Params::default()
+    };
+    let warnings = p.warnings();
+    assert_eq!(warnings.len(), 1);
+    assert!(warnings[0].contains("K = -1") && warnings[0].contains("Theorem 2"));
+    assert!(p.validate().is_ok());
+    let p = Params {
+        formation: Formation::Circular,
+        k: 1.0,
+        ..Params::default()
+    };
+    assert!(p.warnings().is_empty());
+    let p = Params {
+        formation: Formation::Circular,
+        k: 1.0,
+        gain_schedule: true,
+        ..Params::default()
+    };
+    assert!(p.warnings()[0].contains("gain_schedule"));
+}
