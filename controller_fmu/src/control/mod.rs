@@ -33,7 +33,9 @@ pub enum ObserverKind {
     /// The thesis's observer (3.9). FMU value 1.
     Thesis = 1,
     /// Ours, not the thesis's: (3.9) with the observing vehicle's known own-turn terms fed
-    /// forward into the velocity-estimate equations. FMU value 2.
+    /// forward into the velocity-estimate equations. FMU value 2. Removes the lag behind
+    /// distant neighbours while the vehicle turns; leaves a small steady bias in circular
+    /// formations (see [`observer`]).
     OwnTurnFeedForward = 2,
 }
 

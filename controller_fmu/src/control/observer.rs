@@ -41,7 +41,15 @@
 //! With e_r = r_hat - r, e_v = v_hat - v, the inertial-frame errors E_r = R(theta_k) e_r,
 //! E_w = R(theta_k)(e_v + omega J e_r) obey E_r' = -K1 E_r + E_w, E_w' = -K2 E_r - a_j:
 //! the thesis's error system (3.8) with the neighbour's own acceleration as the only
-//! perturbation, whatever vehicle k does. The distance-dependent lag is gone.
+//! perturbation, whatever vehicle k does. The distance-dependent lag is gone, and a spread-out
+//! parallel formation that oscillates with the thesis observer converges
+//! (tests/control_closed_loop.rs).
+//!
+//! The price: in a circular formation every neighbour accelerates (s_j^2 omega0 toward the
+//! centre), so the feed-forward observer keeps a steady velocity-estimate error of about
+//! K1 s_j^2 omega0 / K2 (0.025 m/s at the thesis's gains, circle centres spread by about
+//! 0.1 m), whereas the thesis observer's perturbation vanishes there (section 3.3: the
+//! vehicles do not move in B_k). Prefer the thesis observer for circles.
 //!
 //! The same observer, written in a frame that does not turn, is the thesis observer applied to
 //! the neighbour's inertial motion: estimate q = R(-theta_k(t0))(r_j - r_k(t0)) and the
