@@ -131,6 +131,14 @@ fn simulate(params: &Params, states: Vec<ParticleState>, t_end: f64) -> Run {
             };
             let out = controller.step(t, &inputs);
             steer[k] = out.steer_cmd;
+            if !params.use_observer {
+                // The controller's |p_theta| from relative courses equals the truth.
+                let truth = order_parameter(&states);
+                assert!(
+                    (out.order_estimate - truth).abs() < 1e-12,
+                    "t {t}: |p| {truth}"
+                );
+            }
             for (slot, &j) in others.iter().enumerate() {
                 let est = &out.neighbours[slot];
                 let tru = truth(me, &states[j]);

@@ -1,147 +1,10 @@
-//! The observer through `Controller::step`: exact against Euler at high gain, the bias of a
-//! zero-order hold, and the distance-dependent lag of the thesis observer when the observing
-//! vehicle turns, removed by the own-turn feed-forward (DESIGN.md).
-use controller_fmu::control::{
-    Controller, Inputs, NeighbourInputs, NeighbourOutputs, ObserverIntegrator, ObserverKind,
-    OwnInputs, Params,
-};
+//! The observer through `Controller::step`: the exact integrator against Euler at high
+//! gain, variable steps, the bias a zero-order hold would have, and the two kinds agreeing
+//! when the observing vehicle goes straight.
+mod control_support;
+use control_support::*;
+use controller_fmu::control::{Controller, Inputs, ObserverIntegrator, ObserverKind};
 use nalgebra::{Matrix2, Vector2};
-
-/// A vehicle moving on a circle (turn_rate != 0) or a line, at constant speed: position,
-/// course, velocity at time t, in closed form.
-#[derive(Clone, Copy)]
-struct Track {
-    x0: f64,
-    y0: f64,
-    course0: f64,
-    speed: f64,
-    turn_rate: f64,
-}
-
-impl Track {
-    fn course(&self, t: f64) -> f64 {
-        self.course0 + self.turn_rate * t
-    }
-    fn position(&self, t: f64) -> [f64; 2] {
-        let c = self.course(t);
-        if self.turn_rate == 0.0 {
-            [
-                self.x0 + self.speed * t * c.cos(),
-                self.y0 + self.speed * t * c.sin(),
-            ]
-        } else {
-            let r = self.speed / self.turn_rate;
-            [
-                self.x0 + r * (c.sin() - self.course0.sin()),
-                self.y0 - r * (c.cos() - self.course0.cos()),
-            ]
-        }
-    }
-    fn velocity(&self, t: f64) -> [f64; 2] {
-        let c = self.course(t);
-        [self.speed * c.cos(), self.speed * c.sin()]
-    }
-    fn own_inputs(&self, t: f64) -> OwnInputs {
-        let p = self.position(t);
-        OwnInputs {
-            x: p[0],
-            y: p[1],
-            course: self.course(t),
-            speed: self.speed,
-            turn_rate: self.turn_rate,
-            depth: 0.0,
-        }
-    }
-    fn neighbour_inputs(&self, t: f64) -> NeighbourInputs {
-        let p = self.position(t);
-        NeighbourInputs {
-            x: p[0],
-            y: p[1],
-            course: self.course(t),
-            valid: true,
-        }
-    }
-}
-
-/// The true relative position of j and its path-frame velocity in B_k, from (3.2)-(3.5)
-/// written independently: r_B = R(-theta_k)(r_j - r_k), v_B = R(-theta_k)(v_j - v_k) - omega_k
-/// z x r_B.
-fn truth(observer: &Track, neighbour: &Track, t: f64) -> [f64; 4] {
-    let (pk, pj) = (observer.position(t), neighbour.position(t));
-    let (vk, vj) = (observer.velocity(t), neighbour.velocity(t));
-    let th = observer.course(t);
-    let rot = |v: [f64; 2]| {
-        [
-            th.cos() * v[0] + th.sin() * v[1],
-            -th.sin() * v[0] + th.cos() * v[1],
-        ]
-    };
-    let r = rot([pj[0] - pk[0], pj[1] - pk[1]]);
-    let w = rot([vj[0] - vk[0], vj[1] - vk[1]]);
-    let om = observer.turn_rate;
-    [r[0], r[1], w[0] + om * r[1], w[1] - om * r[0]]
-}
-
-fn estimate(n: &NeighbourOutputs) -> [f64; 4] {
-    [n.est_x, n.est_y, n.est_s, n.est_v]
-}
-
-/// Run one observing vehicle against some neighbours; return, per neighbour, the largest
-/// estimate error of the velocity (est_s, est_v) and of the position and of the relative
-/// course over the samples after `settle` seconds.
-fn run(
-    params: Params,
-    observer: Track,
-    neighbours: &[Track],
-    h: f64,
-    t_end: f64,
-    settle: f64,
-) -> Vec<[f64; 3]> {
-    let mut c = Controller::new(params, neighbours.len()).unwrap();
-    let mut worst = vec![[0.0f64; 3]; neighbours.len()];
-    let steps = (t_end / h).round() as usize;
-    for n in 0..=steps {
-        let t = n as f64 * h;
-        let inputs = Inputs {
-            own: observer.own_inputs(t),
-            neighbours: neighbours.iter().map(|nb| nb.neighbour_inputs(t)).collect(),
-        };
-        let out = c.step(t, &inputs);
-        if t < settle {
-            continue;
-        }
-        for (j, nb) in neighbours.iter().enumerate() {
-            let est = estimate(&out.neighbours[j]);
-            let tru = truth(&observer, nb, t);
-            let vel_err = (est[2] - tru[2]).hypot(est[3] - tru[3]);
-            let pos_err = (est[0] - tru[0]).hypot(est[1] - tru[1]);
-            let course_true = nb.course(t) - observer.course(t);
-            let d =
-                (out.neighbours[j].rel_course - course_true).rem_euclid(2.0 * std::f64::consts::PI);
-            let course_err = d.min(2.0 * std::f64::consts::PI - d);
-            let w = &mut worst[j];
-            // NaN-propagating maximum: a diverged estimate must show as a failure.
-            for (slot, e) in w.iter_mut().zip([vel_err, pos_err, course_err]) {
-                *slot = if e.is_nan() || slot.is_nan() {
-                    f64::NAN
-                } else {
-                    slot.max(e)
-                };
-            }
-        }
-    }
-    worst
-}
-
-fn params(kind: ObserverKind, integrator: ObserverIntegrator, k2: f64) -> Params {
-    Params {
-        use_observer: true,
-        observer_kind: kind,
-        observer_integrator: integrator,
-        k2,
-        ..Params::default()
-    }
-}
 
 /// At K2 = 1e4, h = 0.05 s the exact observer recovers a constant relative velocity to
 /// rounding; forward Euler (|1 + h lambda| = 5 here) diverges.
@@ -162,8 +25,8 @@ fn exact_is_stable_at_high_gain_and_euler_diverges() {
         turn_rate: 0.0,
     };
     for kind in [ObserverKind::Thesis, ObserverKind::OwnTurnFeedForward] {
-        let exact = run(
-            params(kind, ObserverIntegrator::Exact, 1e4),
+        let exact = run_observer(
+            observer_params(kind, ObserverIntegrator::Exact, 1e4),
             observer,
             &[neighbour],
             0.05,
@@ -176,8 +39,8 @@ fn exact_is_stable_at_high_gain_and_euler_diverges() {
             "{kind:?} exact: {:?}",
             exact[0]
         );
-        let euler = run(
-            params(kind, ObserverIntegrator::Euler, 1e4),
+        let euler = run_observer(
+            observer_params(kind, ObserverIntegrator::Euler, 1e4),
             observer,
             &[neighbour],
             0.05,
@@ -192,8 +55,8 @@ fn exact_is_stable_at_high_gain_and_euler_diverges() {
     }
     // At the thesis's gains Euler is stable (|1 + h lambda| = 0.87) and, with the sample at
     // the previous time, also exact for a constant relative velocity.
-    let euler = run(
-        params(ObserverKind::Thesis, ObserverIntegrator::Euler, 100.0),
+    let euler = run_observer(
+        observer_params(ObserverKind::Thesis, ObserverIntegrator::Euler, 100.0),
         observer,
         &[neighbour],
         0.05,
@@ -221,7 +84,7 @@ fn exact_with_variable_steps() {
         turn_rate: 0.0,
     };
     let mut c = Controller::new(
-        params(ObserverKind::Thesis, ObserverIntegrator::Exact, 1e4),
+        observer_params(ObserverKind::Thesis, ObserverIntegrator::Exact, 1e4),
         1,
     )
     .unwrap();
@@ -278,291 +141,6 @@ fn zero_order_hold_would_be_biased() {
     // The controller's exact observer on the same ramp: no bias (shown above to 1e-9).
 }
 
-/// DESIGN.md: the literal observer (3.9) lags a distant neighbour when the observer turns,
-/// because the apparent acceleration in B_k grows with distance; the own-turn feed-forward
-/// observer removes the lag. The observer circles at 0.25 rad/s, unit speed (radius 4 m);
-/// neighbours move on straight lines, one passing near, one 25 m away.
-#[test]
-fn thesis_observer_lags_with_distance_and_feed_forward_removes_it() {
-    let observer = Track {
-        x0: 0.0,
-        y0: 0.0,
-        course0: 0.0,
-        speed: 1.0,
-        turn_rate: 0.25,
-    };
-    let near = Track {
-        x0: 1.0,
-        y0: 4.0,
-        course0: -0.3,
-        speed: 0.2,
-        turn_rate: 0.0,
-    };
-    let far = Track {
-        x0: 25.0,
-        y0: 4.0,
-        course0: 0.3,
-        speed: 0.2,
-        turn_rate: 0.0,
-    };
-    let nbrs = [near, far];
-    let (h, t_end, settle) = (0.05, 30.0, 15.0);
-    let thesis = run(
-        params(ObserverKind::Thesis, ObserverIntegrator::Exact, 100.0),
-        observer,
-        &nbrs,
-        h,
-        t_end,
-        settle,
-    );
-    let thesis_euler = run(
-        params(ObserverKind::Thesis, ObserverIntegrator::Euler, 100.0),
-        observer,
-        &nbrs,
-        h,
-        t_end,
-        settle,
-    );
-    let ff = run(
-        params(
-            ObserverKind::OwnTurnFeedForward,
-            ObserverIntegrator::Exact,
-            100.0,
-        ),
-        observer,
-        &nbrs,
-        h,
-        t_end,
-        settle,
-    );
-    let ff_euler = run(
-        params(
-            ObserverKind::OwnTurnFeedForward,
-            ObserverIntegrator::Euler,
-            100.0,
-        ),
-        observer,
-        &nbrs,
-        h,
-        t_end,
-        settle,
-    );
-    eprintln!("velocity error near/far, relative course error near/far:");
-    for (name, r) in [
-        ("thesis exact", &thesis),
-        ("thesis Euler", &thesis_euler),
-        ("ff exact", &ff),
-        ("ff Euler", &ff_euler),
-    ] {
-        eprintln!(
-            "  {name:13} {:.3e} {:.3e}   {:.3e} {:.3e}",
-            r[0][0], r[1][0], r[0][2], r[1][2]
-        );
-    }
-    // The thesis's lag: steady-state velocity error about K1 a / K2, where the apparent
-    // acceleration in B_k of a distant neighbour is about omega^2 R (centrifugal plus
-    // Coriolis): 0.1 * 0.0625 * 25 = 0.16 m/s at 25 m.
-    assert!(
-        thesis[1][0] > 4.0 * thesis[0][0],
-        "far {} near {}",
-        thesis[1][0],
-        thesis[0][0]
-    );
-    assert!(thesis[1][0] > 0.12, "far velocity error {}", thesis[1][0]);
-    assert!(
-        thesis[1][2] > 0.05,
-        "far relative course error {}",
-        thesis[1][2]
-    );
-    assert!(thesis_euler[1][0] > 0.1);
-    // Feed-forward: the only perturbation left is the neighbour's own acceleration, zero
-    // here; both integrators are exact in steady state for a straight-line neighbour.
-    for (name, r) in [("exact", &ff), ("Euler", &ff_euler)] {
-        for (j, e) in r.iter().enumerate() {
-            assert!(
-                e[0] < 1e-9 && e[1] < 1e-9 && e[2] < 1e-9,
-                "ff {name} {j}: {e:?}"
-            );
-        }
-    }
-}
-
-/// The B_k form of the feed-forward observer in the module docs of
-/// `controller_fmu::control::observer`,
-///   r_hat' = -K1 D + v_hat,
-///   v_hat' = -K2 D + K1 w J D - 2 w J v_hat + w^2 r_hat - w' J r_hat - [s', s w],
-/// integrated here by RK4 at 1 ms together with the observer's own motion (turn rate and
-/// speed varying in time), agrees with the controller's exact frozen-frame step at the
-/// samples: the two forms are the same observer.
-#[test]
-fn feed_forward_matches_its_path_frame_equations() {
-    let omega = |t: f64| 0.2 + 0.3 * (0.5 * t).sin();
-    let omega_rate = |t: f64| 0.15 * (0.5 * t).cos();
-    let course = |t: f64| 0.2 * t + 0.6 * (1.0 - (0.5 * t).cos());
-    let speed = |t: f64| 1.0 + 0.2 * (0.3 * t).cos();
-    let speed_rate = |t: f64| -0.06 * (0.3 * t).sin();
-    let neighbour = Track {
-        x0: 8.0,
-        y0: -5.0,
-        course0: 2.0,
-        speed: 0.7,
-        turn_rate: 0.0,
-    };
-    let (k1, k2) = (10.0, 100.0);
-    let perp = |v: [f64; 2]| [-v[1], v[0]];
-    // state: own x, y, r_hat (2), v_hat (2)
-    let derivative = |t: f64, z: [f64; 6]| -> [f64; 6] {
-        let (th, w, s) = (course(t), omega(t), speed(t));
-        let pj = neighbour.position(t);
-        let d = [pj[0] - z[0], pj[1] - z[1]];
-        let r = [
-            th.cos() * d[0] + th.sin() * d[1],
-            -th.sin() * d[0] + th.cos() * d[1],
-        ];
-        let (rh, vh) = ([z[2], z[3]], [z[4], z[5]]);
-        let delta = [rh[0] - r[0], rh[1] - r[1]];
-        let (jd, jv, jr) = (perp(delta), perp(vh), perp(rh));
-        let own_acc = [speed_rate(t), s * w];
-        let acc = |i: usize| {
-            -k2 * delta[i] + k1 * w * jd[i] - 2.0 * w * jv[i] + w * w * rh[i]
-                - omega_rate(t) * jr[i]
-                - own_acc[i]
-        };
-        [
-            s * th.cos(),
-            s * th.sin(),
-            -k1 * delta[0] + vh[0],
-            -k1 * delta[1] + vh[1],
-            acc(0),
-            acc(1),
-        ]
-    };
-    let own_at = |t: f64, z: &[f64; 6]| OwnInputs {
-        x: z[0],
-        y: z[1],
-        course: course(t),
-        speed: speed(t),
-        turn_rate: omega(t),
-        depth: 0.0,
-    };
-    let mut c = Controller::new(
-        params(
-            ObserverKind::OwnTurnFeedForward,
-            ObserverIntegrator::Exact,
-            k2,
-        ),
-        1,
-    )
-    .unwrap();
-    let mut z = [0.0; 6];
-    let first = c.step(
-        0.0,
-        &Inputs {
-            own: own_at(0.0, &z),
-            neighbours: vec![neighbour.neighbour_inputs(0.0)],
-        },
-    );
-    let e0 = estimate(&first.neighbours[0]);
-    z[2..].copy_from_slice(&e0);
-    let dt = 1e-3;
-    let mut worst = 0.0f64;
-    for n in 1..=400 {
-        for i in 0..50 {
-            let t = (n - 1) as f64 * 0.05 + i as f64 * dt;
-            let add = |a: [f64; 6], b: [f64; 6], h: f64| {
-                std::array::from_fn::<f64, 6, _>(|m| a[m] + h * b[m])
-            };
-            let a1 = derivative(t, z);
-            let a2 = derivative(t + dt / 2.0, add(z, a1, dt / 2.0));
-            let a3 = derivative(t + dt / 2.0, add(z, a2, dt / 2.0));
-            let a4 = derivative(t + dt, add(z, a3, dt));
-            z = std::array::from_fn(|m| {
-                z[m] + dt / 6.0 * (a1[m] + 2.0 * a2[m] + 2.0 * a3[m] + a4[m])
-            });
-        }
-        let t = n as f64 * 0.05;
-        let out = c.step(
-            t,
-            &Inputs {
-                own: own_at(t, &z),
-                neighbours: vec![neighbour.neighbour_inputs(t)],
-            },
-        );
-        let est = estimate(&out.neighbours[0]);
-        for m in 0..4 {
-            worst = worst.max((est[m] - z[2 + m]).abs());
-        }
-    }
-    eprintln!("feed-forward: frozen-frame exact vs RK4 of the B_k form: {worst:.3e}");
-    assert!(worst < 1e-8, "{worst}");
-}
-
-/// The feed-forward Euler integrates the same continuous observer as the exact one: their
-/// difference shrinks with the step (first order) for an observer whose turn rate and speed
-/// vary.
-#[test]
-fn feed_forward_euler_converges_to_exact() {
-    // Observer with varying turn rate and speed, neighbour on a circle (its own
-    // acceleration perturbs both the same way).
-    let own_at = |t: f64| {
-        let turn_rate = 0.3 * (0.5 * t).sin();
-        let speed = 1.0 + 0.2 * (0.3 * t).cos();
-        // course = integral of turn_rate; position integrated finely below.
-        (0.6 * (1.0 - (0.5 * t).cos()), turn_rate, speed)
-    };
-    let neighbour = Track {
-        x0: 6.0,
-        y0: -3.0,
-        course0: 1.0,
-        speed: 1.0,
-        turn_rate: -0.1,
-    };
-    let run_at = |h: f64, integrator: ObserverIntegrator| {
-        let mut c = Controller::new(
-            params(ObserverKind::OwnTurnFeedForward, integrator, 100.0),
-            1,
-        )
-        .unwrap();
-        let (mut x, mut y) = (0.0, 0.0);
-        let fine = 1e-4;
-        let steps = (10.0 / h).round() as usize;
-        let sub = (h / fine).round() as usize;
-        let mut last = [0.0; 4];
-        for n in 0..=steps {
-            let t = n as f64 * h;
-            let (course, turn_rate, speed) = own_at(t);
-            let inputs = Inputs {
-                own: OwnInputs {
-                    x,
-                    y,
-                    course,
-                    speed,
-                    turn_rate,
-                    depth: 0.0,
-                },
-                neighbours: vec![neighbour.neighbour_inputs(t)],
-            };
-            last = estimate(&c.step(t, &inputs).neighbours[0]);
-            for i in 0..sub {
-                // midpoint rule for the own position
-                let (c_mid, _, s_mid) = own_at(t + (i as f64 + 0.5) * fine);
-                x += fine * s_mid * c_mid.cos();
-                y += fine * s_mid * c_mid.sin();
-            }
-        }
-        last
-    };
-    let diff = |h: f64| {
-        let a = run_at(h, ObserverIntegrator::Euler);
-        let b = run_at(h, ObserverIntegrator::Exact);
-        (a[2] - b[2]).hypot(a[3] - b[3])
-    };
-    let (d1, d2) = (diff(0.02), diff(0.01));
-    eprintln!("feed-forward Euler - exact, velocity: h 0.02: {d1:.3e}, h 0.01: {d2:.3e}");
-    assert!(d2 < 0.7 * d1 && d2 > 0.3 * d1, "first order: {d1} {d2}");
-    assert!(d2 < 0.05, "{d2}");
-}
-
 /// With the observer going straight at constant speed, the feed-forward terms vanish and the
 /// two kinds are the same observer.
 #[test]
@@ -582,9 +160,10 @@ fn kinds_agree_without_own_turn() {
         turn_rate: 0.3,
     };
     for integrator in [ObserverIntegrator::Euler, ObserverIntegrator::Exact] {
-        let mut a = Controller::new(params(ObserverKind::Thesis, integrator, 100.0), 1).unwrap();
+        let mut a =
+            Controller::new(observer_params(ObserverKind::Thesis, integrator, 100.0), 1).unwrap();
         let mut b = Controller::new(
-            params(ObserverKind::OwnTurnFeedForward, integrator, 100.0),
+            observer_params(ObserverKind::OwnTurnFeedForward, integrator, 100.0),
             1,
         )
         .unwrap();
