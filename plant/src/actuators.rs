@@ -1,0 +1,59 @@
+//! The actuator model: commands clamped to [-1, 1], fins limited in deflection, then a
+//! first-order lag and a rate limit per actuator (see [`crate::vehicle::ActuatorDynamics`]).
+
+use crate::forces::ActuatorPositions;
+use crate::vehicle::{ActuatorDynamics, VehicleParams};
+
+/// Advances one actuator position by `dt` toward `target`: the exact first-order lag
+/// `p' = (target - p) / tau` over the step, then at most `rate_limit * dt` of change.
+pub fn advance(position: f64, target: f64, dynamics: &ActuatorDynamics, dt: f64) -> f64 {
+    let mut step = if dynamics.time_constant > 0.0 {
+        (target - position) * (1.0 - (-dt / dynamics.time_constant).exp())
+    } else {
+        target - position
+    };
+    if let Some(rate) = dynamics.rate_limit {
+        let max = rate * dt;
+        step = step.clamp(-max, max);
+    }
+    position + step
+}
+
+/// The three actuators of one vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuators {
+    positions: ActuatorPositions,
+}
+
+impl Actuators {
+    /// Actuators starting at the given positions (already within their limits).
+    pub fn new(initial: ActuatorPositions) -> Self {
+        Actuators { positions: initial }
+    }
+
+    /// The current positions.
+    pub fn positions(&self) -> ActuatorPositions {
+        self.positions
+    }
+
+    /// The target a command asks for: each input clamped to [-1, 1], the fins further to the
+    /// deflection limit. Non-finite inputs are the caller's to reject.
+    pub fn target(params: &VehicleParams, command: &ActuatorPositions) -> ActuatorPositions {
+        let fin = params.fin_input_limit();
+        ActuatorPositions {
+            thrust: command.thrust.clamp(-1.0, 1.0),
+            rudder: command.rudder.clamp(-fin, fin),
+            elevator: command.elevator.clamp(-fin, fin),
+        }
+    }
+
+    /// Moves the actuators for `dt` toward what `command` asks for.
+    pub fn step(&mut self, params: &VehicleParams, command: &ActuatorPositions, dt: f64) {
+        let target = Self::target(params, command);
+        let a = &params.actuators;
+        let p = &mut self.positions;
+        p.thrust = advance(p.thrust, target.thrust, &a.thrust, dt);
+        p.rudder = advance(p.rudder, target.rudder, &a.rudder, dt);
+        p.elevator = advance(p.elevator, target.elevator, &a.elevator, dt);
+    }
+}

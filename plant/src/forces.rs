@@ -1,0 +1,175 @@
+//! The forces and moments of (4.1) on one submarine, as pure functions of its state and its
+//! actuator positions. Everything is in the body frame (b1 nose, b2 starboard, b3 belly),
+//! about the centre of mass.
+//!
+//! Signs are those of (4.1) as written. With the fins at the stern (x_f < 0):
+//! u_r > 0 gives F_r along +b2 at the stern, a negative yaw moment, and the boat turns to port;
+//! u_e > 0 gives F_e along +b3 at the stern, a positive (nose-up) pitch moment, and a moving boat
+//! rises.
+
+use crate::vehicle::VehicleParams;
+use rapier3d_f64::glamx::DVec3;
+use std::f64::consts::FRAC_PI_4;
+
+/// The normalised actuator positions the forces see (after clamping, limits and lag).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorPositions {
+    /// u_t in [-1, 1].
+    pub thrust: f64,
+    /// u_r in [-1, 1].
+    pub rudder: f64,
+    /// u_e in [-1, 1].
+    pub elevator: f64,
+}
+
+/// What the forces depend on, all in the body frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyKinematics {
+    /// Velocity of the centre of mass relative to the water, (u, v, w) along b1, b2, b3 (m/s).
+    pub velocity: DVec3,
+    /// Body rates (p, q, r) about b1, b2, b3 (rad/s).
+    pub rates: DVec3,
+    /// The inertial down direction g_z expressed in the body frame (unit vector).
+    pub down: DVec3,
+}
+
+/// A force and a moment about the centre of mass, in the body frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Wrench {
+    /// N.
+    pub force: DVec3,
+    /// N m.
+    pub moment: DVec3,
+}
+
+impl std::ops::Add for Wrench {
+    type Output = Wrench;
+    fn add(self, o: Wrench) -> Wrench {
+        Wrench {
+            force: self.force + o.force,
+            moment: self.moment + o.moment,
+        }
+    }
+}
+
+impl Wrench {
+    /// A force acting at `point` (body frame, from the centre of mass).
+    pub fn at(force: DVec3, point: DVec3) -> Wrench {
+        Wrench {
+            force,
+            moment: point.cross(force),
+        }
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.force.is_finite() && self.moment.is_finite()
+    }
+}
+
+/// Every term of (4.1) plus rotational damping, separately (for tests and logging).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WrenchTerms {
+    /// F_g = m g g_z, at the centre of mass.
+    pub gravity: Wrench,
+    /// F_b = -rho V g g_z, at the centre of buoyancy.
+    pub buoyancy: Wrench,
+    /// F_t = 35 u_t b1, along the axis.
+    pub thrust: Wrench,
+    /// F_d = -sum_i q_i S_i Cd_i b_i, at the centre of mass.
+    pub drag: Wrench,
+    /// F_r = 2 q_1 Sr sin(u_r pi/4) b2, at the fins.
+    pub rudder: Wrench,
+    /// F_e = 2 q_1 Se sin(u_e pi/4) b3, at the fins.
+    pub elevator: Wrench,
+    /// Rotational damping (not in (4.1)).
+    pub damping: Wrench,
+}
+
+impl WrenchTerms {
+    /// The sum of all terms.
+    pub fn total(&self) -> Wrench {
+        self.gravity
+            + self.buoyancy
+            + self.thrust
+            + self.drag
+            + self.rudder
+            + self.elevator
+            + self.damping
+    }
+}
+
+/// Dynamic pressure along one body axis, signed: q_i = rho v_i |v_i| / 2 (never v_i^2).
+pub fn dynamic_pressure(water_density: f64, v: f64) -> f64 {
+    0.5 * water_density * v * v.abs()
+}
+
+/// All terms of (4.1) and the rotational damping for `params` in state `kin` with actuator
+/// positions `act` (taken as given: clamping and limits are the actuator model's job).
+pub fn wrench_terms(
+    params: &VehicleParams,
+    kin: &BodyKinematics,
+    act: &ActuatorPositions,
+) -> WrenchTerms {
+    let rho = params.water_density;
+    let g = params.gravity;
+    let q = DVec3::new(
+        dynamic_pressure(rho, kin.velocity.x),
+        dynamic_pressure(rho, kin.velocity.y),
+        dynamic_pressure(rho, kin.velocity.z),
+    );
+    let [s1, s2, s3] = params.reference_areas;
+    let [cd1, cd2, cd3] = params.drag_coefficients;
+    let fins = DVec3::from_array(params.fin_position);
+    let cb = DVec3::from_array(params.centre_of_buoyancy);
+    // (4.1), term by term.
+    let gravity = Wrench::at(params.mass * g * kin.down, DVec3::ZERO);
+    let buoyancy = Wrench::at(-rho * params.displaced_volume * g * kin.down, cb);
+    let thrust = Wrench::at(DVec3::X * params.max_thrust * act.thrust, DVec3::ZERO);
+    let drag = Wrench::at(
+        -DVec3::new(q.x * s1 * cd1, q.y * s2 * cd2, q.z * s3 * cd3),
+        DVec3::ZERO,
+    );
+    let rudder = Wrench::at(
+        DVec3::Y * 2.0 * q.x * params.rudder_area * (act.rudder * FRAC_PI_4).sin(),
+        fins,
+    );
+    let elevator = Wrench::at(
+        DVec3::Z * 2.0 * q.x * params.elevator_area * (act.elevator * FRAC_PI_4).sin(),
+        fins,
+    );
+    let damping = Wrench {
+        force: DVec3::ZERO,
+        moment: rotational_damping(params, kin.velocity.x, kin.rates),
+    };
+    WrenchTerms {
+        gravity,
+        buoyancy,
+        thrust,
+        drag,
+        rudder,
+        elevator,
+        damping,
+    }
+}
+
+/// The total body wrench: the sum of [`wrench_terms`].
+pub fn body_wrench(
+    params: &VehicleParams,
+    kin: &BodyKinematics,
+    act: &ActuatorPositions,
+) -> Wrench {
+    wrench_terms(params, kin, act).total()
+}
+
+/// Rotational damping moment: tau_i = -(linear_i w_i + speed_i |u| w_i + quadratic_i w_i |w_i|).
+pub fn rotational_damping(params: &VehicleParams, forward_speed: f64, rates: DVec3) -> DVec3 {
+    let d = &params.rotational_damping;
+    let w = rates.to_array();
+    let tau: [f64; 3] = std::array::from_fn(|i| {
+        -(d.linear[i] * w[i]
+            + d.speed[i] * forward_speed.abs() * w[i]
+            + d.quadratic[i] * w[i] * w[i].abs())
+    });
+    DVec3::from_array(tau)
+}

@@ -1,0 +1,490 @@
+//! A fleet of submarines, one rapier3d-f64 dynamic body each, advanced together by one
+//! [`Fleet::step`] at the physics rate.
+//!
+//! Every step the forces of (4.1) ([`crate::forces`]) are recomputed, in the body frame, from
+//! each body's state and actuator positions, and applied as a world-frame force and torque that
+//! rapier holds constant over the step. A body-fixed wrench held constant in the world frame
+//! lags a turning body (a 20 degree heading error in 40 s at full rudder and dt = 0.01 s), so
+//! the wrench is evaluated at the predicted mid-step state instead (explicit midpoint rule): the
+//! attitude `exp(dt/2 omega) q`, the velocity and body rates advanced half a step with the
+//! accelerations at the start of the step. The torque is also corrected for rapier applying it
+//! through the start-of-step world inertia. Weight is one of those forces: the rapier world has
+//! no gravity of its own.
+//!
+//! The rapier world holds no colliders unless a tank is requested ([`crate::tank`]); then each
+//! vehicle gets a capsule of its hull and contacts happen physically.
+
+use crate::actuators::Actuators;
+use crate::forces::{body_wrench, ActuatorPositions, BodyKinematics};
+use crate::state::{attitude_from_euler, VehicleState};
+use crate::tank::{ContactCounts, Tank, TankSpec};
+use crate::vehicle::VehicleParams;
+use rapier3d_f64::glamx::{DQuat, DVec3};
+use rapier3d_f64::prelude::*;
+
+/// Default physics rate: 200 Hz.
+pub const DEFAULT_PHYSICS_DT: f64 = 1.0 / 200.0;
+
+/// Normalised actuator command: thrust u_t, rudder u_r, dive planes (elevator) u_e, each in
+/// [-1, 1] (values outside are clamped). Signs as in (4.1): u_r > 0 turns the boat to port,
+/// u_e > 0 pitches the nose up.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorCommand {
+    /// u_t.
+    pub thrust: f64,
+    /// u_r.
+    pub rudder: f64,
+    /// u_e.
+    pub elevator: f64,
+}
+
+impl From<ActuatorCommand> for ActuatorPositions {
+    fn from(c: ActuatorCommand) -> Self {
+        ActuatorPositions {
+            thrust: c.thrust,
+            rudder: c.rudder,
+            elevator: c.elevator,
+        }
+    }
+}
+
+impl From<ActuatorPositions> for ActuatorCommand {
+    fn from(p: ActuatorPositions) -> Self {
+        ActuatorCommand {
+            thrust: p.thrust,
+            rudder: p.rudder,
+            elevator: p.elevator,
+        }
+    }
+}
+
+/// Where and how a vehicle starts: at rest in rotation, moving `forward_speed` along its nose.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InitialState {
+    /// Centre of mass (m), inertial (z down).
+    pub position: [f64; 3],
+    /// Roll (rad).
+    pub roll: f64,
+    /// Pitch (rad).
+    pub pitch: f64,
+    /// Yaw (rad).
+    pub yaw: f64,
+    /// Speed along b1 (m/s).
+    pub forward_speed: f64,
+}
+
+/// Optional initial motion beyond [`InitialState`]: body-frame velocity and rates.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InitialMotion {
+    /// (u, v, w) along b1, b2, b3 (m/s); replaces `forward_speed`.
+    pub velocity_body: [f64; 3],
+    /// (p, q, r) (rad/s).
+    pub body_rates: [f64; 3],
+}
+
+/// A vehicle whose state became non-finite or ran away. The fleet refuses to step after it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("plant fault: vehicle {vehicle} at t = {time} s: {message}")]
+pub struct PlantFault {
+    /// Index of the vehicle.
+    pub vehicle: usize,
+    /// Time of the step that failed (s): the state was good at this time and bad after the step.
+    pub time: f64,
+    /// The last state that passed the checks.
+    pub last_good: VehicleState,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// A fleet that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// The physics step is not a positive finite number.
+    #[error("physics dt must be positive and finite, got {0}")]
+    BadDt(f64),
+    /// A vehicle's initial state has a non-finite number.
+    #[error("vehicle {0}: initial state is not finite")]
+    BadInitialState(usize),
+    /// A vehicle starts outside the tank.
+    #[error("vehicle {vehicle}: starts outside the tank: {reason}")]
+    OutsideTank {
+        /// Index of the vehicle.
+        vehicle: usize,
+        /// Which boundary.
+        reason: String,
+    },
+    /// The tank description is unusable.
+    #[error("tank: {0}")]
+    BadTank(String),
+}
+
+/// Beyond these a state is a fault, not a result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunawayLimits {
+    /// Largest believable speed (m/s). Default 50 (the boat cruises at 1 to 4 m/s).
+    pub max_speed: f64,
+    /// Largest believable angular rate (rad/s). Default 100.
+    pub max_rate: f64,
+}
+
+impl Default for RunawayLimits {
+    fn default() -> Self {
+        RunawayLimits {
+            max_speed: 50.0,
+            max_rate: 100.0,
+        }
+    }
+}
+
+/// Builds a [`Fleet`]: `FleetBuilder::new(dt).vehicle(params, initial).tank(None).build()`.
+#[derive(Debug, Clone)]
+pub struct FleetBuilder {
+    dt: f64,
+    vehicles: Vec<(VehicleParams, InitialState, Option<InitialMotion>)>,
+    tank: Option<TankSpec>,
+    limits: RunawayLimits,
+}
+
+impl Default for FleetBuilder {
+    fn default() -> Self {
+        Self::new(DEFAULT_PHYSICS_DT)
+    }
+}
+
+impl FleetBuilder {
+    /// A builder for a fleet stepped at `physics_dt` seconds.
+    pub fn new(physics_dt: f64) -> Self {
+        FleetBuilder {
+            dt: physics_dt,
+            vehicles: Vec::new(),
+            tank: None,
+            limits: RunawayLimits::default(),
+        }
+    }
+
+    /// Adds a vehicle.
+    pub fn vehicle(mut self, params: VehicleParams, initial: InitialState) -> Self {
+        self.vehicles.push((params, initial, None));
+        self
+    }
+
+    /// Adds a vehicle with an initial body velocity and body rates.
+    pub fn vehicle_in_motion(
+        mut self,
+        params: VehicleParams,
+        initial: InitialState,
+        motion: InitialMotion,
+    ) -> Self {
+        self.vehicles.push((params, initial, Some(motion)));
+        self
+    }
+
+    /// Puts the fleet in a tank (walls, floor, free surface), or in open water with `None`.
+    pub fn tank(mut self, tank: Option<TankSpec>) -> Self {
+        self.tank = tank;
+        self
+    }
+
+    /// Overrides the runaway limits.
+    pub fn runaway_limits(mut self, limits: RunawayLimits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// Builds the rapier world.
+    pub fn build(self) -> Result<Fleet, BuildError> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(BuildError::BadDt(self.dt));
+        }
+        let mut world = PhysicsWorld::new();
+        // Weight is applied as a force with the rest of (4.1).
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = self.dt;
+        if self.tank.is_none() {
+            // No colliders: nothing for continuous collision detection to do.
+            world.integration_parameters.max_ccd_substeps = 0;
+        }
+        let mut tank = match &self.tank {
+            Some(spec) => Some(Tank::new(spec.clone(), &mut world).map_err(BuildError::BadTank)?),
+            None => None,
+        };
+        let mut vehicles = Vec::with_capacity(self.vehicles.len());
+        for (k, (params, init, motion)) in self.vehicles.into_iter().enumerate() {
+            let attitude = attitude_from_euler(init.roll, init.pitch, init.yaw);
+            let position = DVec3::from_array(init.position);
+            let (velocity_body, rates_body) = match motion {
+                Some(m) => (
+                    DVec3::from_array(m.velocity_body),
+                    DVec3::from_array(m.body_rates),
+                ),
+                None => (DVec3::X * init.forward_speed, DVec3::ZERO),
+            };
+            let finite = position.is_finite()
+                && attitude.is_finite()
+                && velocity_body.is_finite()
+                && rates_body.is_finite();
+            if !finite {
+                return Err(BuildError::BadInitialState(k));
+            }
+            if let Some(t) = &tank {
+                t.check_inside(position, &params)
+                    .map_err(|reason| BuildError::OutsideTank { vehicle: k, reason })?;
+            }
+            let body = RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(position, attitude))
+                .linvel(attitude * velocity_body)
+                .angvel(attitude * rates_body)
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    params.mass,
+                    DVec3::from_array(params.inertia),
+                ))
+                .can_sleep(false)
+                .user_data(k as u128);
+            let handle = world.insert_body(body);
+            if let Some(t) = &mut tank {
+                t.add_vehicle(&mut world, handle, &params, k);
+            }
+            let state = VehicleState::from_motion(
+                position,
+                attitude * velocity_body,
+                attitude,
+                attitude * rates_body,
+            );
+            vehicles.push(Vehicle {
+                params,
+                handle,
+                actuators: Actuators::new(ActuatorPositions::default()),
+                command: ActuatorCommand::default(),
+                last_good: state,
+            });
+        }
+        Ok(Fleet {
+            world,
+            vehicles,
+            dt: self.dt,
+            steps: 0,
+            tank,
+            limits: self.limits,
+            fault: None,
+        })
+    }
+}
+
+#[derive(Debug)]
+struct Vehicle {
+    params: VehicleParams,
+    handle: RigidBodyHandle,
+    actuators: Actuators,
+    command: ActuatorCommand,
+    last_good: VehicleState,
+}
+
+/// N submarines in one rapier world, addressed by index.
+pub struct Fleet {
+    world: PhysicsWorld,
+    vehicles: Vec<Vehicle>,
+    dt: f64,
+    steps: u64,
+    tank: Option<Tank>,
+    limits: RunawayLimits,
+    fault: Option<PlantFault>,
+}
+
+impl Fleet {
+    /// Number of vehicles.
+    pub fn len(&self) -> usize {
+        self.vehicles.len()
+    }
+
+    /// True when the fleet has no vehicles.
+    pub fn is_empty(&self) -> bool {
+        self.vehicles.is_empty()
+    }
+
+    /// The physics step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Simulated time (s): steps taken times dt (counted, not accumulated).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    /// Number of steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The parameters of `vehicle`.
+    pub fn params(&self, vehicle: usize) -> &VehicleParams {
+        &self.vehicles[vehicle].params
+    }
+
+    /// Sets the command `vehicle` follows from the next step on (held until changed).
+    /// Panics if `vehicle` is out of range (a programming error, not user input).
+    pub fn set_command(&mut self, vehicle: usize, cmd: ActuatorCommand) {
+        self.vehicles[vehicle].command = cmd;
+    }
+
+    /// The command last set for `vehicle`.
+    pub fn command(&self, vehicle: usize) -> ActuatorCommand {
+        self.vehicles[vehicle].command
+    }
+
+    /// The actual actuator positions of `vehicle` after clamping, limits and lag.
+    pub fn actuators(&self, vehicle: usize) -> ActuatorCommand {
+        self.vehicles[vehicle].actuators.positions().into()
+    }
+
+    /// The current state of `vehicle`.
+    pub fn state(&self, vehicle: usize) -> VehicleState {
+        let rb = &self.world.bodies[self.vehicles[vehicle].handle];
+        VehicleState::from_motion(rb.translation(), rb.linvel(), *rb.rotation(), rb.angvel())
+    }
+
+    /// The states of all vehicles.
+    pub fn states(&self) -> Vec<VehicleState> {
+        (0..self.len()).map(|k| self.state(k)).collect()
+    }
+
+    /// Contacts counted so far (all zero without a tank).
+    pub fn contacts(&self) -> ContactCounts {
+        self.tank.as_ref().map(Tank::counts).unwrap_or_default()
+    }
+
+    /// The fault that stopped the fleet, if any.
+    pub fn fault(&self) -> Option<&PlantFault> {
+        self.fault.as_ref()
+    }
+
+    /// Advances every vehicle by one physics step. After a fault the fleet stays stopped and
+    /// every further call returns the same fault.
+    // The fault carries the last good state by value, as the API contract says; it is rare.
+    #[allow(clippy::result_large_err)]
+    pub fn step(&mut self) -> Result<(), PlantFault> {
+        if let Some(f) = &self.fault {
+            return Err(f.clone());
+        }
+        let dt = self.dt;
+        let time = self.time();
+        for k in 0..self.vehicles.len() {
+            if let Err(message) = self.apply_forces(k) {
+                return Err(self.record_fault(k, time, message));
+            }
+        }
+        match &mut self.tank {
+            Some(tank) => tank.step(&mut self.world, time + dt),
+            None => self.world.step(),
+        }
+        self.steps += 1;
+        let quarantined: Vec<RigidBodyHandle> = self.world.quarantine().bodies().to_vec();
+        for k in 0..self.vehicles.len() {
+            let state = self.state(k);
+            let handle = self.vehicles[k].handle;
+            let problem = if quarantined.contains(&handle) {
+                Some("rapier quarantined the body: its state became non-finite".to_string())
+            } else {
+                self.runaway(&state)
+            };
+            if let Some(message) = problem {
+                return Err(self.record_fault(k, time, message));
+            }
+            self.vehicles[k].last_good = state;
+        }
+        Ok(())
+    }
+
+    fn record_fault(&mut self, vehicle: usize, time: f64, message: String) -> PlantFault {
+        let fault = PlantFault {
+            vehicle,
+            time,
+            last_good: self.vehicles[vehicle].last_good,
+            message,
+        };
+        self.fault = Some(fault.clone());
+        fault
+    }
+
+    fn runaway(&self, s: &VehicleState) -> Option<String> {
+        if !s.is_finite() {
+            return Some("state became non-finite (NaN or infinite)".to_string());
+        }
+        let speed = DVec3::from_array(s.velocity).length();
+        if speed > self.limits.max_speed {
+            return Some(format!(
+                "speed {speed:.3} m/s exceeds the runaway limit {} m/s",
+                self.limits.max_speed
+            ));
+        }
+        let rate = DVec3::from_array(s.body_rates).length();
+        if rate > self.limits.max_rate {
+            return Some(format!(
+                "angular rate {rate:.3} rad/s exceeds the runaway limit {} rad/s",
+                self.limits.max_rate
+            ));
+        }
+        None
+    }
+
+    /// Computes vehicle `k`'s wrench at the predicted mid-step state and hands it to rapier.
+    fn apply_forces(&mut self, k: usize) -> Result<(), String> {
+        let dt = self.dt;
+        let v = &mut self.vehicles[k];
+        let cmd = v.command;
+        if ![cmd.thrust, cmd.rudder, cmd.elevator]
+            .iter()
+            .all(|x| x.is_finite())
+        {
+            return Err(format!("actuator command is not finite: {cmd:?}"));
+        }
+        let params = &v.params;
+        let target = Actuators::target(params, &cmd.into());
+        // The actuators at mid-step drive the forces; their state advances a full step.
+        let mut half = v.actuators;
+        half.step(params, &target, 0.5 * dt);
+        let act = half.positions();
+        v.actuators.step(params, &target, dt);
+
+        let rb = &self.world.bodies[v.handle];
+        let q0 = *rb.rotation();
+        let vel0 = rb.linvel();
+        let omega0 = rb.angvel();
+        let inertia = DVec3::from_array(params.inertia);
+        let kin0 = kinematics(q0, vel0, omega0);
+        let w0 = body_wrench(params, &kin0, &act);
+        // Predict the mid-step state with the start-of-step accelerations.
+        let alpha_body = (w0.moment - kin0.rates.cross(inertia * kin0.rates)) / inertia;
+        let rates_mid = kin0.rates + 0.5 * dt * alpha_body;
+        let q_mid = (DQuat::from_scaled_axis(0.5 * dt * omega0) * q0).normalize();
+        let vel_mid = vel0 + 0.5 * dt * (q0 * w0.force) / params.mass;
+        let kin_mid = kinematics(q_mid, vel_mid, q_mid * rates_mid);
+        let w = body_wrench(params, &kin_mid, &act);
+        if !w.is_finite() {
+            return Err(format!("force or moment is not finite: {w:?}"));
+        }
+        let force = q_mid * w.force;
+        // rapier turns the torque into d omega / dt = I_world(q0)^-1 torque. Ask for the angular
+        // acceleration the mid-step attitude gives: I_world(q_mid)^-1 q_mid M.
+        let omega_dot = q_mid * (w.moment / inertia);
+        let torque = q0 * (inertia * (q0.inverse() * omega_dot));
+        let rb = &mut self.world.bodies[v.handle];
+        rb.reset_forces(false);
+        rb.reset_torques(false);
+        rb.add_force(force, false);
+        rb.add_torque(torque, false);
+        Ok(())
+    }
+}
+
+/// Body-frame kinematics of a body with attitude `q`, inertial velocity `vel` and inertial
+/// angular velocity `omega`.
+fn kinematics(q: DQuat, vel: DVec3, omega: DVec3) -> BodyKinematics {
+    let inv = q.inverse();
+    BodyKinematics {
+        velocity: inv * vel,
+        rates: inv * omega,
+        down: inv * DVec3::Z,
+    }
+}
