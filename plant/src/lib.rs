@@ -11,9 +11,12 @@
 //! - [`mocap`]: the motion-capture sensor of section 5.2.
 //! - [`virtual_vehicle`]: the scripted movers of section 5.3.1.
 pub mod actuators;
+pub mod autopilot;
 pub mod forces;
+pub mod mocap;
 pub mod particle;
 pub mod state;
 pub mod submarine;
 pub mod tank;
 pub mod vehicle;
+pub mod virtual_vehicle;
