@@ -57,3 +57,41 @@ impl Actuators {
         p.elevator = advance(p.elevator, target.elevator, &a.elevator, dt);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lag_and_rate_limit() {
+        let lag = ActuatorDynamics {
+            rate_limit: None,
+            time_constant: 0.2,
+        };
+        // Exact first-order step response: 1 - exp(-t / tau).
+        let mut p = 0.0;
+        for _ in 0..40 {
+            p = advance(p, 1.0, &lag, 0.005);
+        }
+        assert!((p - (1.0 - (-1.0_f64).exp())).abs() < 1e-12);
+        let rate = ActuatorDynamics {
+            rate_limit: Some(6.7),
+            time_constant: 0.0,
+        };
+        assert!((advance(0.0, 1.0, &rate, 0.01) - 0.067).abs() < 1e-15);
+        assert_eq!(advance(0.0, 0.01, &rate, 0.01), 0.01);
+        let mut params = VehicleParams::albacore();
+        params.actuators.fin_deflection_limit = 30f64.to_radians();
+        let t = Actuators::target(
+            &params,
+            &ActuatorPositions {
+                thrust: 3.0,
+                rudder: -1.0,
+                elevator: 0.5,
+            },
+        );
+        assert_eq!(t.thrust, 1.0);
+        assert!((t.rudder + 30.0 / 45.0).abs() < 1e-12);
+        assert_eq!(t.elevator, 0.5);
+    }
+}

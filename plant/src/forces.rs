@@ -173,3 +173,73 @@ pub fn rotational_damping(params: &VehicleParams, forward_speed: f64, rates: DVe
     });
     DVec3::from_array(tau)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level(velocity: DVec3) -> BodyKinematics {
+        BodyKinematics {
+            velocity,
+            rates: DVec3::ZERO,
+            down: DVec3::Z,
+        }
+    }
+
+    #[test]
+    fn fin_signs_are_those_of_4_1() {
+        let p = VehicleParams::albacore();
+        let kin = level(DVec3::X * 1.3);
+        let rudder = wrench_terms(
+            &p,
+            &kin,
+            &ActuatorPositions {
+                rudder: 0.5,
+                ..Default::default()
+            },
+        )
+        .rudder;
+        // Stern pushed to starboard, nose to port: negative yaw moment.
+        assert!(rudder.force.y > 0.0 && rudder.moment.z < 0.0);
+        let q1 = 0.5 * 998.0 * 1.3 * 1.3;
+        assert!((rudder.force.y - 2.0 * q1 * 0.0019 * (0.5 * FRAC_PI_4).sin()).abs() < 1e-12);
+        assert!((rudder.moment.z - (-0.42 * rudder.force.y)).abs() < 1e-12);
+        let elevator = wrench_terms(
+            &p,
+            &kin,
+            &ActuatorPositions {
+                elevator: 0.5,
+                ..Default::default()
+            },
+        )
+        .elevator;
+        // Stern pushed down (+b3), nose up: positive pitch moment.
+        assert!(elevator.force.z > 0.0 && elevator.moment.y > 0.0);
+    }
+
+    #[test]
+    fn drag_uses_v_abs_v_and_buoyancy_restores() {
+        let p = VehicleParams::albacore();
+        let back = wrench_terms(
+            &p,
+            &level(DVec3::new(-2.0, 0.5, -0.3)),
+            &ActuatorPositions::default(),
+        );
+        assert!(back.drag.force.x > 0.0 && back.drag.force.y < 0.0 && back.drag.force.z > 0.0);
+        assert!((back.drag.force.x - 0.5 * 998.0 * 4.0 * 0.0214 * 0.2).abs() < 1e-12);
+        // Rolled to starboard (g_z has a +b2 component): the moment rolls it back.
+        let roll = 0.2_f64;
+        let kin = BodyKinematics {
+            velocity: DVec3::ZERO,
+            rates: DVec3::ZERO,
+            down: DVec3::new(0.0, roll.sin(), roll.cos()),
+        };
+        let t = wrench_terms(&p, &kin, &ActuatorPositions::default());
+        assert!(t.buoyancy.moment.x < 0.0);
+        let hand = -998.0 * 7.845e-3 * 9.81 * 0.01 * roll.sin();
+        assert!((t.buoyancy.moment.x - hand).abs() < 1e-12);
+        // Gravity and buoyancy net to the 0.38 N lift, upward (against g_z).
+        let net = t.gravity.force + t.buoyancy.force;
+        assert!((net + p.net_lift() * kin.down).length() < 1e-12);
+    }
+}

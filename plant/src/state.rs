@@ -117,3 +117,30 @@ impl VehicleState {
             .all(|x| x.is_finite())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn euler_round_trip_and_course() {
+        for &(r, p, y) in &[(0.1, -0.2, 2.9), (-1.0, 0.7, -3.0), (0.0, 0.0, 0.0)] {
+            let (r2, p2, y2) = euler_from_attitude(attitude_from_euler(r, p, y));
+            assert!(
+                (r - r2).abs() < 1e-12
+                    && (p - p2).abs() < 1e-12
+                    && wrap_angle(y - y2).abs() < 1e-12
+            );
+        }
+        // Nose up is positive pitch: b1 points up (negative z).
+        assert!((attitude_from_euler(0.0, 0.3, 0.0) * DVec3::X).z < 0.0);
+        let q = attitude_from_euler(0.0, 0.0, 1.0);
+        // Moving along y with the nose at yaw 1: course pi/2, sideslip 1 - pi/2.
+        let s =
+            VehicleState::from_motion(DVec3::new(0.0, 0.0, 2.0), DVec3::Y * 2.0, q, DVec3::ZERO);
+        assert!((s.course - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!((s.sideslip - (1.0 - std::f64::consts::FRAC_PI_2)).abs() < 1e-12);
+        assert_eq!((s.speed, s.depth), (2.0, 2.0));
+        assert_eq!(wrap_angle(3.0 * PI), PI);
+    }
+}

@@ -354,6 +354,11 @@ impl Fleet {
         self.tank.as_ref().map(Tank::counts).unwrap_or_default()
     }
 
+    /// Number of colliders in the rapier world: zero without a tank.
+    pub fn collider_count(&self) -> usize {
+        self.world.colliders.len()
+    }
+
     /// The fault that stopped the fleet, if any.
     pub fn fault(&self) -> Option<&PlantFault> {
         self.fault.as_ref()
