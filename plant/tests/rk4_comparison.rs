@@ -44,7 +44,7 @@ fn compare(mut params: VehicleParams, physics_dt: f64) -> Errors {
         q: quat_from_euler(init.roll, init.pitch, init.yaw),
         w: [0.0; 3],
     };
-    let h = 1e-3;
+    let h = 5e-4;
     let ref_per_plant = (physics_dt / h).round() as usize;
     assert!((ref_per_plant as f64 * h - physics_dt).abs() < 1e-12);
     let steps = (60.0 / physics_dt).round() as usize;
@@ -117,4 +117,26 @@ fn plant_matches_rk4_reference_spheroid_inertia() {
     );
     assert!(e.position < 0.02, "position error {} m", e.position);
     assert!(e.heading_deg < 1.0, "heading error {} deg", e.heading_deg);
+}
+
+#[test]
+fn error_is_discretisation_and_halves_with_the_physics_step() {
+    // rapier moves each body with the velocity at the end of each substep (semi-implicit Euler,
+    // first order); the mid-step wrench removes the lag of the forces but not that. So the
+    // difference to RK4 must shrink in proportion to dt: it is discretisation, not a modelling
+    // difference between the plant and the reference.
+    let p = VehicleParams::albacore();
+    let coarse = compare(p.clone(), 1.0 / 100.0);
+    let fine = compare(p.clone(), 1.0 / 200.0);
+    let finer = compare(p, 1.0 / 400.0);
+    println!(
+        "position error: 100 Hz {:.3e} m, 200 Hz {:.3e} m, 400 Hz {:.3e} m; heading: {:.3e}, {:.3e}, {:.3e} deg",
+        coarse.position, fine.position, finer.position, coarse.heading_deg, fine.heading_deg, finer.heading_deg
+    );
+    for (a, b) in [(&coarse, &fine), (&fine, &finer)] {
+        let ratio = a.position / b.position;
+        assert!(ratio > 1.8, "position error ratio {ratio} for halving dt");
+        let ratio = a.heading_deg / b.heading_deg;
+        assert!(ratio > 1.8, "heading error ratio {ratio} for halving dt");
+    }
 }

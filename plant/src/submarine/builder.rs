@@ -1,0 +1,192 @@
+//! Building a [`Fleet`]: vehicles, their initial states, the tank.
+
+use super::{Fleet, RunawayLimits, Vehicle};
+use crate::actuators::Actuators;
+use crate::forces::ActuatorPositions;
+use crate::state::{attitude_from_euler, VehicleState};
+use crate::submarine::{ActuatorCommand, DEFAULT_PHYSICS_DT};
+use crate::tank::{Tank, TankSpec};
+use crate::vehicle::VehicleParams;
+use rapier3d_f64::glamx::DVec3;
+use rapier3d_f64::prelude::*;
+
+/// Where and how a vehicle starts: at rest in rotation, moving `forward_speed` along its nose.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InitialState {
+    /// Centre of mass (m), inertial (z down).
+    pub position: [f64; 3],
+    /// Roll (rad).
+    pub roll: f64,
+    /// Pitch (rad).
+    pub pitch: f64,
+    /// Yaw (rad).
+    pub yaw: f64,
+    /// Speed along b1 (m/s).
+    pub forward_speed: f64,
+}
+
+/// Optional initial motion beyond [`InitialState`]: body-frame velocity and rates.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InitialMotion {
+    /// (u, v, w) along b1, b2, b3 (m/s); replaces `forward_speed`.
+    pub velocity_body: [f64; 3],
+    /// (p, q, r) (rad/s).
+    pub body_rates: [f64; 3],
+}
+
+/// A fleet that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// The physics step is not a positive finite number.
+    #[error("physics dt must be positive and finite, got {0}")]
+    BadDt(f64),
+    /// A vehicle's initial state has a non-finite number.
+    #[error("vehicle {0}: initial state is not finite")]
+    BadInitialState(usize),
+    /// A vehicle starts outside the tank.
+    #[error("vehicle {vehicle}: starts outside the tank: {reason}")]
+    OutsideTank {
+        /// Index of the vehicle.
+        vehicle: usize,
+        /// Which boundary.
+        reason: String,
+    },
+    /// The tank description is unusable.
+    #[error("tank: {0}")]
+    BadTank(String),
+}
+
+/// Builds a [`Fleet`]: `FleetBuilder::new(dt).vehicle(params, initial).tank(None).build()`.
+#[derive(Debug, Clone)]
+pub struct FleetBuilder {
+    dt: f64,
+    vehicles: Vec<(VehicleParams, InitialState, Option<InitialMotion>)>,
+    tank: Option<TankSpec>,
+    limits: RunawayLimits,
+}
+
+impl Default for FleetBuilder {
+    fn default() -> Self {
+        Self::new(DEFAULT_PHYSICS_DT)
+    }
+}
+
+impl FleetBuilder {
+    /// A builder for a fleet stepped at `physics_dt` seconds.
+    pub fn new(physics_dt: f64) -> Self {
+        FleetBuilder {
+            dt: physics_dt,
+            vehicles: Vec::new(),
+            tank: None,
+            limits: RunawayLimits::default(),
+        }
+    }
+
+    /// Adds a vehicle.
+    pub fn vehicle(mut self, params: VehicleParams, initial: InitialState) -> Self {
+        self.vehicles.push((params, initial, None));
+        self
+    }
+
+    /// Adds a vehicle with an initial body velocity and body rates.
+    pub fn vehicle_in_motion(
+        mut self,
+        params: VehicleParams,
+        initial: InitialState,
+        motion: InitialMotion,
+    ) -> Self {
+        self.vehicles.push((params, initial, Some(motion)));
+        self
+    }
+
+    /// Puts the fleet in a tank (walls, floor, free surface), or in open water with `None`.
+    pub fn tank(mut self, tank: Option<TankSpec>) -> Self {
+        self.tank = tank;
+        self
+    }
+
+    /// Overrides the runaway limits.
+    pub fn runaway_limits(mut self, limits: RunawayLimits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// Builds the rapier world.
+    pub fn build(self) -> Result<Fleet, BuildError> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(BuildError::BadDt(self.dt));
+        }
+        let mut world = PhysicsWorld::new();
+        // Weight is applied as a force with the rest of (4.1).
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = self.dt;
+        if self.tank.is_none() {
+            // No colliders: nothing for continuous collision detection to do.
+            world.integration_parameters.max_ccd_substeps = 0;
+        }
+        let mut tank = match &self.tank {
+            Some(spec) => Some(Tank::new(spec.clone(), &mut world).map_err(BuildError::BadTank)?),
+            None => None,
+        };
+        let mut vehicles = Vec::with_capacity(self.vehicles.len());
+        for (k, (params, init, motion)) in self.vehicles.into_iter().enumerate() {
+            let attitude = attitude_from_euler(init.roll, init.pitch, init.yaw);
+            let position = DVec3::from_array(init.position);
+            let (velocity_body, rates_body) = match motion {
+                Some(m) => (
+                    DVec3::from_array(m.velocity_body),
+                    DVec3::from_array(m.body_rates),
+                ),
+                None => (DVec3::X * init.forward_speed, DVec3::ZERO),
+            };
+            let finite = position.is_finite()
+                && attitude.is_finite()
+                && velocity_body.is_finite()
+                && rates_body.is_finite();
+            if !finite {
+                return Err(BuildError::BadInitialState(k));
+            }
+            if let Some(t) = &tank {
+                t.check_inside(position, &params)
+                    .map_err(|reason| BuildError::OutsideTank { vehicle: k, reason })?;
+            }
+            let body = RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(position, attitude))
+                .linvel(attitude * velocity_body)
+                .angvel(attitude * rates_body)
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    params.mass,
+                    DVec3::from_array(params.inertia),
+                ))
+                .can_sleep(false)
+                .user_data(k as u128);
+            let handle = world.insert_body(body);
+            if let Some(t) = &mut tank {
+                t.add_vehicle(&mut world, handle, &params, k);
+            }
+            let state = VehicleState::from_motion(
+                position,
+                attitude * velocity_body,
+                attitude,
+                attitude * rates_body,
+            );
+            vehicles.push(Vehicle {
+                params,
+                handle,
+                actuators: Actuators::new(ActuatorPositions::default()),
+                command: ActuatorCommand::default(),
+                last_good: state,
+            });
+        }
+        Ok(Fleet {
+            world,
+            vehicles,
+            dt: self.dt,
+            steps: 0,
+            tank,
+            limits: self.limits,
+            fault: None,
+        })
+    }
+}
