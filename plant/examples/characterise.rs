@@ -37,6 +37,8 @@ fn main() {
         .vehicle(params.clone(), init)
         .build()
         .unwrap();
+    // Elevator authority grows as u^2: scale the gains from those that work at 1.28 m/s.
+    let schedule = |u: f64| (1.28 / u).powi(2);
     let (kp, ki) = (0.3, 0.05);
     let mut integral = 0.0;
     let dt = fleet.dt();
@@ -63,6 +65,8 @@ fn main() {
     );
     let trim = fleet.actuators(0).elevator;
     for thrust in [0.05, 0.1, 0.2, 0.5, 1.0] {
+        let g = schedule(params.steady_speed(thrust));
+        let (kp, ki) = (kp * g, ki * g);
         for rudder in [0.05, 0.1, 0.2, 0.3, 0.5, 1.0] {
             let mut f = FleetBuilder::new(DEFAULT_PHYSICS_DT)
                 .vehicle(
@@ -90,13 +94,15 @@ fn main() {
             let r = s.yaw_rate;
             println!(
                 "thrust {thrust:4} rudder {rudder:4}: yaw rate {:+.4} rad/s, speed {:.3} m/s, \
-                 radius {:.2} m, sideslip {:+.2} deg, roll {:+.2} deg (depth {:.2}, trim {trim:.3})",
+                 radius {:.2} m, sideslip {:+.2} deg, roll {:+.2} deg, depth {:.2}, elevator {:+.4} \
+                 (straight-line trim at 0.1: {trim:.4})",
                 r,
                 s.speed,
                 s.speed / r.abs(),
                 s.sideslip.to_degrees(),
                 s.roll.to_degrees(),
-                s.depth
+                s.depth,
+                f.actuators(0).elevator
             );
         }
     }

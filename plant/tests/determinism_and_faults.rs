@@ -166,3 +166,11 @@ fn bad_build_inputs_are_errors() {
         .unwrap();
     assert!(e.to_string().contains("vehicle 1"), "{e}");
 }
+
+#[test]
+fn fleet_and_sensors_can_move_between_threads() {
+    fn is_send<T: Send>() {}
+    is_send::<plant::submarine::Fleet>();
+    is_send::<MotionCapture>();
+    is_send::<plant::autopilot::YawRateAutopilot>();
+}
