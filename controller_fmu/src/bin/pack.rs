@@ -1,1 +1,97 @@
-fn main() {}
+//! Build and pack the formation controller FMU.
+//!
+//! ```sh
+//! cargo run --release -p controller_fmu --bin pack [-- --out PATH --max-vehicles N]
+//! ```
+//!
+//! Cargo does not build a package's cdylib for `cargo run --bin` (DESIGN.md), so this runs
+//! `$CARGO build --release -p controller_fmu --lib` itself, into the target directory this
+//! binary was built in, takes `release/libcontroller_fmu.so` from there, generates
+//! `modelDescription.xml` from the same variable table the library uses, and zips the FMU.
+//! Default output: `<target dir>/fmu/FormationController.fmu`, where the target directory is
+//! `$CARGO_TARGET_DIR` when set, else `<workspace>/target`.
+use clap::Parser;
+use controller_fmu::fmi2::{write_fmu, VariableTable, DEFAULT_MAX_VEHICLES, MODEL_IDENTIFIER};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+#[derive(Parser, Debug)]
+#[command(about = "Build the controller library and pack it as an FMI 2.0 co-simulation FMU")]
+struct Args {
+    /// Output .fmu path [default: <target dir>/fmu/FormationController.fmu]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Largest group the FMU serves, the vehicle itself included (M = N - 1 neighbour slots)
+    #[arg(long, default_value_t = DEFAULT_MAX_VEHICLES)]
+    max_vehicles: usize,
+}
+
+fn workspace_root() -> PathBuf {
+    // controller_fmu/ is a direct member of the workspace.
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// `$CARGO_TARGET_DIR` (relative to the workspace when relative), else `<workspace>/target`.
+fn target_dir(root: &Path) -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR").filter(|d| !d.is_empty()) {
+        Some(dir) => root.join(dir),
+        None => root.join("target"),
+    }
+}
+
+fn build_library(root: &Path, target: &Path) -> Result<PathBuf, String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(&cargo)
+        .current_dir(root)
+        .args([
+            "build",
+            "--release",
+            "-p",
+            "controller_fmu",
+            "--lib",
+            "--target-dir",
+        ])
+        .arg(target)
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", cargo.to_string_lossy()))?;
+    if !status.success() {
+        return Err(format!(
+            "cargo build of the controller_fmu library failed ({status})"
+        ));
+    }
+    let library = target.join("release").join("libcontroller_fmu.so");
+    if !library.is_file() {
+        return Err(format!("{} was not built", library.display()));
+    }
+    Ok(library)
+}
+
+fn run(args: Args) -> Result<PathBuf, String> {
+    // Refuse a bad size before spending a build on it.
+    VariableTable::new(args.max_vehicles).map_err(|e| format!("--max-vehicles: {e}"))?;
+    let root = workspace_root();
+    let target = target_dir(&root);
+    let library = build_library(&root, &target)?;
+    let bytes = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let out = args
+        .out
+        .unwrap_or_else(|| target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")));
+    write_fmu(&out, &bytes, args.max_vehicles)?;
+    Ok(std::path::absolute(&out).unwrap_or(out))
+}
+
+fn main() -> ExitCode {
+    match run(Args::parse()) {
+        Ok(path) => {
+            println!("{}", path.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("pack: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

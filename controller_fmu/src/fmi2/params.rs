@@ -1,0 +1,237 @@
+//! The FMU's parameters: each one's FMU name, type, variability, unit and description, and
+//! how it maps onto a field of [`Params`]. The names are the contract of issue 2.
+use super::variables::{Value, VarType};
+use crate::control::{Formation, ObserverIntegrator, ObserverKind, Params};
+
+/// One FMU parameter, i.e. one field of [`Params`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ParamSlot {
+    Formation,
+    UseObserver,
+    ObserverIntegrator,
+    ObserverKind,
+    K,
+    Kp,
+    Omega0,
+    K1,
+    K2,
+    GainSchedule,
+    ScheduleSlope,
+    ScheduleOffset,
+    DepthSetpoint,
+    DepthKp,
+    DepthKi,
+    ElevatorLimit,
+    Thrust,
+    TurnRateLimit,
+}
+
+impl ParamSlot {
+    /// Every parameter, in the order of the variable table.
+    pub const ALL: [ParamSlot; 18] = [
+        Self::Formation,
+        Self::UseObserver,
+        Self::ObserverIntegrator,
+        Self::ObserverKind,
+        Self::K,
+        Self::Kp,
+        Self::Omega0,
+        Self::K1,
+        Self::K2,
+        Self::GainSchedule,
+        Self::ScheduleSlope,
+        Self::ScheduleOffset,
+        Self::DepthSetpoint,
+        Self::DepthKp,
+        Self::DepthKi,
+        Self::ElevatorLimit,
+        Self::Thrust,
+        Self::TurnRateLimit,
+    ];
+
+    /// The FMU variable name (apis.md).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Formation => "formation",
+            Self::UseObserver => "use_observer",
+            Self::ObserverIntegrator => "observer_integrator",
+            Self::ObserverKind => "observer_kind",
+            Self::K => "K",
+            Self::Kp => "Kp",
+            Self::Omega0 => "omega0",
+            Self::K1 => "K1",
+            Self::K2 => "K2",
+            Self::GainSchedule => "gain_schedule",
+            Self::ScheduleSlope => "schedule_slope",
+            Self::ScheduleOffset => "schedule_offset",
+            Self::DepthSetpoint => "depth_setpoint",
+            Self::DepthKp => "depth_kp",
+            Self::DepthKi => "depth_ki",
+            Self::ElevatorLimit => "elevator_limit",
+            Self::Thrust => "thrust",
+            Self::TurnRateLimit => "turn_rate_limit",
+        }
+    }
+
+    pub fn ty(self) -> VarType {
+        match self {
+            Self::Formation | Self::ObserverIntegrator | Self::ObserverKind => VarType::Integer,
+            Self::UseObserver | Self::GainSchedule => VarType::Boolean,
+            _ => VarType::Real,
+        }
+    }
+
+    /// Structural parameters (which law, which observer) are `fixed`: set before
+    /// fmi2ExitInitializationMode only. The real-valued gains are `tunable`: settable between
+    /// steps, applied at the next fmi2DoStep.
+    pub fn tunable(self) -> bool {
+        self.ty() == VarType::Real
+    }
+
+    pub fn unit(self) -> Option<&'static str> {
+        match self {
+            Self::Kp | Self::K1 => Some("1/s"),
+            Self::K2 => Some("1/s2"),
+            Self::Omega0 => Some("rad/m"),
+            Self::DepthSetpoint => Some("m"),
+            Self::DepthKp => Some("1/m"),
+            Self::DepthKi => Some("1/(m.s)"),
+            Self::TurnRateLimit => Some("rad/s"),
+            _ => None,
+        }
+    }
+
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Formation => "1: parallel motion, law (2.2); 2: circular motion, law (2.4)/(4.4)",
+            Self::UseObserver => {
+                "true: relative courses estimated by the observer (3.9), (3.16); false: measured"
+            }
+            Self::ObserverIntegrator => {
+                "1: forward Euler (section 4.3.2); 2: exact discretisation with first-order hold"
+            }
+            Self::ObserverKind => {
+                "1: the thesis's observer (3.9); 2: ours, (3.9) with the own-turn terms fed forward"
+            }
+            Self::K => "formation gain K of (2.2) and (2.4): K < 0 parallel, K > 0 circular",
+            Self::Kp => "turn-rate loop gain Kp of (2.6)",
+            Self::Omega0 => "circle turn rate omega0 per unit speed; radius 1/|omega0|",
+            Self::K1 => "observer gain K1 of (3.9)",
+            Self::K2 => "observer gain K2 of (3.9)",
+            Self::GainSchedule => {
+                "parallel law only: K = schedule_slope |p_theta_hat| + schedule_offset"
+            }
+            Self::ScheduleSlope => "slope a of the gain schedule (section 4.3.2)",
+            Self::ScheduleOffset => "offset b of the gain schedule (section 4.3.2)",
+            Self::DepthSetpoint => "depth setpoint, positive down",
+            Self::DepthKp => "proportional gain of the depth PI on (depth - depth_setpoint)",
+            Self::DepthKi => "integral gain of the depth PI on (depth - depth_setpoint)",
+            Self::ElevatorLimit => "limit of |elevator_cmd| (normalised, at most 1)",
+            Self::Thrust => "constant thrust command u_t in [0, 1]",
+            Self::TurnRateLimit => "limit of |turn_rate_cmd|",
+        }
+    }
+
+    /// The parameter's value in `params`.
+    pub fn get(self, params: &Params) -> Value {
+        match self {
+            Self::Formation => Value::Integer(params.formation as i32),
+            Self::UseObserver => Value::Boolean(params.use_observer),
+            Self::ObserverIntegrator => Value::Integer(params.observer_integrator as i32),
+            Self::ObserverKind => Value::Integer(params.observer_kind as i32),
+            Self::K => Value::Real(params.k),
+            Self::Kp => Value::Real(params.kp),
+            Self::Omega0 => Value::Real(params.omega0),
+            Self::K1 => Value::Real(params.k1),
+            Self::K2 => Value::Real(params.k2),
+            Self::GainSchedule => Value::Boolean(params.gain_schedule),
+            Self::ScheduleSlope => Value::Real(params.schedule_slope),
+            Self::ScheduleOffset => Value::Real(params.schedule_offset),
+            Self::DepthSetpoint => Value::Real(params.depth_setpoint),
+            Self::DepthKp => Value::Real(params.depth_kp),
+            Self::DepthKi => Value::Real(params.depth_ki),
+            Self::ElevatorLimit => Value::Real(params.elevator_limit),
+            Self::Thrust => Value::Real(params.thrust),
+            Self::TurnRateLimit => Value::Real(params.turn_rate_limit),
+        }
+    }
+
+    /// Store `value` in `params`. The caller has checked the type; this refuses integer codes
+    /// that name no formation, integrator or observer kind. Range checks of the reals are
+    /// [`Params::validate`]'s.
+    pub fn set(self, params: &mut Params, value: Value) -> Result<(), String> {
+        let name = self.name();
+        match (self, value) {
+            (Self::Formation, Value::Integer(code)) => {
+                params.formation = match code {
+                    1 => Formation::Parallel,
+                    2 => Formation::Circular,
+                    _ => return Err(bad_code(name, code, "1 (parallel) or 2 (circular)")),
+                }
+            }
+            (Self::ObserverIntegrator, Value::Integer(code)) => {
+                params.observer_integrator = match code {
+                    1 => ObserverIntegrator::Euler,
+                    2 => ObserverIntegrator::Exact,
+                    _ => return Err(bad_code(name, code, "1 (Euler) or 2 (exact)")),
+                }
+            }
+            (Self::ObserverKind, Value::Integer(code)) => {
+                params.observer_kind = match code {
+                    1 => ObserverKind::Thesis,
+                    2 => ObserverKind::OwnTurnFeedForward,
+                    _ => {
+                        return Err(bad_code(
+                            name,
+                            code,
+                            "1 (thesis) or 2 (own-turn feed-forward)",
+                        ))
+                    }
+                }
+            }
+            (Self::UseObserver, Value::Boolean(on)) => params.use_observer = on,
+            (Self::GainSchedule, Value::Boolean(on)) => params.gain_schedule = on,
+            (slot, Value::Real(x)) if slot.real_field(params).is_some() => {
+                if let Some(field) = slot.real_field(params) {
+                    *field = x;
+                }
+            }
+            (slot, value) => {
+                return Err(format!(
+                    "{} is {}, not {}",
+                    slot.name(),
+                    slot.ty().name(),
+                    value.ty().name()
+                ))
+            }
+        }
+        Ok(())
+    }
+
+    fn real_field(self, params: &mut Params) -> Option<&mut f64> {
+        Some(match self {
+            Self::K => &mut params.k,
+            Self::Kp => &mut params.kp,
+            Self::Omega0 => &mut params.omega0,
+            Self::K1 => &mut params.k1,
+            Self::K2 => &mut params.k2,
+            Self::ScheduleSlope => &mut params.schedule_slope,
+            Self::ScheduleOffset => &mut params.schedule_offset,
+            Self::DepthSetpoint => &mut params.depth_setpoint,
+            Self::DepthKp => &mut params.depth_kp,
+            Self::DepthKi => &mut params.depth_ki,
+            Self::ElevatorLimit => &mut params.elevator_limit,
+            Self::Thrust => &mut params.thrust,
+            Self::TurnRateLimit => &mut params.turn_rate_limit,
+            Self::Formation
+            | Self::UseObserver
+            | Self::ObserverIntegrator
+            | Self::ObserverKind
+            | Self::GainSchedule => return None,
+        })
+    }
+}
+
+fn bad_code(name: &str, code: i32, allowed: &str) -> String {
+    format!("{name} = {code} is not allowed; use {allowed}")
+}
