@@ -368,3 +368,20 @@ pub fn c_str(p: *const c_char) -> String {
     // SAFETY: the FMU's static strings.
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
+
+/// The outputs in the FMU's output order (apis.md): the six scalars, then per neighbour
+/// rel_course, est_x, est_y, est_s, est_v.
+pub fn flatten(o: &controller_fmu::control::Outputs) -> Vec<f64> {
+    let mut v = vec![
+        o.turn_rate_cmd,
+        o.steer_cmd,
+        o.elevator_cmd,
+        o.thrust_cmd,
+        o.order_estimate,
+        o.k_effective,
+    ];
+    for n in &o.neighbours {
+        v.extend([n.rel_course, n.est_x, n.est_y, n.est_s, n.est_v]);
+    }
+    v
+}
