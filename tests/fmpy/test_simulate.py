@@ -153,6 +153,11 @@ def sim_feedthrough_input(tmp_path) -> Path:
     return path
 
 
+def test_feedthrough_passes_fmpy_validate(sim_feedthrough):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(str(sim_feedthrough)) == []
+
+
 def test_feedthrough_default_experiment(sim_feedthrough, sim_feedthrough_input, tmp_path):
     reference, worst = _compare(sim_feedthrough, tmp_path, input_file=sim_feedthrough_input)
     # The DefaultExperiment: 0 to 2 every 0.1, plus the input events (the FMU can vary its step).
