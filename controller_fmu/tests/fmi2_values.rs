@@ -114,6 +114,7 @@ fn wrong_type_is_refused_naming_the_variable() {
 fn fixed_parameters_and_outputs_cannot_be_set_in_step_mode() {
     let mut fmu = Fmu::new();
     assert_eq!(fmu.set_integer(&[vr("formation")], &[2]), fmi2Status::OK);
+    assert_eq!(fmu.set_real(&[vr("K")], &[1.0]), fmi2Status::OK);
     assert_eq!(
         fmu.set_boolean(&[vr("use_observer")], &[true]),
         fmi2Status::OK
@@ -241,4 +242,39 @@ fn every_input_round_trips_through_its_own_value_reference() {
     let got = fmu.get_boolean(&all).unwrap();
     let expected: Vec<bool> = (1..=15).map(|j| [2, 5, 15].contains(&j)).collect();
     assert_eq!(got, expected);
+}
+
+#[test]
+fn doubtful_parameters_give_warnings() {
+    let mut fmu = Fmu::new();
+    assert_eq!(fmu.set_integer(&[vr("formation")], &[2]), fmi2Status::OK);
+    fmu.setup(0.0);
+    fmu.enter_init();
+    // Circular with the default K = -1: legal, but Theorem 2 needs K > 0.
+    assert_eq!(fmu.exit_init(), fmi2Status::Warning);
+    let log = fmu.log();
+    assert!(
+        log.iter().any(|l| l.status == fmi2Status::Warning.0
+            && l.category == "logStatusWarning"
+            && l.message.contains("fmi2ExitInitializationMode")
+            && l.message.contains("K > 0")),
+        "{log:?}"
+    );
+    // Fixing K between steps silences it; setting it back warns at the step that applies it.
+    assert_eq!(fmu.set_real(&[vr("K")], &[1.0]), fmi2Status::OK);
+    assert_eq!(fmu.do_step(0.0, 0.05), fmi2Status::OK);
+    assert_eq!(fmu.set_real(&[vr("K")], &[-0.5]), fmi2Status::OK);
+    assert_eq!(fmu.do_step(0.05, 0.05), fmi2Status::Warning);
+    let messages = fmu.messages();
+    assert!(
+        messages
+            .iter()
+            .any(|m| m.contains("fmi2DoStep at t = 0.05") && m.contains("K = -0.5")),
+        "{messages:?}"
+    );
+    assert_eq!(
+        fmu.do_step(0.1, 0.05),
+        fmi2Status::OK,
+        "warned once per change"
+    );
 }

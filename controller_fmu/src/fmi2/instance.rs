@@ -98,12 +98,18 @@ impl Instance {
         Ok(fmi2Status::OK)
     }
 
-    /// Make the controller from the parameters set so far; log its warnings.
+    /// Make the controller from the parameters set so far; log the doubtful ones
+    /// ([`crate::control::Params::warnings`]) as warnings and return fmi2Warning then.
     pub fn exit_initialization_mode(&mut self) -> CallResult {
         let params = self.values.params.clone();
+        let warnings = params.warnings();
         let controller = Controller::new(params, self.table.neighbours())
             .map_err(|e| format!("parameter {}: {}", e.name, e.message))?;
         self.controller = Some(controller);
+        for w in &warnings {
+            self.log
+                .warning(&format!("fmi2ExitInitializationMode: {w}"));
+        }
         self.state = MachineState::StepComplete;
         self.time = self.start_time;
         self.log.event(&format!(
@@ -111,7 +117,11 @@ impl Instance {
             self.table.neighbours(),
             self.time
         ));
-        Ok(fmi2Status::OK)
+        Ok(if warnings.is_empty() {
+            fmi2Status::OK
+        } else {
+            fmi2Status::Warning
+        })
     }
 
     pub fn terminate(&mut self) -> CallResult {
@@ -208,10 +218,18 @@ impl Instance {
         let Some(controller) = self.controller.as_mut() else {
             return Err("no controller (internal error)".into());
         };
+        let mut status = fmi2Status::OK;
         if controller.params() != &self.values.params {
+            let before = controller.params().warnings();
             controller
                 .set_params(self.values.params.clone())
                 .map_err(|e| format!("parameter {} refused: {}", e.name, e.message))?;
+            for w in self.values.params.warnings() {
+                if !before.contains(&w) {
+                    self.log.warning(&format!("fmi2DoStep at t = {t}: {w}"));
+                    status = fmi2Status::Warning;
+                }
+            }
         }
         let outputs = controller.step(t, &self.values.inputs);
         if outputs.neighbours.len() != self.table.neighbours() {
@@ -243,7 +261,7 @@ impl Instance {
         }
         self.values = candidate;
         self.time = t + h;
-        Ok(fmi2Status::OK)
+        Ok(status)
     }
 
     pub fn real_status(&self, kind: fmi2StatusKind) -> CallResult<f64> {
