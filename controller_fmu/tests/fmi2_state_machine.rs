@@ -44,6 +44,8 @@ fn cases() -> Vec<Case> {
     const GET: &[S] = &[Init, StepComplete, Terminated];
     const SET: &[S] = &[Instantiated, Init, StepComplete];
     const STATUS: &[S] = &[StepComplete, Terminated];
+    // SAFETY (every unsafe block below): `f.c` is a live instance; NULL arrays are passed
+    // only with zero lengths, and out-pointers point to locals.
     vec![
         ("fmi2SetDebugLogging", ALL, true, |f| unsafe {
             fmi2::fmi2SetDebugLogging(f.c, fmi2True, 0, std::ptr::null())

@@ -4,7 +4,8 @@ the project's cargo binaries.
 The FMUs live in `<target dir>/fmu/`, where the target directory is `$CARGO_TARGET_DIR`
 when set (relative paths taken from the repository root), else `<repo>/target`: the place
 `cargo run --release -p controller_fmu --bin pack` writes to. scripts/test.sh packs before
-running pytest; a test packs only when the FMU is missing.
+running pytest; a test packs only when the FMU is missing or older than a source file of
+controller_fmu (a stale FMU would be compared against a fresh control_replay).
 """
 
 import os
@@ -52,11 +53,16 @@ def fmu_dir() -> Path:
     return target_dir() / "fmu"
 
 
+def newest_source() -> float:
+    sources = (REPO_ROOT / "controller_fmu" / "src").rglob("*.rs")
+    return max(p.stat().st_mtime for p in sources)
+
+
 @pytest.fixture(scope="session")
 def controller_fmu(fmu_dir) -> Path:
-    """The default FormationController.fmu (groups of 16), packed only when missing."""
+    """The default FormationController.fmu (groups of 16), packed only when missing or stale."""
     path = fmu_dir / "FormationController.fmu"
-    if not path.is_file():
+    if not path.is_file() or path.stat().st_mtime < newest_source():
         run_cargo_bin("controller_fmu", "pack")
     assert path.is_file(), f"pack did not write {path}"
     return path

@@ -150,7 +150,7 @@ def test_model_description_as_fmpy_reads_it(controller_fmu):
     vrs = [v.valueReference for v in md.modelVariables]
     assert len(set(vrs)) == len(vrs), "value references must be unique (fmpy does not check)"
     assert "nbr[15].est_v" in names and "nbr[16].x" not in names
-    assert md.defaultExperiment.stepSize == "0.05" or float(md.defaultExperiment.stepSize) == 0.05
+    assert float(md.defaultExperiment.stepSize) == 0.05
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -340,7 +340,8 @@ def test_misuse_returns_errors_and_never_crashes(controller_fmu):
     # After all that the instance runs normally.
     outputs = [s.step(n, scene(n * H)) for n in range(10)]
     assert all(math.isfinite(x) for row in outputs for x in row)
-    assert s.slave.getBooleanStatus(fmi2Terminated) is False or s.slave.getBooleanStatus(fmi2Terminated) == 0
+    assert s.slave.getBooleanStatus(fmi2Terminated) == 0
+    assert s.slave.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(10 * H, abs=1e-12)
     s.slave.terminate()
     refused(lambda: s.slave.doStep(10 * H, H), "fmi2DoStep: illegal call sequence", "terminated")
     s.slave.reset()
