@@ -49,7 +49,7 @@ def input_names(m=M):
 
 def scene(t):
     """Own vehicle on a circle with varying speed and depth; neighbour 1 straight and always
-    tracked; neighbour 2 circling and lost for 3.9 <= t < 5.2; the others absent."""
+    tracked; neighbour 2 circling and lost for 3.95 <= t < 5.25; the others absent."""
     row = {
         "x": 2.5 * math.sin(0.25 * t),
         "y": 2.5 * (1.0 - math.cos(0.25 * t)),
@@ -64,7 +64,7 @@ def scene(t):
         "nbr[2].x": -3.0 + 2.0 * math.cos(0.3 * t),
         "nbr[2].y": 1.0 + 2.0 * math.sin(0.3 * t),
         "nbr[2].course": 0.3 * t + math.pi / 2,
-        "nbr[2].valid": not (3.9 <= t < 5.2),
+        "nbr[2].valid": not (3.95 <= t < 5.25),
     }
     for j in range(3, M + 1):
         row.update({f"nbr[{j}].x": 0.0, f"nbr[{j}].y": 0.0, f"nbr[{j}].course": 0.0, f"nbr[{j}].valid": False})
@@ -169,7 +169,10 @@ def test_simulate_fmu_equals_the_rust_controller(controller_fmu, cargo_bin, tmp_
     )
     expected = replay(cargo_bin, tmp_path, signals, params)
     assert len(result) == len(expected["time"]), "same communication points (events included)"
-    assert len(result) > STOP / H, "the validity switch and the K step add event steps"
+    # The validity switches at the table times 4.03 and 5.33 and the K step at 5.98 are off
+    # the 0.05 s grid: fmpy steps to each of them in addition to the regular points.
+    events = 3 if gain_column else 2
+    assert len(result) == round(STOP / H) + 1 + events
     np.testing.assert_allclose(result["time"], expected["time"], rtol=0, atol=1e-12)
     for name in output_names():
         np.testing.assert_allclose(result[name], expected[name], rtol=0, atol=1e-12, err_msg=name)
