@@ -2,7 +2,9 @@
 //!
 //! - [`fmu`]: the importer (unpack, modelDescription.xml, dlopen, the safe instance API);
 //! - [`simulate`]: `harness simulate`, one FMU the way fmpy's `simulate_fmu` does it;
-//! - [`info`]: `harness info`, what an FMU declares.
+//! - [`info`]: `harness info`, what an FMU declares;
+//! - [`crash`]: the handler that reports an FMU crashing the process as that FMU's error.
+pub mod crash;
 pub mod fmu;
 pub mod info;
 pub mod simulate;

@@ -1,5 +1,8 @@
 //! `harness`: the command line. Only the clap definition and the dispatch live here; each
 //! subcommand is a module of the library.
+//!
+//! Exit status: 0 success, 1 an error (named on stderr), 2 a command line mistake, 3 an FMU
+//! crashed the process ([`harness::crash`]).
 
 use std::process::ExitCode;
 
@@ -21,6 +24,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    harness::crash::install();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Info(args) => harness::info::run(args),

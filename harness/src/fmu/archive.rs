@@ -18,9 +18,7 @@ pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
         path: path.to_owned(),
         message,
     };
-    let file = File::open(path).map_err(|e| fail(format!("cannot open the FMU: {e}")))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| fail(format!("not an FMU: cannot read it as a zip archive ({e})")))?;
+    let mut zip = open_zip(path)?;
 
     let mut entries = Vec::with_capacity(zip.len());
     for i in 0..zip.len() {
@@ -75,9 +73,7 @@ pub fn read_model_description(path: &Path) -> Result<(String, Vec<String>), FmuE
         path: path.to_owned(),
         message,
     };
-    let file = File::open(path).map_err(|e| fail(format!("cannot open the FMU: {e}")))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| fail(format!("not an FMU: cannot read it as a zip archive ({e})")))?;
+    let mut zip = open_zip(path)?;
     let mut platforms: Vec<String> = zip
         .file_names()
         .filter_map(|n| {
@@ -92,12 +88,48 @@ pub fn read_model_description(path: &Path) -> Result<(String, Vec<String>), FmuE
     let mut entry = zip
         .by_name("modelDescription.xml")
         .map_err(|_| fail("the archive has no modelDescription.xml at its top level".into()))?;
-    let mut xml = String::new();
-    io::Read::read_to_string(&mut entry, &mut xml).map_err(|e| FmuError::ModelDescription {
+    let md_error = |message: String| FmuError::ModelDescription {
         path: path.to_owned(),
-        message: format!("cannot read it as UTF-8 text: {e}"),
-    })?;
+        message,
+    };
+    let mut bytes = Vec::new();
+    io::Read::read_to_end(&mut entry, &mut bytes)
+        .map_err(|e| md_error(format!("cannot read it from the archive: {e}")))?;
+    let xml = super::model_description::decode(&bytes).map_err(md_error)?;
     Ok((xml, platforms))
+}
+
+/// Open `path` as a zip archive; the error says what the file is instead (missing, empty,
+/// a truncated or damaged archive, not an archive at all).
+fn open_zip(path: &Path) -> Result<zip::ZipArchive<File>, FmuError> {
+    let fail = |message: String| FmuError::Archive {
+        path: path.to_owned(),
+        message,
+    };
+    let mut file = File::open(path).map_err(|e| fail(format!("cannot open the FMU: {e}")))?;
+    let length = file
+        .metadata()
+        .map_err(|e| fail(format!("cannot open the FMU: {e}")))?
+        .len();
+    if file.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err(fail(
+            "it is a directory; give the .fmu file (a zip archive)".into(),
+        ));
+    }
+    if length == 0 {
+        return Err(fail("not an FMU: the file is empty (0 bytes)".into()));
+    }
+    let mut magic = [0u8; 4];
+    let starts_like_zip =
+        io::Read::read_exact(&mut file, &mut magic).is_ok() && magic == *b"PK\x03\x04";
+    io::Seek::rewind(&mut file).map_err(|e| fail(format!("cannot read the FMU: {e}")))?;
+    zip::ZipArchive::new(file).map_err(|e| {
+        fail(if starts_like_zip {
+            format!("the zip archive is truncated or damaged ({length} bytes; {e})")
+        } else {
+            format!("not an FMU: cannot read it as a zip archive ({e})")
+        })
+    })
 }
 
 /// The relative path an entry name stands for, or why it is refused.

@@ -97,7 +97,7 @@ impl Library {
                 libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_LOCAL,
             )
         }
-        .map_err(|e| LoadError::Open(e.to_string()))?
+        .map_err(|e| LoadError::Open(explain_load_error(path, e.to_string())))?
         .into();
         #[cfg(not(unix))]
         // SAFETY: as above.
@@ -125,6 +125,91 @@ impl Library {
     }
 }
 
+/// The `dlopen` error, with what the file's header says it is when that explains it: not an
+/// ELF file (a Windows DLL, a macOS library, text), an ELF of another word size or machine,
+/// an executable or object file instead of a shared object.
+fn explain_load_error(path: &Path, error: String) -> String {
+    let mut header = [0u8; 20];
+    let read = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read(&mut f, &mut header))
+        .unwrap_or(0);
+    match describe_binary(&header[..read]) {
+        Some(what) => format!("{error} ({what})"),
+        None => error,
+    }
+}
+
+/// What an FMU binary is when it cannot be this platform's shared library, from its first
+/// 20 bytes; `None` when the header looks right (the error is elsewhere, e.g. a dependency).
+fn describe_binary(header: &[u8]) -> Option<String> {
+    const ELF: &[u8] = b"\x7fELF";
+    if !header.starts_with(ELF) {
+        let what = if header.starts_with(b"MZ") {
+            "a Windows DLL"
+        } else if [
+            &[0xCF, 0xFA, 0xED, 0xFE][..],
+            &[0xCE, 0xFA, 0xED, 0xFE],
+            &[0xCA, 0xFE, 0xBA, 0xBE],
+        ]
+        .iter()
+        .any(|magic| header.starts_with(magic))
+        {
+            "a macOS Mach-O library"
+        } else if header.is_empty() {
+            "an empty file"
+        } else {
+            "not an ELF file at all"
+        };
+        return Some(format!(
+            "the file is {what}; binaries/{} needs an ELF shared object",
+            super::PLATFORM
+        ));
+    }
+    if header.len() < 20 {
+        return Some("the ELF header is truncated".into());
+    }
+    if header[4] != 2 {
+        return Some(format!(
+            "it is a {}-bit ELF; this harness is 64-bit",
+            if header[4] == 1 { "32" } else { "?" }
+        ));
+    }
+    if header[5] != 1 {
+        return Some("it is a big-endian ELF; this machine is little-endian".into());
+    }
+    let e_type = u16::from_le_bytes([header[16], header[17]]);
+    let e_machine = u16::from_le_bytes([header[18], header[19]]);
+    let machine = |m: u16| match m {
+        3 => "x86 (i386)".to_owned(),
+        40 => "32-bit ARM".to_owned(),
+        62 => "x86_64".to_owned(),
+        183 => "aarch64".to_owned(),
+        243 => "RISC-V".to_owned(),
+        other => format!("machine {other}"),
+    };
+    let ours: u16 = if cfg!(target_arch = "x86_64") {
+        62
+    } else if cfg!(target_arch = "aarch64") {
+        183
+    } else {
+        e_machine
+    };
+    if e_machine != ours {
+        return Some(format!(
+            "it is an ELF for {}; this harness runs on {}",
+            machine(e_machine),
+            machine(ours)
+        ));
+    }
+    match e_type {
+        1 => Some("it is a relocatable object file (.o), not a shared object".into()),
+        2 => Some("it is an executable, not a shared object".into()),
+        3 => None,
+        4 => Some("it is a core dump, not a shared object".into()),
+        other => Some(format!("its ELF type is {other}, not a shared object (3)")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,5 +221,31 @@ mod tests {
         ours.sort_unstable();
         standard.sort_unstable();
         assert_eq!(ours, standard);
+    }
+
+    #[test]
+    fn binary_headers_are_described() {
+        let elf = |class: u8, e_type: u16, machine: u16| {
+            let mut h = vec![0x7f, b'E', b'L', b'F', class, 1, 1, 0];
+            h.extend([0; 8]);
+            h.extend(e_type.to_le_bytes());
+            h.extend(machine.to_le_bytes());
+            h
+        };
+        let here = if cfg!(target_arch = "aarch64") {
+            183
+        } else {
+            62
+        };
+        assert_eq!(describe_binary(&elf(2, 3, here)), None);
+        let describe = |h: &[u8]| describe_binary(h).unwrap();
+        assert!(describe(&elf(1, 3, here)).contains("32-bit ELF"));
+        assert!(describe(&elf(2, 1, here)).contains("relocatable object"));
+        assert!(describe(&elf(2, 2, here)).contains("an executable"));
+        assert!(describe(&elf(2, 3, 243)).contains("ELF for RISC-V"));
+        assert!(describe(b"MZ\x90\x00").contains("Windows DLL"));
+        assert!(describe(&[0xCF, 0xFA, 0xED, 0xFE]).contains("Mach-O"));
+        assert!(describe(b"hello").contains("not an ELF file"));
+        assert!(describe(b"\x7fELF\x02").contains("truncated"));
     }
 }

@@ -47,6 +47,8 @@ pub(crate) struct Shared {
     pub resource_uri: CString,
     pub types_platform: String,
     pub version: String,
+    /// Removes `dir` if an FMU crashes the process (dropped before `dir`).
+    pub _crash_cleanup: crate::crash::DirRegistration,
     pub dir: TempDir,
 }
 
@@ -66,7 +68,7 @@ impl Fmu {
         };
         let xml = std::fs::read(dir.path().join("modelDescription.xml"))
             .map_err(|e| md_error(format!("cannot read it: {e}")))?;
-        let xml = String::from_utf8(xml).map_err(|e| md_error(format!("not UTF-8: {e}")))?;
+        let xml = model_description::decode(&xml).map_err(md_error)?;
         let model_description = model_description::parse(&xml).map_err(md_error)?;
         let guid = CString::new(model_description.guid.clone())
             .map_err(|_| md_error("the guid contains NUL".into()))?;
@@ -82,11 +84,23 @@ impl Fmu {
         };
         let library_path = dir.path().join(&library_name);
         if !library_path.is_file() {
-            return Err(library_error(format!(
-                "there is no such file in the FMU (it has binaries for: {})",
-                platforms(dir.path())
-            )));
+            let libraries = libraries(&dir.path().join("binaries").join(PLATFORM));
+            return Err(library_error(if libraries.is_empty() {
+                format!(
+                    "there is no such file in the FMU (it has binaries for: {})",
+                    platforms(dir.path())
+                )
+            } else {
+                format!(
+                    "there is no such file in the FMU, but binaries/{PLATFORM} has {}: the modelIdentifier {:?} of <CoSimulation> in modelDescription.xml must be the library's file name without .so",
+                    libraries.join(", "),
+                    model_description.co_simulation.model_identifier
+                )
+            }));
         }
+        let crash_cleanup = crate::crash::DirRegistration::new(dir.path());
+        let site = crate::crash::CallSite::new(path.display().to_string());
+        let loading = site.enter("dlopen (the library's initialisers)", f64::NAN);
         let library = Library::load(&library_path).map_err(|e| match e {
             LoadError::Open(message) => library_error(format!("cannot load it: {message}")),
             LoadError::Missing(symbols) => FmuError::MissingSymbols {
@@ -95,13 +109,17 @@ impl Fmu {
                 symbols,
             },
         })?;
-        // SAFETY: both functions take no arguments and return static NUL-terminated strings
-        // (or NULL, which is handled).
-        let (types_platform, version) = unsafe {
-            (
-                text((library.functions.get_types_platform)()),
-                text((library.functions.get_version)()),
-            )
+        drop(loading);
+        let (types_platform, version) = {
+            let _querying = site.enter("fmi2GetTypesPlatform or fmi2GetVersion", f64::NAN);
+            // SAFETY: both functions take no arguments and return static NUL-terminated
+            // strings (or NULL, which is handled).
+            unsafe {
+                (
+                    text((library.functions.get_types_platform)()),
+                    text((library.functions.get_version)()),
+                )
+            }
         };
         if types_platform != fmi2TypesPlatform {
             return Err(library_error(format!(
@@ -124,6 +142,7 @@ impl Fmu {
                 resource_uri,
                 types_platform,
                 version,
+                _crash_cleanup: crash_cleanup,
                 dir,
             }),
         })
@@ -186,6 +205,19 @@ pub(crate) unsafe fn text(s: *const std::ffi::c_char) -> String {
         // SAFETY: non-null and NUL-terminated by the caller's contract.
         unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
     }
+}
+
+/// The shared libraries (`*.so`) in `dir`, sorted.
+fn libraries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".so"))
+        .collect();
+    names.sort();
+    names
 }
 
 /// The platforms an unpacked FMU has binaries for.

@@ -1,8 +1,10 @@
 //! The `harness simulate` command line: fmpy's and fmusim's option names.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use super::{read_signals, simulate, SimulateError, SimulationOptions, SimulationResult};
+use super::{
+    read_signals, simulate_into, CsvRows, SimulateError, SimulationOptions, SimulationResult,
+};
 use crate::fmu::Fmu;
 
 /// Arguments of `harness simulate`, named like fmpy's and fmusim's options.
@@ -50,7 +52,8 @@ fn split_start_value(text: &str) -> Result<(String, String), String> {
     }
 }
 
-/// Run `harness simulate`: write the CSV (also what was recorded before an FMU failure).
+/// Run `harness simulate`: write the CSV row by row (so what was recorded before an FMU
+/// failure or crash is on disk), then report a failure naming the FMU and the time.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let start_values = args
         .start_values
@@ -74,47 +77,54 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         debug_logging: args.debug_logging,
     };
     let fmu = Fmu::open(&args.fmu)?;
-    let (result, failure) = match simulate(&fmu, &options) {
-        Ok(result) => (result, None),
-        Err(SimulateError::Fmu {
-            time,
-            partial,
-            source,
-        }) => (
-            *partial,
-            Some(anyhow::anyhow!(
-                "{}: simulation stopped at t = {time}: {source}",
-                args.fmu.display()
-            )),
-        ),
-        Err(SimulateError::Setup(message)) => {
-            return Err(anyhow::anyhow!("{}: {message}", args.fmu.display()))
+    // Each row goes to disk as it is recorded, so a crashing FMU loses nothing written.
+    let outcome = match &args.output_file {
+        Some(path) => {
+            let owned = path.clone();
+            let mut rows = CsvRows::create_on_first_row(move || {
+                std::fs::File::create(&owned).map(std::io::BufWriter::new)
+            });
+            let outcome = simulate_into(&fmu, &options, &mut rows);
+            finish(rows, &outcome, path.display().to_string())?;
+            outcome
+        }
+        None => {
+            let mut rows = CsvRows::new(std::io::stdout().lock());
+            let outcome = simulate_into(&fmu, &options, &mut rows);
+            finish(rows, &outcome, "stdout".into())?;
+            outcome
         }
     };
-    write_result(&result, args.output_file.as_deref())?;
-    match failure {
-        None => Ok(()),
-        Some(e) => Err(e),
+    match outcome {
+        Ok(_) => Ok(()),
+        Err(SimulateError::Fmu { time, source, .. }) => Err(anyhow::anyhow!(
+            "{}: simulation stopped at t = {time}: {source}",
+            args.fmu.display()
+        )),
+        Err(SimulateError::Setup(message)) => {
+            Err(anyhow::anyhow!("{}: {message}", args.fmu.display()))
+        }
     }
 }
 
-fn write_result(result: &SimulationResult, path: Option<&Path>) -> anyhow::Result<()> {
-    match path {
-        Some(path) => {
-            let file = std::fs::File::create(path)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            let mut out = std::io::BufWriter::new(file);
-            result
-                .write_csv(&mut out)
-                .and_then(|()| std::io::Write::flush(&mut out))
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
-        }
-        None => {
-            let stdout = std::io::stdout();
-            result.write_csv(&mut stdout.lock())?;
-            Ok(())
-        }
+/// Write what is left of the result (all of it, or what an FMU failure left), unless the
+/// simulation failed before it started.
+fn finish<W: std::io::Write>(
+    rows: CsvRows<W>,
+    outcome: &Result<SimulationResult, SimulateError>,
+    name: String,
+) -> anyhow::Result<()> {
+    let result = match outcome {
+        Ok(result) => result,
+        Err(SimulateError::Fmu { partial, .. }) => partial,
+        Err(SimulateError::Setup(_)) => &SimulationResult::default(),
+    };
+    let nothing = result.time.is_empty() && rows.rows_written() == 0;
+    if nothing && outcome.is_err() {
+        return Ok(());
     }
+    rows.finish(result)
+        .map_err(|e| anyhow::anyhow!("{name}: cannot write the result: {e}"))
 }
 
 #[cfg(test)]

@@ -21,7 +21,9 @@ use fmi::{fmi2Status, fmi2StatusKind};
 pub use cli::{run, SimulateArgs};
 pub use csv::{parse_signals, python_repr, read_signals, SignalTable};
 pub use input::{isclose, locate, Input, Pick};
-pub use recorder::{default_output_variables, Column, Recorder, SimulationResult, Values};
+pub use recorder::{
+    default_output_variables, Column, CsvRows, Recorder, RowSink, SimulationResult, Values,
+};
 
 use crate::fmu::{
     Causality, Fmu, FmuError, Initial, Instance, ModelDescription, ScalarVariable, Value,
@@ -207,6 +209,16 @@ impl StartValues {
 
 /// Simulate `fmu` as fmpy's `simulate_fmu` does (co-simulation).
 pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResult, SimulateError> {
+    simulate_into(fmu, options, &mut ())
+}
+
+/// [`simulate`], handing `rows` the result after every recorded row (to write it out at
+/// once).
+pub fn simulate_into(
+    fmu: &Fmu,
+    options: &SimulationOptions,
+    rows: &mut dyn RowSink,
+) -> Result<SimulationResult, SimulateError> {
     let md = fmu.model_description();
     let setup = SimulateError::Setup;
     let exp = experiment(md, options).map_err(setup)?;
@@ -252,6 +264,7 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
             )));
         }
         recorder.sample(instance, *time)?;
+        rows.row_recorded(recorder.result());
 
         let mut n_steps: u64 = 0;
         loop {
@@ -286,6 +299,7 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
                     if instance.get_boolean_status(fmi2StatusKind::Terminated)? {
                         *time = instance.get_real_status(fmi2StatusKind::LastSuccessfulTime)?;
                         recorder.sample(instance, *time)?;
+                        rows.row_recorded(recorder.result());
                         break;
                     }
                     return Ok(Err(format!(
@@ -295,6 +309,7 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
                 Err(e) => return Err(e),
             }
             recorder.sample(instance, *time)?;
+            rows.row_recorded(recorder.result());
             if isclose(*time, next_regular_point) {
                 n_steps += 1;
             }

@@ -40,22 +40,133 @@ impl SimulationResult {
 
     /// Write as fmpy's `write_csv` does: quoted names, `repr` numbers, `True`/`False`.
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
-        let mut header = vec!["\"time\"".to_owned()];
-        header.extend(self.columns.iter().map(|c| format!("\"{}\"", c.name)));
-        writeln!(out, "{}", header.join(","))?;
-        for (i, t) in self.time.iter().enumerate() {
-            let mut line = python_repr(*t);
-            for c in &self.columns {
-                line.push(',');
-                match &c.values {
-                    Values::Real(v) => line.push_str(&python_repr(v[i])),
-                    Values::Integer(v) => line.push_str(&v[i].to_string()),
-                    Values::Boolean(v) => line.push_str(if v[i] { "True" } else { "False" }),
-                }
-            }
-            writeln!(out, "{line}")?;
+        self.write_csv_header(out)?;
+        for row in 0..self.time.len() {
+            self.write_csv_row(out, row)?;
         }
         Ok(())
+    }
+
+    /// The header line of [`Self::write_csv`].
+    pub fn write_csv_header(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let mut header = vec!["\"time\"".to_owned()];
+        header.extend(self.columns.iter().map(|c| format!("\"{}\"", c.name)));
+        writeln!(out, "{}", header.join(","))
+    }
+
+    /// Row `i` (0-based) of [`Self::write_csv`].
+    pub fn write_csv_row(&self, out: &mut impl Write, i: usize) -> std::io::Result<()> {
+        let mut line = python_repr(self.time[i]);
+        for c in &self.columns {
+            line.push(',');
+            match &c.values {
+                Values::Real(v) => line.push_str(&python_repr(v[i])),
+                Values::Integer(v) => line.push_str(&v[i].to_string()),
+                Values::Boolean(v) => line.push_str(if v[i] { "True" } else { "False" }),
+            }
+        }
+        writeln!(out, "{line}")
+    }
+}
+
+/// Receives the result after each recorded row, to put the row on disk at once: what was
+/// written survives an FMU that crashes the process (see [`crate::crash`]).
+pub trait RowSink {
+    /// `result` has just got its last row.
+    fn row_recorded(&mut self, result: &SimulationResult);
+}
+
+/// Keeps rows in memory only.
+impl RowSink for () {
+    fn row_recorded(&mut self, _: &SimulationResult) {}
+}
+
+/// Writes the CSV of [`SimulationResult::write_csv`] row by row, flushing each: the header
+/// with the first row, so that nothing is written (no file created, with
+/// [`CsvRows::create_on_first_row`]) when the simulation fails before recording anything.
+/// A write error is kept for [`CsvRows::finish`] and stops further writes.
+pub struct CsvRows<W: Write> {
+    out: Option<W>,
+    open: Option<Box<dyn FnOnce() -> std::io::Result<W>>>,
+    header_written: bool,
+    rows_written: usize,
+    error: Option<std::io::Error>,
+}
+
+impl<W: Write> CsvRows<W> {
+    /// Write to `out`.
+    pub fn new(out: W) -> Self {
+        CsvRows {
+            out: Some(out),
+            open: None,
+            header_written: false,
+            rows_written: 0,
+            error: None,
+        }
+    }
+
+    /// Open the output with `open` when the first row arrives.
+    pub fn create_on_first_row(open: impl FnOnce() -> std::io::Result<W> + 'static) -> Self {
+        CsvRows {
+            out: None,
+            open: Some(Box::new(open)),
+            header_written: false,
+            rows_written: 0,
+            error: None,
+        }
+    }
+
+    /// The rows written so far.
+    pub fn rows_written(&self) -> usize {
+        self.rows_written
+    }
+
+    /// Write what of `result` is not written yet (the header too, for a result without
+    /// rows), flush, and give the first error.
+    pub fn finish(mut self, result: &SimulationResult) -> std::io::Result<()> {
+        self.write_pending(result);
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    fn write_pending(&mut self, result: &SimulationResult) {
+        if self.error.is_some() {
+            return;
+        }
+        if self.out.is_none() {
+            match self.open.take().map(|open| open()) {
+                Some(Ok(out)) => self.out = Some(out),
+                Some(Err(e)) => {
+                    self.error = Some(e);
+                    return;
+                }
+                None => return,
+            }
+        }
+        let Some(out) = &mut self.out else { return };
+        let mut outcome = Ok(());
+        if !self.header_written {
+            outcome = result.write_csv_header(out);
+            self.header_written = outcome.is_ok();
+        }
+        let outcome = outcome
+            .and_then(|()| {
+                (self.rows_written..result.time.len())
+                    .try_for_each(|row| result.write_csv_row(out, row))
+            })
+            .and_then(|()| out.flush());
+        match outcome {
+            Ok(()) => self.rows_written = result.time.len(),
+            Err(e) => self.error = Some(e),
+        }
+    }
+}
+
+impl<W: Write> RowSink for CsvRows<W> {
+    fn row_recorded(&mut self, result: &SimulationResult) {
+        self.write_pending(result);
     }
 }
 

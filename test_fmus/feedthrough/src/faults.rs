@@ -8,7 +8,8 @@
 //!   `fmi2Error`;
 //! - `do_step_discard_at = T`: that step returns `fmi2Discard` and the instance reports
 //!   `fmi2Terminated = true` with last successful time `t`;
-//! - `do_step_abort_at = T`: that step aborts the process (a crashing FMU).
+//! - `do_step_abort_at = T`: that step aborts the process (a crashing FMU);
+//! - `do_step_segfault_at = T`: that step writes to an unmapped address (SIGSEGV).
 
 use std::path::{Path, PathBuf};
 
@@ -22,6 +23,7 @@ pub struct Faults {
     pub do_step_error_at: Option<f64>,
     pub do_step_discard_at: Option<f64>,
     pub do_step_abort_at: Option<f64>,
+    pub do_step_segfault_at: Option<f64>,
 }
 
 impl Faults {
@@ -60,6 +62,7 @@ impl Faults {
                 "do_step_error_at" => faults.do_step_error_at = Some(time()?),
                 "do_step_discard_at" => faults.do_step_discard_at = Some(time()?),
                 "do_step_abort_at" => faults.do_step_abort_at = Some(time()?),
+                "do_step_segfault_at" => faults.do_step_segfault_at = Some(time()?),
                 _ => return Err(format!("line {}: unknown key {key:?}", number + 1)),
             }
         }
@@ -127,13 +130,14 @@ mod tests {
     #[test]
     fn parses_every_key_and_rejects_typos() {
         let f = Faults::parse(
-            "# broken\ninstantiate = fail\ndo_step_error_at = 0.5\ndo_step_discard_at=1\ndo_step_abort_at = 2 # crash\n",
+            "# broken\ninstantiate = fail\ndo_step_error_at = 0.5\ndo_step_discard_at=1\ndo_step_abort_at = 2 # crash\ndo_step_segfault_at = 3\n",
         )
         .unwrap();
         assert!(f.fail_instantiate);
         assert_eq!(f.do_step_error_at, Some(0.5));
         assert_eq!(f.do_step_discard_at, Some(1.0));
         assert_eq!(f.do_step_abort_at, Some(2.0));
+        assert_eq!(f.do_step_segfault_at, Some(3.0));
         assert_eq!(Faults::parse("").unwrap(), Faults::default());
         let e = Faults::parse("\ndo_step_eror_at = 1").unwrap_err();
         assert!(e.contains("line 2") && e.contains("do_step_eror_at"), "{e}");

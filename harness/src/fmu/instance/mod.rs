@@ -3,6 +3,7 @@
 
 use std::ffi::{c_char, CStr, CString};
 use std::ptr;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use fmi::*;
@@ -17,6 +18,7 @@ use super::library::Functions;
 use super::logger::{LogEcho, LogMessage, LogSink, Mark};
 use super::model_description::ModelDescription;
 use super::{FmuError, Shared};
+use crate::crash::CallSite;
 
 /// The instance handle and everything it needs alive: its log sink, the callbacks struct
 /// and the library. Freed (fmi2FreeInstance) when the last of the [`Instance`] and its
@@ -26,6 +28,11 @@ pub(super) struct Component {
     /// Serializes the calls into the FMU (an [`FmuState`] may be dropped on another thread).
     lock: Mutex<()>,
     pub(super) name: String,
+    /// For the crash handler: `<fmu>: instance "<name>"`.
+    pub(super) site: CallSite,
+    /// The simulated time as far as the importer knows it (f64 bits; NaN before
+    /// fmi2SetupExperiment), for the crash handler's message.
+    time: AtomicU64,
     pub(super) sink: Box<LogSink>,
     _callbacks: Box<fmi2CallbackFunctions>,
     pub(super) shared: Arc<Shared>,
@@ -44,7 +51,7 @@ impl Component {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
-    /// Make one fmi2 call under the lock and check its status.
+    /// Make one fmi2 call under the lock, marked for the crash handler, and check its status.
     pub(super) fn call(
         &self,
         name: &'static str,
@@ -52,8 +59,20 @@ impl Component {
     ) -> Result<fmi2Status, FmuError> {
         let _guard = self.guard();
         let mark = self.sink.mark();
-        let status = f(&self.shared.library.functions, self.raw);
+        let status = {
+            let _in_call = self.site.enter(name, self.time());
+            f(&self.shared.library.functions, self.raw)
+        };
         self.check(name, status, mark)
+    }
+
+    /// The simulated time the importer last gave the FMU (NaN before the experiment is set up).
+    pub(super) fn time(&self) -> f64 {
+        f64::from_bits(self.time.load(Ordering::Relaxed))
+    }
+
+    pub(super) fn set_time(&self, time: f64) {
+        self.time.store(time.to_bits(), Ordering::Relaxed);
     }
 
     pub(super) fn check(
@@ -78,6 +97,7 @@ impl Component {
 impl Drop for Component {
     fn drop(&mut self) {
         let _guard = self.guard();
+        let _in_call = self.site.enter("fmi2FreeInstance", self.time());
         // SAFETY: raw came from fmi2Instantiate of this library and is freed exactly once,
         // here, after every Instance and FmuState using it is gone.
         unsafe { (self.shared.library.functions.free_instance)(self.raw) };
@@ -120,6 +140,8 @@ impl Instance {
         let sink = LogSink::new(name, echo);
         let callbacks = Box::new(sink.callbacks());
         let mark = sink.mark();
+        let site = CallSite::new(format!("{}: instance {name:?}", shared.path.display()));
+        let in_call = site.enter("fmi2Instantiate", f64::NAN);
         // SAFETY: every string is NUL-terminated and lives across the call; the callbacks
         // struct and the sink it points to live as long as the instance (in Component).
         let raw = unsafe {
@@ -133,6 +155,7 @@ impl Instance {
                 if logging_on { fmi2True } else { fmi2False },
             )
         };
+        drop(in_call);
         if raw.is_null() {
             return Err(FmuError::Instantiate {
                 path: shared.path.clone(),
@@ -145,6 +168,8 @@ impl Instance {
                 raw,
                 lock: Mutex::new(()),
                 name: name.to_owned(),
+                site,
+                time: AtomicU64::new(f64::NAN.to_bits()),
                 sink,
                 _callbacks: callbacks,
                 shared,
@@ -208,6 +233,7 @@ impl Instance {
         stop: Option<f64>,
     ) -> Result<(), FmuError> {
         let defined = |x: Option<f64>| if x.is_some() { fmi2True } else { fmi2False };
+        self.component.set_time(start);
         // SAFETY: plain values.
         self.call("fmi2SetupExperiment", |f, c| unsafe {
             (f.setup_experiment)(
@@ -251,6 +277,7 @@ impl Instance {
     pub fn reset(&mut self) -> Result<(), FmuError> {
         // SAFETY: no arguments besides the component.
         self.call("fmi2Reset", |f, c| unsafe { (f.reset)(c) })?;
+        self.component.set_time(f64::NAN);
         Ok(())
     }
 
@@ -267,8 +294,11 @@ impl Instance {
         } else {
             fmi2False
         };
+        self.component.set_time(t);
         // SAFETY: plain values.
-        self.call("fmi2DoStep", |f, c| unsafe { (f.do_step)(c, t, h, flag) })
+        let status = self.call("fmi2DoStep", |f, c| unsafe { (f.do_step)(c, t, h, flag) })?;
+        self.component.set_time(t + h);
+        Ok(status)
     }
 
     /// `fmi2SetReal`.
@@ -362,6 +392,7 @@ impl Instance {
         let component = Arc::clone(&self.component);
         let _guard = component.guard();
         let mark = component.sink.mark();
+        let in_call = component.site.enter("fmi2GetString", component.time());
         // SAFETY: both arrays have vrs.len() elements; pointers is writable.
         let status = unsafe {
             (component.shared.library.functions.get_string)(
@@ -371,6 +402,7 @@ impl Instance {
                 pointers.as_mut_ptr(),
             )
         };
+        drop(in_call);
         component.check("fmi2GetString", status, mark)?;
         for (v, p) in values.iter_mut().zip(pointers) {
             // SAFETY: the FMU returned NUL-terminated strings (or NULL), valid until its next

@@ -12,6 +12,47 @@ use std::fmt;
 
 pub use parse::parse;
 
+/// The text of a `modelDescription.xml` file. FMI 2.0 requires UTF-8: anything else is an
+/// error saying where the first bad byte is. A UTF-8 byte order mark is dropped.
+pub fn decode(bytes: &[u8]) -> Result<String, String> {
+    if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
+        return Err(
+            "it is UTF-16 (it starts with a UTF-16 byte order mark); FMI 2.0 requires UTF-8".into(),
+        );
+    }
+    let bytes = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(bytes);
+    match std::str::from_utf8(bytes) {
+        Ok(text) => Ok(text.to_owned()),
+        Err(e) => {
+            let good = &bytes[..e.valid_up_to()];
+            let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+            let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            // Complete characters before the bad byte on its line, counting from 1.
+            let column =
+                std::str::from_utf8(&good[line_start..]).map_or(0, |t| t.chars().count()) + 1;
+            let declared = declared_encoding(good)
+                .map(|enc| format!(" (its XML declaration says encoding=\"{enc}\")"))
+                .unwrap_or_default();
+            Err(format!(
+                "it is not UTF-8{declared}: byte 0x{:02X} at line {line}, column {column} is not valid UTF-8; FMI 2.0 requires UTF-8",
+                bytes[e.valid_up_to()]
+            ))
+        }
+    }
+}
+
+/// The `encoding` of an XML declaration at the start of `text`, if any.
+fn declared_encoding(text: &[u8]) -> Option<String> {
+    let text = std::str::from_utf8(text).ok()?;
+    let declaration = text.strip_prefix("<?xml")?;
+    let declaration = &declaration[..declaration.find("?>")?];
+    let after = &declaration[declaration.find("encoding")? + "encoding".len()..];
+    let after = after.trim_start().strip_prefix('=')?.trim_start();
+    let quote = after.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let value = &after[1..];
+    Some(value[..value.find(quote)?].to_owned())
+}
+
 /// The parts of the model description an FMI 2.0 co-simulation master needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelDescription {

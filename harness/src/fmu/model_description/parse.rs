@@ -132,10 +132,11 @@ impl<'a, 'input> Parser<'a, 'input> {
                 variables[i].derivative = Some(self.index(node, index, variables.len())?);
             }
         }
+        check_aliases(&variables)?;
 
         let structure = child("ModelStructure")
             .ok_or_else(|| self.err(root, "there is no <ModelStructure> element"))?;
-        let unknowns = |name: &str| -> Result<Vec<usize>, String> {
+        let unknowns = |name: &str| -> Result<Vec<(Node, usize)>, String> {
             let Some(list) = structure.children().find(|n| n.has_tag_name(name)) else {
                 return Ok(Vec::new());
             };
@@ -145,13 +146,51 @@ impl<'a, 'input> Parser<'a, 'input> {
                     let index = self
                         .unsigned(n, "index")?
                         .ok_or_else(|| self.err(n, "the attribute index is missing"))?;
-                    self.index(n, index, variables.len())
+                    let index = self.index(n, index, variables.len())?;
+                    self.dependencies(n, variables.len())?;
+                    Ok((n, index))
                 })
-                .collect()
+                .collect::<Result<Vec<_>, String>>()
         };
         let outputs = unknowns("Outputs")?;
+        for (node, index) in &outputs {
+            let v = &variables[*index];
+            if v.causality != Causality::Output {
+                return Err(self.err(
+                    *node,
+                    format!(
+                        "Outputs lists index {} (variable {:?} on line {}), which is not an output (causality=\"{}\")",
+                        index + 1,
+                        v.name,
+                        v.line,
+                        v.causality
+                    ),
+                ));
+            }
+        }
         let derivatives = unknowns("Derivatives")?;
+        for (node, index) in &derivatives {
+            let v = &variables[*index];
+            if v.derivative.is_none() {
+                return Err(self.err(
+                    *node,
+                    format!(
+                        "Derivatives lists index {} (variable {:?} on line {}), which has no derivative attribute",
+                        index + 1,
+                        v.name,
+                        v.line
+                    ),
+                ));
+            }
+        }
         let initial_unknowns = unknowns("InitialUnknowns")?;
+        let indices =
+            |list: Vec<(Node, usize)>| -> Vec<usize> { list.into_iter().map(|(_, i)| i).collect() };
+        let (outputs, derivatives, initial_unknowns) = (
+            indices(outputs),
+            indices(derivatives),
+            indices(initial_unknowns),
+        );
 
         Ok(ModelDescription {
             fmi_version: fmi_version.to_owned(),
@@ -175,6 +214,24 @@ impl<'a, 'input> Parser<'a, 'input> {
             initial_unknowns,
             by_name,
         })
+    }
+
+    /// Check the `dependencies` of an Unknown: 1-based indices of existing ScalarVariables.
+    fn dependencies(&self, node: Node, count: usize) -> Result<(), String> {
+        let Some(text) = node.attribute("dependencies") else {
+            return Ok(());
+        };
+        for token in text.split_whitespace() {
+            let index = token.parse::<u32>().map_err(|_| {
+                self.err(
+                    node,
+                    format!("dependencies {text:?}: {token:?} is not an unsigned integer"),
+                )
+            })?;
+            self.index(node, index, count)
+                .map_err(|e| format!("{e} (in dependencies {text:?})"))?;
+        }
+        Ok(())
     }
 
     /// A 1-based index of a ScalarVariable as a 0-based one.
@@ -370,6 +427,79 @@ impl<'a, 'input> Parser<'a, 'input> {
         };
         Ok((variable, derivative))
     }
+}
+
+/// Value references shared by variables of one base type make them aliases of one value
+/// (FMI 2.0, section 2.2.7). Refused: an alias set with more than one variable a master sets
+/// (inputs and parameters: setting one would overwrite the other), or with different start
+/// values.
+fn check_aliases(variables: &[ScalarVariable]) -> Result<(), String> {
+    // Integer and Enumeration share fmi2GetInteger/fmi2SetInteger: one base type.
+    let base = |ty: VariableType| match ty {
+        VariableType::Real => 0u8,
+        VariableType::Integer | VariableType::Enumeration => 1,
+        VariableType::Boolean => 2,
+        VariableType::String => 3,
+    };
+    let settable =
+        |v: &ScalarVariable| matches!(v.causality, Causality::Input | Causality::Parameter);
+    let mut first_of: HashMap<(u8, u32), usize> = HashMap::new();
+    let mut settable_of: HashMap<(u8, u32), usize> = HashMap::new();
+    let mut start_of: HashMap<(u8, u32), usize> = HashMap::new();
+    for (i, v) in variables.iter().enumerate() {
+        let key = (base(v.ty), v.value_reference);
+        let first = *first_of.entry(key).or_insert(i);
+        let clash = |other: usize, why: &str| {
+            let o = &variables[other];
+            Err(format!(
+                "line {}: <ScalarVariable>: variable {:?}: valueReference {} is also that of the {} {:?} on line {}, which makes them aliases of one value, but {why}",
+                v.line, v.name, v.value_reference, o.ty, o.name, o.line
+            ))
+        };
+        if first == i {
+            if settable(v) {
+                settable_of.insert(key, i);
+            }
+            if v.start.is_some() {
+                start_of.insert(key, i);
+            }
+            continue;
+        }
+        if settable(v) {
+            if let Some(&other) = settable_of.get(&key) {
+                return clash(
+                    other,
+                    &format!(
+                        "both are set by the master ({} and {}): an alias set may hold one input or parameter at most",
+                        variables[other].causality, v.causality
+                    ),
+                );
+            }
+            settable_of.insert(key, i);
+        }
+        if let Some(start) = &v.start {
+            match start_of.get(&key) {
+                Some(&other) if variables[other].start.as_ref() != Some(start) => {
+                    return clash(
+                        other,
+                        &format!(
+                            "their start values differ ({} and {start})",
+                            variables[other]
+                                .start
+                                .as_ref()
+                                .map(ToString::to_string)
+                                .unwrap_or_default()
+                        ),
+                    )
+                }
+                Some(_) => {}
+                None => {
+                    start_of.insert(key, i);
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `xs:boolean`: `true`, `false`, `1`, `0`.

@@ -492,6 +492,15 @@ pub unsafe extern "C" fn fmi2DoStep(
                 ));
                 std::process::abort();
             }
+            if step_contains(inst.faults.do_step_segfault_at, t, h) {
+                inst.error(format!(
+                    "fmi2DoStep: writing to address 0x10 on purpose at t = {t} (do_step_segfault_at)"
+                ));
+                // The injected crash (inside the export's unsafe block): page 0 is never
+                // mapped on Linux, so the volatile store faults (SIGSEGV) rather than
+                // corrupt memory.
+                std::ptr::write_volatile(std::ptr::without_provenance_mut::<u64>(0x10), 1);
+            }
             if step_contains(inst.faults.do_step_error_at, t, h) {
                 inst.state = State::StepFailed;
                 return inst.error(format!("fmi2DoStep: failing on purpose at t = {t} (do_step_error_at in resources/faults.txt)"));
