@@ -97,12 +97,12 @@ impl Library {
                 libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_LOCAL,
             )
         }
-        .map_err(|e| LoadError::Open(explain_load_error(path, e.to_string())))?
+        .map_err(|e| LoadError::Open(explain_load_error(path, with_sources(&e))))?
         .into();
         #[cfg(not(unix))]
         // SAFETY: as above.
         let library = unsafe { libloading::Library::new(path) }
-            .map_err(|e| LoadError::Open(e.to_string()))?;
+            .map_err(|e| LoadError::Open(explain_load_error(path, with_sources(&e))))?;
 
         // Report every missing symbol at once, in the standard's order.
         let missing: Vec<&'static str> = co_simulation_symbols()
@@ -125,10 +125,24 @@ impl Library {
     }
 }
 
+/// An error with its sources: libloading's `dlopen failed` keeps the loader's message (what
+/// is wrong) in its source.
+fn with_sources(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(e) = source {
+        text = format!("{text}: {e}");
+        source = e.source();
+    }
+    text
+}
+
 /// The `dlopen` error, with what the file's header says it is when that explains it: not an
 /// ELF file (a Windows DLL, a macOS library, text), an ELF of another word size or machine,
 /// an executable or object file instead of a shared object.
 fn explain_load_error(path: &Path, error: String) -> String {
+    // The loader names the unpacked file by its temporary path; the caller names it already.
+    let error = error.replace(&format!("{}: ", path.display()), "");
     let mut header = [0u8; 20];
     let read = std::fs::File::open(path)
         .and_then(|mut f| std::io::Read::read(&mut f, &mut header))

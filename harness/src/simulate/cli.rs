@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use super::{
     read_signals, simulate_into, CsvRows, SimulateError, SimulationOptions, SimulationResult,
 };
-use crate::fmu::Fmu;
+use crate::fmu::{Fmu, FmuError};
 
 /// Arguments of `harness simulate`, named like fmpy's and fmusim's options.
 #[derive(Debug, Default, clap::Args)]
@@ -97,6 +97,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     };
     match outcome {
         Ok(_) => Ok(()),
+        // It names the FMU file itself, and nothing ran yet.
+        Err(SimulateError::Fmu {
+            source: source @ FmuError::Instantiate { .. },
+            ..
+        }) => Err(source.into()),
         Err(SimulateError::Fmu { time, source, .. }) => Err(anyhow::anyhow!(
             "{}: simulation stopped at t = {time}: {source}",
             args.fmu.display()

@@ -3,6 +3,8 @@
 //! directory and `$TMPDIR`) to see everything it wrote.
 #![allow(dead_code)]
 
+pub mod fixtures;
+
 use std::collections::BTreeSet;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};

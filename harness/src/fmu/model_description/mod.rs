@@ -31,6 +31,7 @@ pub fn decode(bytes: &[u8]) -> Result<String, String> {
             let column =
                 std::str::from_utf8(&good[line_start..]).map_or(0, |t| t.chars().count()) + 1;
             let declared = declared_encoding(good)
+                .filter(|enc| !enc.eq_ignore_ascii_case("UTF-8"))
                 .map(|enc| format!(" (its XML declaration says encoding=\"{enc}\")"))
                 .unwrap_or_default();
             Err(format!(
