@@ -5,6 +5,7 @@
 //! (section 2.2.7), and a combination of causality and variability without an entry there is
 //! an error.
 
+mod aliases;
 mod parse;
 
 use std::collections::HashMap;

@@ -132,7 +132,7 @@ impl<'a, 'input> Parser<'a, 'input> {
                 variables[i].derivative = Some(self.index(node, index, variables.len())?);
             }
         }
-        check_aliases(&variables)?;
+        super::aliases::check(&variables)?;
 
         let structure = child("ModelStructure")
             .ok_or_else(|| self.err(root, "there is no <ModelStructure> element"))?;
@@ -427,79 +427,6 @@ impl<'a, 'input> Parser<'a, 'input> {
         };
         Ok((variable, derivative))
     }
-}
-
-/// Value references shared by variables of one base type make them aliases of one value
-/// (FMI 2.0, section 2.2.7). Refused: an alias set with more than one variable a master sets
-/// (inputs and parameters: setting one would overwrite the other), or with different start
-/// values.
-fn check_aliases(variables: &[ScalarVariable]) -> Result<(), String> {
-    // Integer and Enumeration share fmi2GetInteger/fmi2SetInteger: one base type.
-    let base = |ty: VariableType| match ty {
-        VariableType::Real => 0u8,
-        VariableType::Integer | VariableType::Enumeration => 1,
-        VariableType::Boolean => 2,
-        VariableType::String => 3,
-    };
-    let settable =
-        |v: &ScalarVariable| matches!(v.causality, Causality::Input | Causality::Parameter);
-    let mut first_of: HashMap<(u8, u32), usize> = HashMap::new();
-    let mut settable_of: HashMap<(u8, u32), usize> = HashMap::new();
-    let mut start_of: HashMap<(u8, u32), usize> = HashMap::new();
-    for (i, v) in variables.iter().enumerate() {
-        let key = (base(v.ty), v.value_reference);
-        let first = *first_of.entry(key).or_insert(i);
-        let clash = |other: usize, why: &str| {
-            let o = &variables[other];
-            Err(format!(
-                "line {}: <ScalarVariable>: variable {:?}: valueReference {} is also that of the {} {:?} on line {}, which makes them aliases of one value, but {why}",
-                v.line, v.name, v.value_reference, o.ty, o.name, o.line
-            ))
-        };
-        if first == i {
-            if settable(v) {
-                settable_of.insert(key, i);
-            }
-            if v.start.is_some() {
-                start_of.insert(key, i);
-            }
-            continue;
-        }
-        if settable(v) {
-            if let Some(&other) = settable_of.get(&key) {
-                return clash(
-                    other,
-                    &format!(
-                        "both are set by the master ({} and {}): an alias set may hold one input or parameter at most",
-                        variables[other].causality, v.causality
-                    ),
-                );
-            }
-            settable_of.insert(key, i);
-        }
-        if let Some(start) = &v.start {
-            match start_of.get(&key) {
-                Some(&other) if variables[other].start.as_ref() != Some(start) => {
-                    return clash(
-                        other,
-                        &format!(
-                            "their start values differ ({} and {start})",
-                            variables[other]
-                                .start
-                                .as_ref()
-                                .map(ToString::to_string)
-                                .unwrap_or_default()
-                        ),
-                    )
-                }
-                Some(_) => {}
-                None => {
-                    start_of.insert(key, i);
-                }
-            }
-        }
-    }
-    Ok(())
 }
 
 /// `xs:boolean`: `true`, `false`, `1`, `0`.
