@@ -235,12 +235,8 @@ pub type fmi2SerializedFMUstateSizeTYPE =
 pub type fmi2SerializeFMUstateTYPE =
     unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
 /// `fmi2DeSerializeFMUstate(c, bytes[], size, &state)`.
-pub type fmi2DeSerializeFMUstateTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2Byte,
-    usize,
-    *mut fmi2FMUstate,
-) -> fmi2Status;
+pub type fmi2DeSerializeFMUstateTYPE =
+    unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
 /// `fmi2GetDirectionalDerivative(c, vUnknown_ref[], nUnknown, vKnown_ref[], nKnown, dvKnown[], dvUnknown[])`.
 pub type fmi2GetDirectionalDerivativeTYPE = unsafe extern "C" fn(
     fmi2Component,

@@ -1,1 +1,2 @@
 //! harness library
+pub mod scenario;

@@ -1,0 +1,141 @@
+//! The controller's parameters by FMU variable name (the contract of issue 2), their FMI
+//! types, and how a value is written into [`Params`] for the native backend.
+
+use controller_fmu::control::{Formation, ObserverIntegrator, ObserverKind, Params};
+
+/// The FMI type of a parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+/// A parameter value, typed as the FMU declares it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParamValue {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// Every parameter of the controller FMU, by its variable name, with its type.
+pub const PARAMETERS: &[(&str, ParamType)] = &[
+    ("formation", ParamType::Integer),
+    ("use_observer", ParamType::Boolean),
+    ("observer_integrator", ParamType::Integer),
+    ("observer_kind", ParamType::Integer),
+    ("K", ParamType::Real),
+    ("Kp", ParamType::Real),
+    ("omega0", ParamType::Real),
+    ("K1", ParamType::Real),
+    ("K2", ParamType::Real),
+    ("gain_schedule", ParamType::Boolean),
+    ("schedule_slope", ParamType::Real),
+    ("schedule_offset", ParamType::Real),
+    ("depth_setpoint", ParamType::Real),
+    ("depth_kp", ParamType::Real),
+    ("depth_ki", ParamType::Real),
+    ("elevator_limit", ParamType::Real),
+    ("thrust", ParamType::Real),
+    ("turn_rate_limit", ParamType::Real),
+];
+
+/// The type of parameter `name`, or `None` when the controller has no such parameter.
+pub fn param_type(name: &str) -> Option<ParamType> {
+    PARAMETERS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// Convert a TOML value to the parameter's type: Reals take floats and integers, Integers
+/// take integers that fit an `i32`, Booleans take booleans. The error says what was expected.
+pub fn convert(name: &str, value: &toml::Value) -> Result<ParamValue, String> {
+    let Some(ty) = param_type(name) else {
+        let names: Vec<&str> = PARAMETERS.iter().map(|(n, _)| *n).collect();
+        return Err(format!(
+            "unknown controller parameter `{name}`, expected one of {}",
+            names.join(", ")
+        ));
+    };
+    match (ty, value) {
+        (ParamType::Real, toml::Value::Float(v)) if v.is_finite() => Ok(ParamValue::Real(*v)),
+        (ParamType::Real, toml::Value::Float(v)) => {
+            Err(format!("`{name}` must be finite, got {v}"))
+        }
+        (ParamType::Real, toml::Value::Integer(v)) => Ok(ParamValue::Real(*v as f64)),
+        (ParamType::Integer, toml::Value::Integer(v)) => i32::try_from(*v)
+            .map(ParamValue::Integer)
+            .map_err(|_| format!("`{name}` = {v} does not fit a 32-bit FMI Integer")),
+        (ParamType::Boolean, toml::Value::Boolean(v)) => Ok(ParamValue::Boolean(*v)),
+        (ty, other) => Err(format!(
+            "invalid type: {} for `{name}`, expected {}",
+            other.type_str(),
+            match ty {
+                ParamType::Real => "a float (FMI Real)",
+                ParamType::Integer => "an integer (FMI Integer)",
+                ParamType::Boolean => "a boolean (FMI Boolean)",
+            }
+        )),
+    }
+}
+
+/// Write `value` into `params` as the FMU would: the same conversion, so the native and the
+/// FMU backends fly identical controllers. Integer enumerations out of range are errors.
+pub fn apply(params: &mut Params, name: &str, value: ParamValue) -> Result<(), String> {
+    use ParamValue::{Boolean, Integer, Real};
+    match (name, value) {
+        ("formation", Integer(v)) => {
+            params.formation = match v {
+                1 => Formation::Parallel,
+                2 => Formation::Circular,
+                _ => {
+                    return Err(format!(
+                        "formation = {v}: expected 1 (parallel) or 2 (circular)"
+                    ))
+                }
+            }
+        }
+        ("observer_integrator", Integer(v)) => {
+            params.observer_integrator = match v {
+                1 => ObserverIntegrator::Euler,
+                2 => ObserverIntegrator::Exact,
+                _ => {
+                    return Err(format!(
+                        "observer_integrator = {v}: expected 1 (Euler) or 2 (exact)"
+                    ))
+                }
+            }
+        }
+        ("observer_kind", Integer(v)) => {
+            params.observer_kind = match v {
+                1 => ObserverKind::Thesis,
+                2 => ObserverKind::OwnTurnFeedForward,
+                _ => {
+                    return Err(format!(
+                        "observer_kind = {v}: expected 1 (thesis) or 2 (own-turn feed-forward)"
+                    ))
+                }
+            }
+        }
+        ("use_observer", Boolean(v)) => params.use_observer = v,
+        ("gain_schedule", Boolean(v)) => params.gain_schedule = v,
+        ("K", Real(v)) => params.k = v,
+        ("Kp", Real(v)) => params.kp = v,
+        ("omega0", Real(v)) => params.omega0 = v,
+        ("K1", Real(v)) => params.k1 = v,
+        ("K2", Real(v)) => params.k2 = v,
+        ("schedule_slope", Real(v)) => params.schedule_slope = v,
+        ("schedule_offset", Real(v)) => params.schedule_offset = v,
+        ("depth_setpoint", Real(v)) => params.depth_setpoint = v,
+        ("depth_kp", Real(v)) => params.depth_kp = v,
+        ("depth_ki", Real(v)) => params.depth_ki = v,
+        ("elevator_limit", Real(v)) => params.elevator_limit = v,
+        ("thrust", Real(v)) => params.thrust = v,
+        ("turn_rate_limit", Real(v)) => params.turn_rate_limit = v,
+        (name, value) => {
+            return Err(format!(
+                "no controller parameter `{name}` of type {value:?}"
+            ))
+        }
+    }
+    Ok(())
+}
