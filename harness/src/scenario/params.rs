@@ -139,3 +139,16 @@ pub fn apply(params: &mut Params, name: &str, value: ParamValue) -> Result<(), S
     }
     Ok(())
 }
+
+/// The controller's defaults with `assignments` applied in order: the parameters the native
+/// backend flies, and those the FMU holds after the same assignments on its start values.
+pub fn resolve(assignments: &[(String, ParamValue)]) -> Result<Params, String> {
+    let mut params = Params::default();
+    for (name, value) in assignments {
+        apply(&mut params, name, *value)?;
+    }
+    params
+        .validate()
+        .map_err(|e| format!("controller parameter `{}`: {}", e.name, e.message))?;
+    Ok(params)
+}

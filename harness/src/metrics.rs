@@ -1,0 +1,415 @@
+//! Formation metrics from the true states (never from the controllers' estimates), and the
+//! true relative quantities the estimates are compared with.
+//!
+//! - Order parameter p_theta = (1/N) sum_k [cos theta_k, sin theta_k] of (2.7), from the true
+//!   courses of every vehicle in the group (virtual ones included: they are members the
+//!   others steer by); |p_theta| = 1 in a parallel formation.
+//! - Circle centres (2.3), c_k = r_k + omega0^-1 [-sin theta_k, cos theta_k], with the true
+//!   velocity direction theta_k. By (4.4) the radius stays 1/omega0 at any speed (the turn
+//!   rate becomes s_k omega0). The spread is max_k |c_k - mean(c)|.
+//! - Estimate errors as in figure 3.4: per pair (k, j) the distance between the observer's
+//!   (x, y) and the true relative position in B_k, and between its (s, v) and the true
+//!   path-frame velocity.
+
+use serde::Serialize;
+
+use crate::run::record::{Relative, Sample, TrueState};
+
+/// Threshold of `time_to_order_0_99_s`.
+pub const ORDER_THRESHOLD: f64 = 0.99;
+/// Threshold of `time_to_center_spread_0_05_s`, m.
+pub const SPREAD_THRESHOLD: f64 = 0.05;
+
+/// Which formation the group flies: selects the metrics that apply.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FormationKind {
+    Parallel,
+    Circular,
+}
+
+/// What the metrics need to know about the run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MetricsConfig {
+    pub formation: FormationKind,
+    /// omega0 of each row's vehicle (virtual ones: the first controlled vehicle's), rad/s
+    /// per (m/s).
+    pub omega0: Vec<f64>,
+    /// Per controlled vehicle: whether it runs the observer (estimate errors apply).
+    pub use_observer: Vec<bool>,
+    /// Per controlled vehicle, the depth setpoint, m; `None` for planar plants.
+    pub depth_setpoint: Option<Vec<f64>>,
+}
+
+/// The metrics of `summary.json`; `None` (null) where one does not apply.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct MetricsSummary {
+    /// |p_theta| at the last sample.
+    pub order_parameter_final: Option<f64>,
+    /// Parallel: the first sample time from which |p_theta| stays above 0.99 to the end.
+    pub time_to_order_0_99_s: Option<f64>,
+    /// Circular: max_k |c_k - mean(c)| at the last sample, m.
+    pub center_spread_final_m: Option<f64>,
+    /// Circular: the first sample time from which the spread stays below 0.05 m.
+    pub time_to_center_spread_0_05_s: Option<f64>,
+    /// Circular: mean distance of the controlled vehicles from the mean centre over the
+    /// second half of the run, m (1/omega0 on the circle).
+    pub radius_mean_m: Option<f64>,
+    /// Submarine: RMS of depth - setpoint over the controlled vehicles and the second half
+    /// of the run (after the transient), m.
+    pub depth_error_rms_m: Option<f64>,
+    /// Observer: the largest velocity-estimate error |(s, v)_hat - (s, v)| over all pairs at
+    /// the last sample, m/s.
+    pub estimate_error_final: Option<f64>,
+    /// Observer: the largest position-estimate error over all pairs at the last sample, m.
+    pub position_estimate_error_final_m: Option<f64>,
+    /// Submarine: contacts between vehicles so far.
+    pub collisions: Option<u64>,
+    /// Submarine in the tank: contacts with the wall or floor so far.
+    pub wall_contacts: Option<u64>,
+}
+
+/// The true relative state of j seen from k in k's path frame B_k.
+///
+/// Position: r_{j/k} rotated by -theta_k (3.2). Velocity: (3.4) and (3.5) with speeds,
+/// [s, v] = [s_j cos(theta_j - theta_k) - s_k, s_j sin(theta_j - theta_k)]
+///          - omega_k [-y_{j/k}, x_{j/k}],
+/// which is (3.5) when s_j = s_k = 1.
+pub fn relative_truth(k: &TrueState, j: &TrueState) -> Relative {
+    let (sin_k, cos_k) = k.course.sin_cos();
+    let (dx, dy) = (j.x - k.x, j.y - k.y);
+    let x = cos_k * dx + sin_k * dy;
+    let y = -sin_k * dx + cos_k * dy;
+    let rel_course = wrap_angle(j.course - k.course);
+    let (sin_d, cos_d) = rel_course.sin_cos();
+    Relative {
+        x,
+        y,
+        s: j.speed * cos_d - k.speed + k.turn_rate * y,
+        v: j.speed * sin_d - k.turn_rate * x,
+        rel_course,
+    }
+}
+
+/// An angle wrapped to (-pi, pi].
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let w = a - TAU * ((a + PI) / TAU).floor();
+    if w <= -PI {
+        w + TAU
+    } else {
+        w
+    }
+}
+
+/// |p_theta| of the courses (2.7).
+pub fn order_parameter(courses: impl IntoIterator<Item = f64>) -> f64 {
+    let (mut c, mut s, mut n) = (0.0, 0.0, 0usize);
+    for course in courses {
+        c += course.cos();
+        s += course.sin();
+        n += 1;
+    }
+    if n == 0 {
+        return 0.0;
+    }
+    (c / n as f64).hypot(s / n as f64)
+}
+
+/// The circle centre (2.3) of a vehicle at (x, y) with course `course`.
+pub fn circle_center(x: f64, y: f64, course: f64, omega0: f64) -> [f64; 2] {
+    [x - course.sin() / omega0, y + course.cos() / omega0]
+}
+
+/// max_k |c_k - mean(c)| and mean(c).
+pub fn center_spread(centers: &[[f64; 2]]) -> (f64, [f64; 2]) {
+    if centers.is_empty() {
+        return (0.0, [0.0, 0.0]);
+    }
+    let n = centers.len() as f64;
+    let mean = [
+        centers.iter().map(|c| c[0]).sum::<f64>() / n,
+        centers.iter().map(|c| c[1]).sum::<f64>() / n,
+    ];
+    let spread = centers
+        .iter()
+        .map(|c| (c[0] - mean[0]).hypot(c[1] - mean[1]))
+        .fold(0.0, f64::max);
+    (spread, mean)
+}
+
+/// The series the metrics and plots are made of, one entry per sample.
+#[derive(Clone, Debug, Default)]
+pub struct Recorder {
+    config: Option<MetricsConfig>,
+    pub time: Vec<f64>,
+    pub order: Vec<f64>,
+    /// Circular only.
+    pub center_spread: Vec<f64>,
+    /// Circular only: distance of each controlled vehicle from the mean centre.
+    pub radius: Vec<Vec<f64>>,
+    /// Per row: (x, y).
+    pub paths: Vec<Vec<[f64; 2]>>,
+    /// Per controlled vehicle: depth, m (submarine).
+    pub depth: Vec<Vec<f64>>,
+    /// Per observing pair (k, j): label and series of position / velocity estimate errors.
+    pub pairs: Vec<(usize, usize)>,
+    pub position_error: Vec<Vec<f64>>,
+    pub velocity_error: Vec<Vec<f64>>,
+}
+
+impl Recorder {
+    pub fn new(config: MetricsConfig) -> Self {
+        Self {
+            config: Some(config),
+            ..Self::default()
+        }
+    }
+
+    pub fn config(&self) -> &MetricsConfig {
+        self.config.as_ref().expect("Recorder::new sets the config")
+    }
+
+    /// Take in one sample.
+    pub fn record(&mut self, sample: &Sample) {
+        let config = self.config.clone().expect("Recorder::new sets the config");
+        self.time.push(sample.time);
+        self.order
+            .push(order_parameter(sample.rows.iter().map(|r| r.truth.course)));
+        if self.paths.len() < sample.rows.len() {
+            self.paths.resize(sample.rows.len(), Vec::new());
+        }
+        for (path, row) in self.paths.iter_mut().zip(&sample.rows) {
+            path.push([row.truth.x, row.truth.y]);
+        }
+        let controlled: Vec<_> = sample.rows.iter().filter(|r| !r.is_virtual).collect();
+        if config.formation == FormationKind::Circular {
+            let centers: Vec<[f64; 2]> = sample
+                .rows
+                .iter()
+                .zip(&config.omega0)
+                .map(|(r, &w)| circle_center(r.truth.x, r.truth.y, r.truth.course, w))
+                .collect();
+            let (spread, mean) = center_spread(&centers);
+            self.center_spread.push(spread);
+            self.radius.push(
+                controlled
+                    .iter()
+                    .map(|r| (r.truth.x - mean[0]).hypot(r.truth.y - mean[1]))
+                    .collect(),
+            );
+        }
+        if config.depth_setpoint.is_some() {
+            if self.depth.len() < controlled.len() {
+                self.depth.resize(controlled.len(), Vec::new());
+            }
+            for (d, r) in self.depth.iter_mut().zip(&controlled) {
+                d.push(r.truth.depth);
+            }
+        }
+        let mut pair = 0;
+        for (k, row) in controlled.iter().enumerate() {
+            if !config.use_observer.get(k).copied().unwrap_or(false) {
+                continue;
+            }
+            for n in &row.neighbours {
+                let (p, v) = match &n.estimate {
+                    Some(e) => (
+                        (e.x - n.truth.x).hypot(e.y - n.truth.y),
+                        (e.s - n.truth.s).hypot(e.v - n.truth.v),
+                    ),
+                    None => (f64::NAN, f64::NAN),
+                };
+                if pair == self.pairs.len() {
+                    self.pairs.push((k, n.vehicle));
+                    self.position_error
+                        .push(vec![f64::NAN; self.time.len() - 1]);
+                    self.velocity_error
+                        .push(vec![f64::NAN; self.time.len() - 1]);
+                }
+                self.position_error[pair].push(p);
+                self.velocity_error[pair].push(v);
+                pair += 1;
+            }
+        }
+    }
+
+    /// The metrics over everything recorded so far.
+    pub fn summary(&self, collisions: Option<u64>, wall_contacts: Option<u64>) -> MetricsSummary {
+        let config = self.config();
+        let n = self.time.len();
+        let mut m = MetricsSummary {
+            collisions,
+            wall_contacts,
+            ..MetricsSummary::default()
+        };
+        if n == 0 {
+            return m;
+        }
+        let half = self.time[n - 1] / 2.0;
+        let second_half: Vec<usize> = (0..n).filter(|&i| self.time[i] >= half).collect();
+        m.order_parameter_final = Some(self.order[n - 1]);
+        match config.formation {
+            FormationKind::Parallel => {
+                m.time_to_order_0_99_s =
+                    settle_time(&self.time, &self.order, |p| p > ORDER_THRESHOLD);
+            }
+            FormationKind::Circular => {
+                m.center_spread_final_m = self.center_spread.last().copied();
+                m.time_to_center_spread_0_05_s =
+                    settle_time(&self.time, &self.center_spread, |s| s < SPREAD_THRESHOLD);
+                let radii: Vec<f64> = second_half
+                    .iter()
+                    .flat_map(|&i| self.radius[i].iter().copied())
+                    .collect();
+                m.radius_mean_m = mean(&radii);
+            }
+        }
+        if let Some(setpoints) = &config.depth_setpoint {
+            let errors: Vec<f64> = self
+                .depth
+                .iter()
+                .zip(setpoints)
+                .flat_map(|(d, &s)| second_half.iter().map(move |&i| d[i] - s))
+                .collect();
+            m.depth_error_rms_m =
+                mean(&errors.iter().map(|e| e * e).collect::<Vec<_>>()).map(f64::sqrt);
+        }
+        if !self.pairs.is_empty() {
+            let last = |series: &[Vec<f64>]| {
+                series
+                    .iter()
+                    .filter_map(|s| s.last().copied())
+                    .filter(|v| v.is_finite())
+                    .fold(None, |acc: Option<f64>, v| {
+                        Some(acc.map_or(v, |a| a.max(v)))
+                    })
+            };
+            m.estimate_error_final = last(&self.velocity_error);
+            m.position_estimate_error_final_m = last(&self.position_error);
+        }
+        m
+    }
+}
+
+/// The first time from which `ok` holds at every sample to the end; `None` if it fails at
+/// the last sample.
+pub fn settle_time(time: &[f64], values: &[f64], ok: impl Fn(f64) -> bool) -> Option<f64> {
+    let mut first = None;
+    for (&t, &v) in time.iter().zip(values) {
+        if ok(v) {
+            first.get_or_insert(t);
+        } else {
+            first = None;
+        }
+    }
+    first
+}
+
+fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn order_parameter_of_aligned_and_balanced_groups() {
+        assert!((order_parameter([0.3, 0.3, 0.3]) - 1.0).abs() < 1e-15);
+        assert!(order_parameter([0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0]) < 1e-15);
+        // Two at right angles: |(1 + 0, 0 + 1)| / 2 = sqrt(2) / 2.
+        assert!((order_parameter([0.0, PI / 2.0]) - 0.5f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn vehicles_on_one_circle_share_its_centre() {
+        // Counter-clockwise around (2, -1) at radius 4 = 1/omega0: course = angle + pi/2.
+        let omega0 = 0.25;
+        let centers: Vec<[f64; 2]> = [0.1, 1.7, 3.0, 5.5]
+            .iter()
+            .map(|&a: &f64| {
+                circle_center(
+                    2.0 + 4.0 * a.cos(),
+                    -1.0 + 4.0 * a.sin(),
+                    a + PI / 2.0,
+                    omega0,
+                )
+            })
+            .collect();
+        let (spread, mean) = center_spread(&centers);
+        assert!(spread < 1e-12, "{spread}");
+        assert!((mean[0] - 2.0).abs() < 1e-12 && (mean[1] + 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn relative_truth_matches_differentiated_positions() {
+        // Two vehicles on arcs; differentiate the B_k coordinates numerically.
+        let at = |t: f64| {
+            let k = TrueState {
+                x: 2.0 * (0.3 * t).sin(),
+                y: 2.0 - 2.0 * (0.3 * t).cos(),
+                course: 0.3 * t,
+                speed: 0.6,
+                turn_rate: 0.3,
+                ..Default::default()
+            };
+            let j = TrueState {
+                x: 5.0 + 1.2 * t,
+                y: -1.0 + 0.5 * t,
+                course: 0.5f64.atan2(1.2),
+                speed: 1.3,
+                turn_rate: 0.0,
+                ..Default::default()
+            };
+            (k, j)
+        };
+        let h = 1e-5;
+        let t = 1.7;
+        let (k0, j0) = at(t - h);
+        let (k1, j1) = at(t + h);
+        let (k, j) = at(t);
+        let r0 = relative_truth(&k0, &j0);
+        let r1 = relative_truth(&k1, &j1);
+        let r = relative_truth(&k, &j);
+        assert!(
+            ((r1.x - r0.x) / (2.0 * h) - r.s).abs() < 1e-8,
+            "{} {}",
+            (r1.x - r0.x) / (2.0 * h),
+            r.s
+        );
+        assert!(((r1.y - r0.y) / (2.0 * h) - r.v).abs() < 1e-8);
+        assert!((r.rel_course - (j.course - k.course)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn settle_time_is_the_last_entry_into_the_band() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
+        assert_eq!(
+            settle_time(&t, &[0.0, 1.0, 0.0, 1.0, 1.0], |v| v > 0.5),
+            Some(3.0)
+        );
+        assert_eq!(
+            settle_time(&t, &[1.0, 1.0, 1.0, 1.0, 0.0], |v| v > 0.5),
+            None
+        );
+        assert_eq!(settle_time(&t, &[1.0; 5], |v| v > 0.5), Some(0.0));
+    }
+
+    #[test]
+    fn wrap_angle_lands_in_the_half_open_interval() {
+        for (a, w) in [
+            (PI, PI),
+            (-PI, PI),
+            (3.0 * PI, PI),
+            (0.5, 0.5),
+            (-0.5 - 2.0 * PI, -0.5),
+        ] {
+            assert!(
+                (wrap_angle(a) - w).abs() < 1e-12,
+                "{a} -> {}",
+                wrap_angle(a)
+            );
+        }
+    }
+}

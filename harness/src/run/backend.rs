@@ -1,0 +1,64 @@
+//! The two sides of the loop as small traits, so the scheduler knows neither the FMI nor
+//! rapier: a [`Plant`] (the particle fleet or the submarine fleet with its autopilots and
+//! motion capture) and a [`ControllerBank`] (one controller per vehicle, native or FMU).
+
+use controller_fmu::control::{Inputs, Outputs};
+
+use super::record::{Actuators, Measured, TrueState};
+
+/// The vehicles being flown.
+pub trait Plant {
+    /// Number of controlled vehicles.
+    fn vehicles(&self) -> usize;
+    /// True state of vehicle `k` now.
+    fn truth(&self, k: usize) -> TrueState;
+    /// What the motion capture reports now, at time `t`, for every vehicle.
+    fn measure(&mut self, t: f64) -> Vec<Measured>;
+    /// The controller's commands for vehicle `k`, held until the next call:
+    /// `turn_rate_cmd` / `steer_cmd` for steering, `thrust_cmd` and `elevator_cmd`.
+    fn command(&mut self, k: usize, outputs: &ControlCommand);
+    /// One tick of the onboard autopilots (the submarine's yaw-rate loop); planar plants
+    /// have none.
+    fn autopilot(&mut self) {}
+    /// Advance one physics step.
+    fn step(&mut self) -> Result<(), String>;
+    /// Actuator positions of vehicle `k`, where the plant has actuators.
+    fn actuators(&self, _k: usize) -> Option<Actuators> {
+        None
+    }
+    /// (vehicle-vehicle, vehicle-wall) contacts so far, where the plant has bodies.
+    fn contacts(&self) -> (Option<u64>, Option<u64>) {
+        (None, None)
+    }
+}
+
+/// The commands a controller sends to its vehicle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControlCommand {
+    pub turn_rate_cmd: f64,
+    pub steer_cmd: f64,
+    pub elevator_cmd: f64,
+    pub thrust_cmd: f64,
+}
+
+impl ControlCommand {
+    pub fn from_outputs(o: &Outputs) -> Self {
+        Self {
+            turn_rate_cmd: o.turn_rate_cmd,
+            steer_cmd: o.steer_cmd,
+            elevator_cmd: o.elevator_cmd,
+            thrust_cmd: o.thrust_cmd,
+        }
+    }
+}
+
+/// One controller per vehicle.
+pub trait ControllerBank {
+    /// `"native"` or `"fmu"`.
+    fn backend(&self) -> &'static str;
+    /// Neighbour slots per controller (M).
+    fn capacity(&self) -> usize;
+    /// One sample for every vehicle: set `inputs[k]` on controller k, step it from `t` over
+    /// the control period `h`, read its outputs.
+    fn step(&mut self, t: f64, h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String>;
+}

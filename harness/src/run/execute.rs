@@ -1,0 +1,279 @@
+//! One run from start to finish: backends from the scenario, the loop, and the output
+//! directory (`timeseries.csv`, `summary.json`, plots). A failure mid-run keeps everything
+//! computed so far: the CSV is flushed and `summary.json` carries the error and its time.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use controller_fmu::control::{Formation, Params};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::backend::{ControlCommand, ControllerBank, Plant};
+use super::closed_loop::{fly, Schedule};
+use crate::metrics::{FormationKind, MetricsConfig, Recorder};
+use crate::output::summary::Rates as SummaryRates;
+use crate::output::{plots, RunFailure, Summary, TimeseriesWriter};
+use crate::scenario::{params, ParticleOrder, PlantConfig, Scenario};
+
+/// Why a run did not finish. `out_dir` is set when partial output was written there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunError {
+    pub message: String,
+    /// Simulated time of a failure inside the loop, s.
+    pub time: Option<f64>,
+    pub out_dir: Option<PathBuf>,
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.time {
+            Some(t) => write!(f, "run stopped at simulated t = {t} s: {}", self.message)?,
+            None => write!(f, "{}", self.message)?,
+        }
+        if let Some(dir) = &self.out_dir {
+            write!(f, " (output so far in {})", dir.display())?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for RunError {}
+
+impl RunError {
+    pub(crate) fn setup(message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            time: None,
+            out_dir: None,
+        }
+    }
+}
+
+/// What a finished run produced.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    pub out_dir: PathBuf,
+    pub summary: Summary,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+}
+
+/// The parameters of every vehicle: the controller's defaults with the scenario's
+/// assignments.
+pub fn vehicle_params(scenario: &Scenario) -> Result<Vec<Params>, RunError> {
+    scenario
+        .controller
+        .parameters
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            params::resolve(a).map_err(|m| {
+                RunError::setup(format!("{}: vehicle {k}: {m}", scenario.source.display()))
+            })
+        })
+        .collect()
+}
+
+/// `out/<scenario name>/`.
+pub fn default_out_dir(scenario: &Scenario) -> PathBuf {
+    Path::new("out").join(&scenario.name)
+}
+
+/// Fly `scenario` with the given backends and write the output into `out_dir`.
+/// `params` are the vehicles' parameters (see [`vehicle_params`]): they select the metrics
+/// and the neutral commands before the first delayed one.
+pub fn run_with(
+    scenario: &Scenario,
+    params: &[Params],
+    plant: &mut dyn Plant,
+    controllers: &mut dyn ControllerBank,
+    fmu: Option<&Path>,
+    out_dir: &Path,
+    show_progress: bool,
+) -> Result<RunReport, RunError> {
+    std::fs::create_dir_all(out_dir).map_err(|e| {
+        RunError::setup(format!(
+            "cannot create the output directory {}: {e}",
+            out_dir.display()
+        ))
+    })?;
+    let csv_path = out_dir.join("timeseries.csv");
+    let slots = scenario.vehicles() - 1 + scenario.virtual_vehicles.len();
+    let mut writer = TimeseriesWriter::create(&csv_path, slots)
+        .map_err(|e| RunError::setup(format!("cannot write {}: {e}", csv_path.display())))?;
+    let mut recorder = Recorder::new(metrics_config(scenario, params));
+    let schedule = Schedule {
+        rates: scenario.rates,
+        total_ticks: scenario.total_ticks(),
+        latency: scenario.controller.latency,
+        neutral: params
+            .iter()
+            .map(|p| ControlCommand {
+                thrust_cmd: p.thrust,
+                ..ControlCommand::default()
+            })
+            .collect(),
+        virtual_vehicles: scenario.virtual_vehicles.clone(),
+    };
+
+    let started = Instant::now();
+    let bar = Progress::new(schedule.total_ticks, show_progress);
+    let mut reached = 0.0;
+    let result = fly(
+        plant,
+        controllers,
+        &schedule,
+        &mut |sample| {
+            reached = sample.time;
+            recorder.record(sample);
+            writer
+                .write(sample)
+                .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))
+        },
+        &mut |tick| bar.update(tick, scenario.rates.time(tick), started),
+    );
+    bar.finish();
+    let wall = started.elapsed().as_secs_f64();
+    let flushed = writer.flush();
+
+    let (collisions, walls) = plant.contacts();
+    let failure = result.as_ref().err().map(|e| RunFailure {
+        message: e.message.clone(),
+        time_s: e.time,
+    });
+    let simulated = match &result {
+        Ok(()) => scenario.duration,
+        Err(e) => e.time.max(reached),
+    };
+    let summary = Summary {
+        scenario: scenario.name.clone(),
+        description: scenario.description.clone(),
+        scenario_file: scenario.source.display().to_string(),
+        plant: match &scenario.plant {
+            PlantConfig::Particle {
+                order: ParticleOrder::First,
+                ..
+            } => "particle-1".into(),
+            PlantConfig::Particle {
+                order: ParticleOrder::Second,
+                ..
+            } => "particle-2".into(),
+            PlantConfig::Submarine { .. } => "submarine".into(),
+        },
+        vehicles: scenario.vehicles(),
+        virtual_vehicles: scenario.virtual_vehicles.len(),
+        duration_s: scenario.duration,
+        simulated_s: simulated,
+        seed: scenario.seed,
+        controller: controllers.backend().to_owned(),
+        fmu: fmu.map(|p| p.display().to_string()),
+        rates_hz: SummaryRates {
+            physics: scenario.rates.physics_hz,
+            autopilot: scenario.rates.autopilot_hz,
+            control: scenario.rates.control_hz,
+            mocap: scenario.rates.mocap_hz,
+            log: scenario.rates.log_hz,
+        },
+        latency_periods: scenario.controller.latency,
+        wall_time_s: wall,
+        realtime_factor: if wall > 0.0 {
+            simulated / wall
+        } else {
+            f64::INFINITY
+        },
+        metrics: recorder.summary(collisions, walls),
+        error: failure,
+    };
+    let summary_path = out_dir.join("summary.json");
+    let mut files = vec![csv_path.clone(), summary_path.clone()];
+    let wrote_summary = summary.write(&summary_path);
+    let partial = |message: String, time: Option<f64>| RunError {
+        message,
+        time,
+        out_dir: Some(out_dir.to_path_buf()),
+    };
+    if let Err(e) = flushed {
+        return Err(partial(
+            format!("cannot write {}: {e}", csv_path.display()),
+            None,
+        ));
+    }
+    if let Err(e) = wrote_summary {
+        return Err(partial(
+            format!("cannot write {}: {e}", summary_path.display()),
+            None,
+        ));
+    }
+    match plots::write_all(out_dir, &recorder, scenario.vehicles()) {
+        Ok(written) => files.extend(written),
+        Err(e) => return Err(partial(format!("cannot draw the plots: {e}"), None)),
+    }
+    if let Err(e) = result {
+        return Err(partial(e.message, Some(e.time)));
+    }
+    Ok(RunReport {
+        out_dir: out_dir.to_path_buf(),
+        summary,
+        files,
+    })
+}
+
+fn metrics_config(scenario: &Scenario, params: &[Params]) -> MetricsConfig {
+    let first = &params[0];
+    let rows = scenario.vehicles() + scenario.virtual_vehicles.len();
+    MetricsConfig {
+        formation: match first.formation {
+            Formation::Parallel => FormationKind::Parallel,
+            Formation::Circular => FormationKind::Circular,
+        },
+        omega0: (0..rows)
+            .map(|k| params.get(k).unwrap_or(first).omega0)
+            .collect(),
+        use_observer: params.iter().map(|p| p.use_observer).collect(),
+        depth_setpoint: matches!(scenario.plant, PlantConfig::Submarine { .. })
+            .then(|| params.iter().map(|p| p.depth_setpoint).collect()),
+    }
+}
+
+/// A progress bar on stderr when it is a terminal and the run has taken over a second.
+struct Progress {
+    bar: Option<ProgressBar>,
+    shown: std::cell::Cell<bool>,
+}
+
+impl Progress {
+    fn new(total_ticks: u64, enabled: bool) -> Self {
+        let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
+            let bar =
+                ProgressBar::with_draw_target(Some(total_ticks), ProgressDrawTarget::hidden());
+            bar.set_style(
+                ProgressStyle::with_template("{bar:40} {msg} ({elapsed}, {eta} left)")
+                    .expect("the template is valid"),
+            );
+            bar
+        });
+        Self {
+            bar,
+            shown: std::cell::Cell::new(false),
+        }
+    }
+
+    fn update(&self, tick: u64, t: f64, started: Instant) {
+        let Some(bar) = &self.bar else { return };
+        if !self.shown.get() && started.elapsed() > Duration::from_secs(1) {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+            self.shown.set(true);
+        }
+        bar.set_position(tick);
+        if self.shown.get() {
+            bar.set_message(format!("t = {t:.1} s"));
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

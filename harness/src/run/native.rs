@@ -1,0 +1,52 @@
+//! The `native` controller backend: `controller_fmu::control::Controller` linked in, one per
+//! vehicle. It flies exactly what the FMU flies: the same parameter conversion, the same
+//! inputs, the same `step(t)`.
+
+use controller_fmu::control::{Controller, Inputs, Outputs, Params};
+
+use super::backend::ControllerBank;
+
+/// One native controller per vehicle.
+pub struct NativeBank {
+    controllers: Vec<Controller>,
+    capacity: usize,
+}
+
+impl NativeBank {
+    /// Controllers with `params[k]` for vehicle k, each with `capacity` neighbour slots.
+    pub fn new(params: Vec<Params>, capacity: usize) -> Result<Self, String> {
+        let controllers = params
+            .into_iter()
+            .enumerate()
+            .map(|(k, p)| {
+                Controller::new(p, capacity).map_err(|e| {
+                    format!(
+                        "vehicle {k}: controller parameter `{}`: {}",
+                        e.name, e.message
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            controllers,
+            capacity,
+        })
+    }
+}
+
+impl ControllerBank for NativeBank {
+    fn backend(&self) -> &'static str {
+        "native"
+    }
+    fn capacity(&self) -> usize {
+        self.capacity
+    }
+    fn step(&mut self, t: f64, _h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String> {
+        Ok(self
+            .controllers
+            .iter_mut()
+            .zip(inputs)
+            .map(|(c, i)| c.step(t, i))
+            .collect())
+    }
+}
