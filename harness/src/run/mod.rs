@@ -7,10 +7,13 @@
 //! - [`record`]: what is logged at every log tick.
 
 pub mod backend;
+pub mod cli;
 pub mod closed_loop;
 pub mod execute;
 pub mod native;
+mod particle;
 pub mod record;
+pub mod setup;
 
 pub use backend::{ControlCommand, ControllerBank, Plant};
 pub use closed_loop::{fly, LoopError, Schedule};

@@ -1,0 +1,179 @@
+//! The `fmu` controller backend: one instance of the controller FMU per vehicle, addressed by
+//! the variable names of the contract (issue 2), value references taken from the model
+//! description. Values cross as `f64` and `bool` untouched, so this backend flies exactly
+//! what the native one flies.
+
+use std::path::Path;
+
+use controller_fmu::control::{Inputs, NeighbourOutputs, Outputs};
+
+use super::backend::ControllerBank;
+use super::execute::RunError;
+use crate::fmu::model_description::{Causality, VariableType};
+use crate::fmu::{Fmu, Instance, ModelDescription};
+use crate::scenario::{ParamValue, Scenario};
+
+const OWN_INPUTS: [&str; 6] = ["x", "y", "course", "speed", "turn_rate", "depth"];
+const OUTPUTS: [&str; 6] = [
+    "turn_rate_cmd",
+    "steer_cmd",
+    "elevator_cmd",
+    "thrust_cmd",
+    "order_estimate",
+    "K_effective",
+];
+const NEIGHBOUR_OUTPUTS: [&str; 5] = ["rel_course", "est_x", "est_y", "est_s", "est_v"];
+
+/// Value references of everything the harness sets and gets.
+struct References {
+    own: Vec<u32>,
+    /// Per slot: x, y, course (flattened).
+    neighbour_reals: Vec<u32>,
+    neighbour_valid: Vec<u32>,
+    /// The six scalar outputs, then per slot the five neighbour outputs.
+    outputs: Vec<u32>,
+}
+
+/// The controller FMU, instantiated once per vehicle.
+pub struct FmuBank {
+    instances: Vec<Instance>,
+    refs: References,
+    capacity: usize,
+    // Dropped last: the instances borrow its library and unpacked files.
+    _fmu: Fmu,
+    // Scratch buffers, reused every step.
+    reals: Vec<f64>,
+    valid: Vec<bool>,
+    out: Vec<f64>,
+}
+
+fn lookup(md: &ModelDescription, name: &str, ty: VariableType, causality: Causality, fmu: &Path) -> Result<u32, RunError> {
+    let v = md.variable(name).ok_or_else(|| {
+        RunError::setup(format!("the FMU {} has no variable `{name}` (is it the formation controller FMU?)", fmu.display()))
+    })?;
+    if v.ty != ty || v.causality != causality {
+        return Err(RunError::setup(format!(
+            "the FMU {}: variable `{name}` is a {} {}, expected a {} {}",
+            fmu.display(),
+            v.causality,
+            v.ty,
+            causality,
+            ty
+        )));
+    }
+    Ok(v.value_reference)
+}
+
+impl FmuBank {
+    /// Open the FMU at `path` and make one initialised instance per vehicle of `scenario`,
+    /// with the scenario's parameters set before initialisation.
+    pub fn new(path: &Path, scenario: &Scenario) -> Result<Self, RunError> {
+        let fmu = Fmu::open(path).map_err(|e| RunError::setup(format!("cannot load the controller FMU {}: {e}", path.display())))?;
+        let md = fmu.model_description();
+        let capacity = (1..).take_while(|j| md.variable(&format!("nbr[{j}].x")).is_some()).count();
+        let input = |name: &str, ty| lookup(md, name, ty, Causality::Input, path);
+        let output = |name: &str| lookup(md, name, VariableType::Real, Causality::Output, path);
+        let mut refs = References {
+            own: OWN_INPUTS.iter().map(|n| input(n, VariableType::Real)).collect::<Result<_, _>>()?,
+            neighbour_reals: Vec::new(),
+            neighbour_valid: Vec::new(),
+            outputs: OUTPUTS.iter().map(|n| output(n)).collect::<Result<_, _>>()?,
+        };
+        for j in 1..=capacity {
+            for part in ["x", "y", "course"] {
+                refs.neighbour_reals.push(input(&format!("nbr[{j}].{part}"), VariableType::Real)?);
+            }
+            refs.neighbour_valid.push(input(&format!("nbr[{j}].valid"), VariableType::Boolean)?);
+            for part in NEIGHBOUR_OUTPUTS {
+                refs.outputs.push(output(&format!("nbr[{j}].{part}"))?);
+            }
+        }
+        let mut instances = Vec::with_capacity(scenario.vehicles());
+        for (k, assignments) in scenario.controller.parameters.iter().enumerate() {
+            let name = format!("vehicle{k}");
+            let fail = |e: crate::fmu::FmuError| RunError::setup(format!("controller FMU instance {name}: {e}"));
+            let mut inst = fmu.instantiate(&name, false).map_err(fail)?;
+            inst.setup_experiment(None, 0.0, Some(scenario.duration)).map_err(fail)?;
+            for (param, value) in assignments {
+                let ty = match value {
+                    ParamValue::Real(_) => VariableType::Real,
+                    ParamValue::Integer(_) => VariableType::Integer,
+                    ParamValue::Boolean(_) => VariableType::Boolean,
+                };
+                let vr = lookup(md, param, ty, Causality::Parameter, path)?;
+                match *value {
+                    ParamValue::Real(v) => inst.set_real(&[vr], &[v]),
+                    ParamValue::Integer(v) => inst.set_integer(&[vr], &[v]),
+                    ParamValue::Boolean(v) => inst.set_boolean(&[vr], &[v]),
+                }
+                .map_err(fail)?;
+            }
+            inst.enter_initialization_mode().map_err(fail)?;
+            inst.exit_initialization_mode().map_err(fail)?;
+            instances.push(inst);
+        }
+        let n_out = refs.outputs.len();
+        Ok(Self {
+            instances,
+            refs,
+            capacity,
+            _fmu: fmu,
+            reals: Vec::with_capacity(3 * capacity),
+            valid: Vec::with_capacity(capacity),
+            out: vec![0.0; n_out],
+        })
+    }
+}
+
+impl ControllerBank for FmuBank {
+    fn backend(&self) -> &'static str {
+        "fmu"
+    }
+
+    fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    fn step(&mut self, t: f64, h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String> {
+        let mut all = Vec::with_capacity(inputs.len());
+        for (inst, input) in self.instances.iter_mut().zip(inputs) {
+            let name = inst.name().to_owned();
+            let fail = |e: crate::fmu::FmuError| format!("controller FMU instance {name}: {e}");
+            let o = &input.own;
+            inst.set_real(&self.refs.own, &[o.x, o.y, o.course, o.speed, o.turn_rate, o.depth]).map_err(fail)?;
+            self.reals.clear();
+            self.valid.clear();
+            for n in &input.neighbours {
+                self.reals.extend([n.x, n.y, n.course]);
+                self.valid.push(n.valid);
+            }
+            inst.set_real(&self.refs.neighbour_reals, &self.reals).map_err(fail)?;
+            inst.set_boolean(&self.refs.neighbour_valid, &self.valid).map_err(fail)?;
+            inst.do_step(t, h, true).map_err(fail)?;
+            inst.get_real(&self.refs.outputs, &mut self.out).map_err(fail)?;
+            let v = &self.out;
+            all.push(Outputs {
+                turn_rate_cmd: v[0],
+                steer_cmd: v[1],
+                elevator_cmd: v[2],
+                thrust_cmd: v[3],
+                order_estimate: v[4],
+                k_effective: v[5],
+                neighbours: v[OUTPUTS.len()..]
+                    .chunks_exact(NEIGHBOUR_OUTPUTS.len())
+                    .map(|c| NeighbourOutputs { rel_course: c[0], est_x: c[1], est_y: c[2], est_s: c[3], est_v: c[4] })
+                    .collect(),
+            });
+        }
+        Ok(all)
+    }
+}
+
+impl Drop for FmuBank {
+    fn drop(&mut self) {
+        for inst in &mut self.instances {
+            // The run is over; a failing terminate has nothing left to report to.
+            let _ = inst.terminate();
+        }
+    }
+}

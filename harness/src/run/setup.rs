@@ -1,0 +1,110 @@
+//! Backends from a scenario: the plant, the controllers (native or FMU), and the default
+//! FMU built on demand.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use controller_fmu::control::Params;
+
+use super::backend::{ControllerBank, Plant};
+use super::execute::{default_out_dir, run_with, vehicle_params, RunError, RunReport};
+use super::native::NativeBank;
+use super::particle::ParticlePlant;
+use crate::scenario::{default_fmu_path, Backend, PlantConfig, Scenario};
+
+/// How to run a scenario, beyond the scenario itself.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Default `out/<scenario name>/`.
+    pub out_dir: Option<PathBuf>,
+    /// Override the scenario's controller backend.
+    pub backend: Option<Backend>,
+    /// Override the scenario's FMU.
+    pub fmu: Option<PathBuf>,
+    /// A progress bar on a terminal for runs longer than a second.
+    pub progress: bool,
+    /// Build and pack the default FMU when it is missing.
+    pub build_missing_fmu: bool,
+}
+
+/// Build the backends and fly `scenario`.
+pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, RunError> {
+    let params = vehicle_params(scenario)?;
+    let backend = options.backend.unwrap_or(scenario.controller.backend);
+    let fmu_path = options
+        .fmu
+        .clone()
+        .unwrap_or_else(|| scenario.controller.fmu.clone());
+    let mut controllers: Box<dyn ControllerBank> = match backend {
+        Backend::Native => Box::new(
+            NativeBank::new(params.clone(), neighbour_slots(scenario)).map_err(RunError::setup)?,
+        ),
+        Backend::Fmu => {
+            if options.build_missing_fmu {
+                ensure_default_fmu(&fmu_path)?;
+            }
+            return Err(RunError::setup(format!(
+                "the fmu backend (FMU {}) needs the FMU importer, which is not merged yet; use --controller native",
+                fmu_path.display()
+            )));
+        }
+    };
+    let mut plant = build_plant(scenario, &params)?;
+    let out_dir = options
+        .out_dir
+        .clone()
+        .unwrap_or_else(|| default_out_dir(scenario));
+    let fmu_used = (backend == Backend::Fmu).then_some(fmu_path.as_path());
+    run_with(
+        scenario,
+        &params,
+        plant.as_mut(),
+        controllers.as_mut(),
+        fmu_used,
+        &out_dir,
+        options.progress,
+    )
+}
+
+/// Neighbour slots each vehicle needs: the other controlled vehicles and the virtual ones.
+pub fn neighbour_slots(scenario: &Scenario) -> usize {
+    scenario.vehicles() - 1 + scenario.virtual_vehicles.len()
+}
+
+/// The plant the scenario names.
+pub fn build_plant(scenario: &Scenario, params: &[Params]) -> Result<Box<dyn Plant>, RunError> {
+    match &scenario.plant {
+        PlantConfig::Particle { order, speed } => Ok(Box::new(ParticlePlant::new(
+            *order, *speed, scenario, params,
+        ))),
+        PlantConfig::Submarine { .. } => {
+            Err(RunError::setup("the submarine plant is not merged yet"))
+        }
+    }
+}
+
+/// When `path` is the default FMU and it is missing, build and pack it with
+/// `$CARGO run --release -p controller_fmu --bin pack` (the README's first command must work
+/// on a fresh clone). Any other missing FMU is the user's to supply.
+pub fn ensure_default_fmu(path: &Path) -> Result<(), RunError> {
+    if path.exists() || path != default_fmu_path() {
+        return Ok(());
+    }
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let how = "cargo run --release -p controller_fmu --bin pack";
+    eprintln!(
+        "harness: {} is missing; building it with `{how}`",
+        path.display()
+    );
+    let status = Command::new(&cargo)
+        .args(["run", "--release", "-p", "controller_fmu", "--bin", "pack"])
+        .status()
+        .map_err(|e| RunError::setup(format!("the controller FMU {} is missing and `{how}` could not start ({e}); run it from the project root", path.display())))?;
+    if !status.success() || !path.exists() {
+        return Err(RunError::setup(format!(
+            "the controller FMU {} is missing and `{how}` did not make it ({status}); run that from the project root, or pass --fmu PATH",
+            path.display()
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,260 @@
+//! The particle closed loop (native controllers): it equals a master written here from
+//! scratch (its own RK4 of (2.5), its own schedule), and the formations of chapters 2 and 3
+//! emerge. Long runs: `cargo test --release`.
+
+use std::path::{Path, PathBuf};
+
+use controller_fmu::control::{Controller, Inputs, NeighbourInputs, OwnInputs};
+use harness::run::setup::{run_scenario, RunOptions};
+use harness::run::vehicle_params;
+use harness::scenario::{Backend, Scenario};
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn run(scenario: &Scenario, dir: &Path) -> serde_json::Value {
+    let options = RunOptions {
+        out_dir: Some(dir.to_path_buf()),
+        backend: Some(Backend::Native),
+        ..RunOptions::default()
+    };
+    run_scenario(scenario, &options).unwrap_or_else(|e| panic!("{e}"));
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// (time, vehicle) -> the named columns.
+fn read_columns(path: &Path, names: &[&str]) -> Vec<(f64, usize, Vec<f64>)> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let index: Vec<usize> = names
+        .iter()
+        .map(|n| header.iter().position(|h| h == *n).unwrap())
+        .collect();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            (
+                r[0].parse().unwrap(),
+                r[1].parse().unwrap(),
+                index.iter().map(|&i| r[i].parse().unwrap()).collect(),
+            )
+        })
+        .collect()
+}
+
+const LOOP_SCENARIO: &str = r#"
+name = "independent_master"
+plant = "particle"
+duration = 20.0
+[particle]
+order = 2
+speed = 0.8
+[vehicles]
+count = 4
+initial = [
+    { x = 0.0, y = 0.0, course = 0.3 },
+    { x = 3.0, y = -1.0, course = 2.0, turn_rate = 0.1 },
+    { x = -2.0, y = 4.0, course = -1.2 },
+    { x = 5.0, y = 5.0, course = 2.9, turn_rate = -0.2 },
+]
+[controller]
+backend = "native"
+latency = 1
+[controller.parameters]
+formation = 2
+K = 1.0
+omega0 = 0.3
+use_observer = true
+K1 = 10.0
+K2 = 100.0
+[[controller.override]]
+vehicles = [2]
+parameters = { Kp = 2.0 }
+[rates]
+physics_hz = 100
+control_hz = 20
+mocap_hz = 20
+log_hz = 10
+"#;
+
+/// One RK4 step of (2.5) at speed `s` with the turn acceleration `u` held.
+fn rk4(state: [f64; 4], u: f64, s: f64, dt: f64) -> [f64; 4] {
+    let f = |q: [f64; 4]| [s * q[2].cos(), s * q[2].sin(), q[3], u];
+    let add = |q: [f64; 4], k: [f64; 4], a: f64| {
+        [
+            q[0] + a * k[0],
+            q[1] + a * k[1],
+            q[2] + a * k[2],
+            q[3] + a * k[3],
+        ]
+    };
+    let k1 = f(state);
+    let k2 = f(add(state, k1, dt / 2.0));
+    let k3 = f(add(state, k2, dt / 2.0));
+    let k4 = f(add(state, k3, dt));
+    let mut out = state;
+    for i in 0..4 {
+        out[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    out
+}
+
+#[test]
+fn particle_loop_equals_an_independent_master() {
+    let scenario =
+        Scenario::from_toml_str(LOOP_SCENARIO, Path::new("independent_master.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run(&scenario, dir.path());
+    let harness_rows = read_columns(
+        &dir.path().join("timeseries.csv"),
+        &["x", "y", "course", "turn_rate", "steer_cmd"],
+    );
+
+    // The master, from the documented schedule: 100 Hz ticks, control every 5, log every 10,
+    // commands delayed one control period (zero before), neighbours in index order.
+    let params = vehicle_params(&scenario).unwrap();
+    assert_eq!(params[2].kp, 2.0);
+    let n = 4;
+    let mut controllers: Vec<Controller> = params
+        .into_iter()
+        .map(|p| Controller::new(p, n - 1).unwrap())
+        .collect();
+    let mut states: Vec<[f64; 4]> = scenario
+        .initial
+        .iter()
+        .map(|i| [i.x, i.y, i.course, i.turn_rate])
+        .collect();
+    let mut steer = vec![0.0; n];
+    let mut pending: Option<Vec<f64>> = None;
+    let mut mine = Vec::new();
+    for tick in 0..=2000u64 {
+        let t = tick as f64 / 100.0;
+        if tick % 5 == 0 && tick < 2000 {
+            let computed: Vec<f64> = (0..n)
+                .map(|k| {
+                    let q = states[k];
+                    let inputs = Inputs {
+                        own: OwnInputs {
+                            x: q[0],
+                            y: q[1],
+                            course: q[2],
+                            speed: 0.8,
+                            turn_rate: q[3],
+                            depth: 0.0,
+                        },
+                        neighbours: (0..n)
+                            .filter(|&j| j != k)
+                            .map(|j| NeighbourInputs {
+                                x: states[j][0],
+                                y: states[j][1],
+                                course: states[j][2],
+                                valid: true,
+                            })
+                            .collect(),
+                    };
+                    controllers[k].step(t, &inputs).steer_cmd
+                })
+                .collect();
+            if let Some(previous) = pending.replace(computed) {
+                steer = previous;
+            }
+        }
+        if tick % 10 == 0 {
+            for k in 0..n {
+                mine.push((t, k, states[k], steer[k]));
+            }
+        }
+        if tick == 2000 {
+            break;
+        }
+        for k in 0..n {
+            states[k] = rk4(states[k], steer[k], 0.8, 0.01);
+        }
+    }
+    assert_eq!(harness_rows.len(), mine.len());
+    let mut worst: f64 = 0.0;
+    for ((t, k, values), (t2, k2, q, u)) in harness_rows.iter().zip(&mine) {
+        assert_eq!((*t, *k), (*t2, *k2));
+        for (a, b) in values.iter().zip(q.iter().chain([u])) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    assert!(worst <= 1e-12, "largest difference {worst}");
+    // And the loop steered: the commands are not all zero.
+    assert!(mine.iter().any(|m| m.3.abs() > 1e-3));
+}
+
+fn order_from_csv(path: &Path) -> f64 {
+    let rows = read_columns(path, &["course"]);
+    let last_time = rows.last().unwrap().0;
+    let (c, s, n) = rows
+        .iter()
+        .filter(|r| r.0 == last_time)
+        .fold((0.0, 0.0, 0.0), |(c, s, n), r| {
+            (c + r.2[0].cos(), s + r.2[0].sin(), n + 1.0)
+        });
+    (c / n).hypot(s / n)
+}
+
+#[test]
+fn parallel_particles_align_with_and_without_the_observer() {
+    for name in [
+        "fig2_2_parallel_particle",
+        "fig3_3_parallel_observer_particle",
+    ] {
+        let scenario =
+            Scenario::from_file(&workspace().join(format!("models/scenarios/{name}.toml")))
+                .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let summary = run(&scenario, dir.path());
+        let p = summary["metrics"]["order_parameter_final"]
+            .as_f64()
+            .unwrap();
+        assert!(p > 0.99, "{name}: |p_theta| = {p}");
+        assert!((order_from_csv(&dir.path().join("timeseries.csv")) - p).abs() < 1e-12);
+        assert!(
+            summary["metrics"]["time_to_order_0_99_s"]
+                .as_f64()
+                .is_some(),
+            "{name}"
+        );
+        assert!(summary["metrics"]["center_spread_final_m"].is_null());
+    }
+}
+
+#[test]
+fn circular_particles_share_one_circle_of_radius_one_over_omega0() {
+    for name in [
+        "fig2_3_circular_particle",
+        "fig3_4_circular_observer_particle",
+    ] {
+        let scenario =
+            Scenario::from_file(&workspace().join(format!("models/scenarios/{name}.toml")))
+                .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let summary = run(&scenario, dir.path());
+        let m = &summary["metrics"];
+        let spread = m["center_spread_final_m"].as_f64().unwrap();
+        assert!(spread < 0.05, "{name}: centre spread {spread} m");
+        let radius = m["radius_mean_m"].as_f64().unwrap();
+        assert!(
+            (radius - 4.0).abs() < 0.05 * 4.0,
+            "{name}: radius {radius} m"
+        );
+        // The turn rates settle at s omega0 = 0.25 rad/s.
+        let rows = read_columns(&dir.path().join("timeseries.csv"), &["turn_rate"]);
+        let last = rows.last().unwrap().0;
+        for r in rows.iter().filter(|r| r.0 == last) {
+            assert!((r.2[0] - 0.25).abs() < 0.01, "{name}: turn rate {}", r.2[0]);
+        }
+        if name.contains("observer") {
+            let e = m["estimate_error_final"].as_f64().unwrap();
+            assert!(e < 0.05, "{name}: velocity estimate error {e} m/s");
+        }
+    }
+}
