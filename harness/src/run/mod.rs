@@ -14,6 +14,7 @@ pub mod native;
 mod particle;
 pub mod record;
 pub mod setup;
+mod submarine;
 
 pub use backend::{ControlCommand, ControllerBank, Plant};
 pub use closed_loop::{fly, LoopError, Schedule};

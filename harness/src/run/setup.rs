@@ -77,9 +77,9 @@ pub fn build_plant(scenario: &Scenario, params: &[Params]) -> Result<Box<dyn Pla
         PlantConfig::Particle { order, speed } => Ok(Box::new(ParticlePlant::new(
             *order, *speed, scenario, params,
         ))),
-        PlantConfig::Submarine { .. } => {
-            Err(RunError::setup("the submarine plant is not merged yet"))
-        }
+        PlantConfig::Submarine { .. } => Ok(Box::new(super::submarine::SubmarinePlant::new(
+            scenario, params,
+        )?)),
     }
 }
 

@@ -35,10 +35,13 @@ pub struct SubmarinePlant {
 impl SubmarinePlant {
     pub fn new(scenario: &Scenario, params: &[Params]) -> Result<Self, RunError> {
         let PlantConfig::Submarine { vehicle, tank } = &scenario.plant else {
-            return Err(RunError::setup("SubmarinePlant needs plant = \"submarine\""));
+            return Err(RunError::setup(
+                "SubmarinePlant needs plant = \"submarine\"",
+            ));
         };
-        let vehicle_params = VehicleParams::from_file(vehicle)
-            .map_err(|e| RunError::setup(format!("{}: vehicle file: {e}", scenario.source.display())))?;
+        let vehicle_params = VehicleParams::from_file(vehicle).map_err(|e| {
+            RunError::setup(format!("{}: vehicle file: {e}", scenario.source.display()))
+        })?;
         let mut builder = FleetBuilder::new(1.0 / f64::from(scenario.rates.physics_hz));
         for (i, p) in scenario.initial.iter().zip(params) {
             builder = builder.vehicle(
@@ -55,7 +58,12 @@ impl SubmarinePlant {
         let fleet = builder
             .tank(tank.then(TankSpec::default))
             .build()
-            .map_err(|e| RunError::setup(format!("{}: cannot build the fleet: {e}", scenario.source.display())))?;
+            .map_err(|e| {
+                RunError::setup(format!(
+                    "{}: cannot build the fleet: {e}",
+                    scenario.source.display()
+                ))
+            })?;
         let n = scenario.vehicles();
         let mocap = scenario.mocap.map(|m| {
             MotionCapture::new(
@@ -89,7 +97,14 @@ impl SubmarinePlant {
 
     fn send(&mut self, k: usize) {
         let c = self.held[k];
-        self.fleet.set_command(k, ActuatorCommand { thrust: c.thrust_cmd, rudder: self.rudder[k], elevator: c.elevator_cmd });
+        self.fleet.set_command(
+            k,
+            ActuatorCommand {
+                thrust: c.thrust_cmd,
+                rudder: self.rudder[k],
+                elevator: c.elevator_cmd,
+            },
+        );
     }
 }
 
@@ -118,12 +133,28 @@ impl Plant for SubmarinePlant {
             Some(mocap) => mocap
                 .measure(t, &self.fleet.states())
                 .into_iter()
-                .map(|m| Measured { valid: m.valid, x: m.x, y: m.y, depth: m.depth, course: m.course, speed: m.speed, turn_rate: m.turn_rate })
+                .map(|m| Measured {
+                    valid: m.valid,
+                    x: m.x,
+                    y: m.y,
+                    depth: m.depth,
+                    course: m.course,
+                    speed: m.speed,
+                    turn_rate: m.turn_rate,
+                })
                 .collect(),
             None => (0..self.vehicles())
                 .map(|k| {
                     let s = self.truth(k);
-                    Measured { valid: true, x: s.x, y: s.y, depth: s.depth, course: s.course, speed: s.speed, turn_rate: s.turn_rate }
+                    Measured {
+                        valid: true,
+                        x: s.x,
+                        y: s.y,
+                        depth: s.depth,
+                        course: s.course,
+                        speed: s.speed,
+                        turn_rate: s.turn_rate,
+                    }
                 })
                 .collect(),
         }
@@ -137,13 +168,16 @@ impl Plant for SubmarinePlant {
     fn autopilot(&mut self) {
         for k in 0..self.vehicles() {
             let gyro_yaw_rate = self.fleet.state(k).body_rates[2];
-            self.rudder[k] = self.autopilots[k].update(Some(self.held[k].turn_rate_cmd), gyro_yaw_rate);
+            self.rudder[k] =
+                self.autopilots[k].update(Some(self.held[k].turn_rate_cmd), gyro_yaw_rate);
             self.send(k);
         }
     }
 
     fn step(&mut self) -> Result<(), String> {
-        let before: Vec<f64> = (0..self.vehicles()).map(|k| self.fleet.state(k).course).collect();
+        let before: Vec<f64> = (0..self.vehicles())
+            .map(|k| self.fleet.state(k).course)
+            .collect();
         self.fleet.step().map_err(|f| f.to_string())?;
         for (k, course) in before.into_iter().enumerate() {
             self.course_rate[k] = wrap_angle(self.fleet.state(k).course - course) / self.dt;
@@ -153,11 +187,18 @@ impl Plant for SubmarinePlant {
 
     fn actuators(&self, k: usize) -> Option<Actuators> {
         let a = self.fleet.actuators(k);
-        Some(Actuators { thrust: a.thrust, rudder: a.rudder, elevator: a.elevator })
+        Some(Actuators {
+            thrust: a.thrust,
+            rudder: a.rudder,
+            elevator: a.elevator,
+        })
     }
 
     fn contacts(&self) -> (Option<u64>, Option<u64>) {
         let c = self.fleet.contacts();
-        (Some(c.vehicle_vehicle), Some(c.vehicle_wall + c.vehicle_floor))
+        (
+            Some(c.vehicle_vehicle),
+            Some(c.vehicle_wall + c.vehicle_floor),
+        )
     }
 }
