@@ -209,6 +209,8 @@ fn a_finished_run_writes_csv_summary_and_plots() {
     assert_eq!(json["scenario"], "circle_out");
     assert_eq!(json["vehicles"], 3);
     assert_eq!(json["controller"], "native");
+    assert_eq!(json["plant"], "submarine");
+    assert!(json["particle_order"].is_null());
     assert!(json["error"].is_null());
     let m = &json["metrics"];
     for field in [

@@ -212,6 +212,13 @@ fn parallel_particles_align_with_and_without_the_observer() {
                 .unwrap();
         let dir = tempfile::tempdir().unwrap();
         let summary = run(&scenario, dir.path());
+        assert_eq!(
+            (
+                summary["plant"].as_str(),
+                summary["particle_order"].as_u64()
+            ),
+            (Some("particle"), Some(2))
+        );
         let p = summary["metrics"]["order_parameter_final"]
             .as_f64()
             .unwrap();

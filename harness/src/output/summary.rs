@@ -14,8 +14,10 @@ pub struct Summary {
     pub description: String,
     /// The scenario file.
     pub scenario_file: String,
-    /// `"submarine"`, `"particle-1"` or `"particle-2"` (steering order).
+    /// `"submarine"` or `"particle"`.
     pub plant: String,
+    /// The particle model's steering order, 1 (2.1) or 2 (2.5); null for the submarine.
+    pub particle_order: Option<u8>,
     /// Number of controlled vehicles.
     pub vehicles: usize,
     pub virtual_vehicles: usize,

@@ -151,15 +151,19 @@ pub fn run_with(
         description: scenario.description.clone(),
         scenario_file: scenario.source.display().to_string(),
         plant: match &scenario.plant {
+            PlantConfig::Particle { .. } => "particle".into(),
+            PlantConfig::Submarine { .. } => "submarine".into(),
+        },
+        particle_order: match &scenario.plant {
             PlantConfig::Particle {
                 order: ParticleOrder::First,
                 ..
-            } => "particle-1".into(),
+            } => Some(1),
             PlantConfig::Particle {
                 order: ParticleOrder::Second,
                 ..
-            } => "particle-2".into(),
-            PlantConfig::Submarine { .. } => "submarine".into(),
+            } => Some(2),
+            PlantConfig::Submarine { .. } => None,
         },
         vehicles: scenario.vehicles(),
         virtual_vehicles: scenario.virtual_vehicles.len(),

@@ -1,0 +1,97 @@
+//! `harness run` with no scenario: five submarines, observer-based parallel formation through
+//! the controller FMU (packed on demand). Release mode: `cargo test --release`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+#[test]
+fn the_default_scenario_runs_and_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .current_dir(workspace())
+        .args(["run", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("default: 5 submarine"), "{stdout}");
+
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    for field in [
+        "scenario",
+        "plant",
+        "vehicles",
+        "duration_s",
+        "seed",
+        "controller",
+        "wall_time_s",
+        "realtime_factor",
+    ] {
+        assert!(!s[field].is_null(), "summary.{field}");
+    }
+    assert_eq!(s["scenario"], "default");
+    assert_eq!(s["plant"], "submarine");
+    assert_eq!(s["vehicles"], 5);
+    assert_eq!(s["controller"], "fmu");
+    assert_eq!(s["duration_s"], 120.0);
+    assert!(s["error"].is_null());
+    assert!(s["realtime_factor"].as_f64().unwrap() > 0.0);
+    let m = &s["metrics"];
+    for field in [
+        "order_parameter_final",
+        "time_to_order_0_99_s",
+        "center_spread_final_m",
+        "time_to_center_spread_0_05_s",
+        "radius_mean_m",
+        "depth_error_rms_m",
+        "estimate_error_final",
+        "collisions",
+    ] {
+        assert!(m.get(field).is_some(), "metrics.{field}");
+    }
+    // Parallel: the circle metrics do not apply; the submarine ones do.
+    assert!(m["center_spread_final_m"].is_null() && m["radius_mean_m"].is_null());
+    assert_eq!(m["collisions"], 0);
+    // The point of the default: the scheduled observer-based formation aligns.
+    let p = m["order_parameter_final"].as_f64().unwrap();
+    assert!(p > 0.99, "|p_theta| = {p}");
+    assert!(m["time_to_order_0_99_s"].as_f64().unwrap() < 60.0);
+
+    // Depth held within 5 cm of the 1 m setpoint after the transient (20 s), from the CSV.
+    let mut reader = csv::Reader::from_path(dir.path().join("timeseries.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let depth = header.iter().position(|h| h == "depth").unwrap();
+    let mut worst: f64 = 0.0;
+    let mut rows = 0;
+    for r in reader.records() {
+        let r = r.unwrap();
+        if r[0].parse::<f64>().unwrap() >= 20.0 {
+            worst = worst.max((r[depth].parse::<f64>().unwrap() - 1.0).abs());
+            rows += 1;
+        }
+    }
+    assert_eq!(rows, 5 * 2001);
+    assert!(worst < 0.05, "depth error {worst} m after 20 s");
+    for plot in [
+        "trajectories.svg",
+        "order_parameter.svg",
+        "estimate_errors.svg",
+        "depth.svg",
+    ] {
+        assert!(dir.path().join(plot).exists(), "{plot}");
+    }
+}
