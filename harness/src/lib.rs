@@ -1,5 +1,13 @@
-//! harness library
+//! The harness: an FMI 2.0 co-simulation master.
+//!
+//! - [`fmu`]: the importer (unpack, modelDescription.xml, dlopen, the safe instance API);
+//! - [`simulate`]: `harness simulate`, one FMU the way fmpy's `simulate_fmu` does it;
+//! - [`info`]: `harness info`, what an FMU declares;
+//! - [`run`]: `harness run`, closed-loop scenarios ([`scenario`], [`metrics`], [`output`]).
+pub mod fmu;
+pub mod info;
 pub mod metrics;
 pub mod output;
 pub mod run;
 pub mod scenario;
+pub mod simulate;

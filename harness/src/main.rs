@@ -1,1 +1,39 @@
-fn main() {}
+//! `harness`: the command line. Only the clap definition and the dispatch live here; each
+//! subcommand is a module of the library.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "harness", version, about = "An FMI 2.0 co-simulation master")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print an FMU's model, capabilities, default experiment and variables.
+    Info(harness::info::InfoArgs),
+    /// Simulate one co-simulation FMU the way fmpy's simulate_fmu does and write CSV.
+    Simulate(harness::simulate::SimulateArgs),
+    /// Fly a closed-loop scenario (default: five submarines, observer-based parallel formation).
+    Run(harness::run::cli::RunArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Info(args) => harness::info::run(args),
+        Command::Simulate(args) => harness::simulate::run(args),
+        Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("harness: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -47,9 +47,18 @@ pub struct FmuBank {
     out: Vec<f64>,
 }
 
-fn lookup(md: &ModelDescription, name: &str, ty: VariableType, causality: Causality, fmu: &Path) -> Result<u32, RunError> {
+fn lookup(
+    md: &ModelDescription,
+    name: &str,
+    ty: VariableType,
+    causality: Causality,
+    fmu: &Path,
+) -> Result<u32, RunError> {
     let v = md.variable(name).ok_or_else(|| {
-        RunError::setup(format!("the FMU {} has no variable `{name}` (is it the formation controller FMU?)", fmu.display()))
+        RunError::setup(format!(
+            "the FMU {} has no variable `{name}` (is it the formation controller FMU?)",
+            fmu.display()
+        ))
     })?;
     if v.ty != ty || v.causality != causality {
         return Err(RunError::setup(format!(
@@ -68,22 +77,37 @@ impl FmuBank {
     /// Open the FMU at `path` and make one initialised instance per vehicle of `scenario`,
     /// with the scenario's parameters set before initialisation.
     pub fn new(path: &Path, scenario: &Scenario) -> Result<Self, RunError> {
-        let fmu = Fmu::open(path).map_err(|e| RunError::setup(format!("cannot load the controller FMU {}: {e}", path.display())))?;
+        let fmu = Fmu::open(path).map_err(|e| {
+            RunError::setup(format!(
+                "cannot load the controller FMU {}: {e}",
+                path.display()
+            ))
+        })?;
         let md = fmu.model_description();
-        let capacity = (1..).take_while(|j| md.variable(&format!("nbr[{j}].x")).is_some()).count();
+        let capacity = (1..)
+            .take_while(|j| md.variable(&format!("nbr[{j}].x")).is_some())
+            .count();
         let input = |name: &str, ty| lookup(md, name, ty, Causality::Input, path);
         let output = |name: &str| lookup(md, name, VariableType::Real, Causality::Output, path);
         let mut refs = References {
-            own: OWN_INPUTS.iter().map(|n| input(n, VariableType::Real)).collect::<Result<_, _>>()?,
+            own: OWN_INPUTS
+                .iter()
+                .map(|n| input(n, VariableType::Real))
+                .collect::<Result<_, _>>()?,
             neighbour_reals: Vec::new(),
             neighbour_valid: Vec::new(),
-            outputs: OUTPUTS.iter().map(|n| output(n)).collect::<Result<_, _>>()?,
+            outputs: OUTPUTS
+                .iter()
+                .map(|n| output(n))
+                .collect::<Result<_, _>>()?,
         };
         for j in 1..=capacity {
             for part in ["x", "y", "course"] {
-                refs.neighbour_reals.push(input(&format!("nbr[{j}].{part}"), VariableType::Real)?);
+                refs.neighbour_reals
+                    .push(input(&format!("nbr[{j}].{part}"), VariableType::Real)?);
             }
-            refs.neighbour_valid.push(input(&format!("nbr[{j}].valid"), VariableType::Boolean)?);
+            refs.neighbour_valid
+                .push(input(&format!("nbr[{j}].valid"), VariableType::Boolean)?);
             for part in NEIGHBOUR_OUTPUTS {
                 refs.outputs.push(output(&format!("nbr[{j}].{part}"))?);
             }
@@ -91,9 +115,12 @@ impl FmuBank {
         let mut instances = Vec::with_capacity(scenario.vehicles());
         for (k, assignments) in scenario.controller.parameters.iter().enumerate() {
             let name = format!("vehicle{k}");
-            let fail = |e: crate::fmu::FmuError| RunError::setup(format!("controller FMU instance {name}: {e}"));
+            let fail = |e: crate::fmu::FmuError| {
+                RunError::setup(format!("controller FMU instance {name}: {e}"))
+            };
             let mut inst = fmu.instantiate(&name, false).map_err(fail)?;
-            inst.setup_experiment(None, 0.0, Some(scenario.duration)).map_err(fail)?;
+            inst.setup_experiment(None, 0.0, Some(scenario.duration))
+                .map_err(fail)?;
             for (param, value) in assignments {
                 let ty = match value {
                     ParamValue::Real(_) => VariableType::Real,
@@ -140,17 +167,24 @@ impl ControllerBank for FmuBank {
             let name = inst.name().to_owned();
             let fail = |e: crate::fmu::FmuError| format!("controller FMU instance {name}: {e}");
             let o = &input.own;
-            inst.set_real(&self.refs.own, &[o.x, o.y, o.course, o.speed, o.turn_rate, o.depth]).map_err(fail)?;
+            inst.set_real(
+                &self.refs.own,
+                &[o.x, o.y, o.course, o.speed, o.turn_rate, o.depth],
+            )
+            .map_err(fail)?;
             self.reals.clear();
             self.valid.clear();
             for n in &input.neighbours {
                 self.reals.extend([n.x, n.y, n.course]);
                 self.valid.push(n.valid);
             }
-            inst.set_real(&self.refs.neighbour_reals, &self.reals).map_err(fail)?;
-            inst.set_boolean(&self.refs.neighbour_valid, &self.valid).map_err(fail)?;
+            inst.set_real(&self.refs.neighbour_reals, &self.reals)
+                .map_err(fail)?;
+            inst.set_boolean(&self.refs.neighbour_valid, &self.valid)
+                .map_err(fail)?;
             inst.do_step(t, h, true).map_err(fail)?;
-            inst.get_real(&self.refs.outputs, &mut self.out).map_err(fail)?;
+            inst.get_real(&self.refs.outputs, &mut self.out)
+                .map_err(fail)?;
             let v = &self.out;
             all.push(Outputs {
                 turn_rate_cmd: v[0],
@@ -161,7 +195,13 @@ impl ControllerBank for FmuBank {
                 k_effective: v[5],
                 neighbours: v[OUTPUTS.len()..]
                     .chunks_exact(NEIGHBOUR_OUTPUTS.len())
-                    .map(|c| NeighbourOutputs { rel_course: c[0], est_x: c[1], est_y: c[2], est_s: c[3], est_v: c[4] })
+                    .map(|c| NeighbourOutputs {
+                        rel_course: c[0],
+                        est_x: c[1],
+                        est_y: c[2],
+                        est_s: c[3],
+                        est_v: c[4],
+                    })
                     .collect(),
             });
         }

@@ -10,6 +10,7 @@ pub mod backend;
 pub mod cli;
 pub mod closed_loop;
 pub mod execute;
+mod fmu_bank;
 pub mod native;
 mod particle;
 pub mod record;

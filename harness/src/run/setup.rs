@@ -43,10 +43,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunRepo
             if options.build_missing_fmu {
                 ensure_default_fmu(&fmu_path)?;
             }
-            return Err(RunError::setup(format!(
-                "the fmu backend (FMU {}) needs the FMU importer, which is not merged yet; use --controller native",
-                fmu_path.display()
-            )));
+            Box::new(super::fmu_bank::FmuBank::new(&fmu_path, scenario)?)
         }
     };
     let mut plant = build_plant(scenario, &params)?;
