@@ -1,0 +1,401 @@
+//! From the file as written to a checked [`Scenario`]: every rule, each error naming its key.
+
+use std::path::PathBuf;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::file::{self, PlantKind};
+use super::{
+    default_fmu_path, params, ControllerConfig, InitialCondition, MocapSettings, ParticleOrder,
+    PlantConfig, Rates, Scenario, ScenarioError, SourceMap, VirtualSpec,
+};
+
+pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenario, ScenarioError> {
+    if raw.name.is_empty()
+        || !raw
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+        || raw.name.starts_with('.')
+    {
+        return Err(map.error_at(
+            "name",
+            format!(
+                "`{}` is not a usable directory name: use letters, digits, `_`, `-`, `.`",
+                raw.name
+            ),
+        ));
+    }
+    let rates = check_rates(&raw.rates, map)?;
+    if !(raw.duration.is_finite() && raw.duration > 0.0) {
+        return Err(map.error_at(
+            "duration",
+            format!("must be a positive number of seconds, got {}", raw.duration),
+        ));
+    }
+    let steps = raw.duration * f64::from(rates.physics_hz);
+    if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
+        return Err(map.error_at(
+            "duration",
+            format!(
+                "{} s is not a whole number of physics steps of 1/{} s",
+                raw.duration, rates.physics_hz
+            ),
+        ));
+    }
+    let plant = check_plant(&raw, map)?;
+    let particle = matches!(plant, PlantConfig::Particle { .. });
+    if particle && raw.mocap.is_some() {
+        return Err(map.error_at(
+            "mocap",
+            "the particle plant is measured exactly; [mocap] applies to plant = \"submarine\"",
+        ));
+    }
+    let initial = check_vehicles(&raw.vehicles, raw.seed, particle, map)?;
+    let controller = check_controller(&raw.controller, initial.len(), map)?;
+    let mocap = match &raw.mocap {
+        None => None,
+        Some(m) => Some(check_mocap(m, map)?),
+    };
+    let mut virtual_vehicles = Vec::new();
+    for (i, v) in raw.virtual_vehicles.iter().enumerate() {
+        virtual_vehicles.push(VirtualSpec::from_section(v, &format!("virtual[{i}]"), map)?);
+    }
+    Ok(Scenario {
+        name: raw.name,
+        description: raw.description,
+        source: map.file().to_path_buf(),
+        plant,
+        duration: raw.duration,
+        seed: raw.seed,
+        initial,
+        controller,
+        rates,
+        mocap,
+        virtual_vehicles,
+    })
+}
+
+fn check_rates(r: &file::RatesSection, map: &SourceMap) -> Result<Rates, ScenarioError> {
+    if r.physics_hz == 0 {
+        return Err(map.error_at("rates.physics_hz", "must be a positive rate in Hz"));
+    }
+    for (key, rate) in [
+        ("rates.autopilot_hz", r.autopilot_hz),
+        ("rates.control_hz", r.control_hz),
+        ("rates.mocap_hz", r.mocap_hz),
+        ("rates.log_hz", r.log_hz),
+    ] {
+        if rate == 0 {
+            return Err(map.error_at(key, "must be a positive rate in Hz"));
+        }
+        if !r.physics_hz.is_multiple_of(rate) {
+            return Err(map.error_at(
+                key,
+                format!(
+                    "{rate} Hz does not divide the base clock rates.physics_hz = {} Hz",
+                    r.physics_hz
+                ),
+            ));
+        }
+    }
+    Ok(Rates {
+        physics_hz: r.physics_hz,
+        autopilot_hz: r.autopilot_hz,
+        control_hz: r.control_hz,
+        mocap_hz: r.mocap_hz,
+        log_hz: r.log_hz,
+    })
+}
+
+fn check_plant(raw: &file::ScenarioFile, map: &SourceMap) -> Result<PlantConfig, ScenarioError> {
+    match raw.plant {
+        PlantKind::Particle => {
+            if raw.submarine.is_some() {
+                return Err(map.error_at("submarine", "[submarine] given but plant = \"particle\""));
+            }
+            let Some(p) = &raw.particle else {
+                return Err(map.error_at(
+                    "plant",
+                    "plant = \"particle\" needs a [particle] table with `order` (1 or 2)",
+                ));
+            };
+            let order = match p.order {
+                1 => ParticleOrder::First,
+                2 => ParticleOrder::Second,
+                o => {
+                    return Err(map.error_at(
+                        "particle.order",
+                        format!("must be 1 (2.1) or 2 (2.5), got {o}"),
+                    ))
+                }
+            };
+            if !(p.speed.is_finite() && p.speed > 0.0) {
+                return Err(map.error_at(
+                    "particle.speed",
+                    format!("must be a positive speed in m/s, got {}", p.speed),
+                ));
+            }
+            Ok(PlantConfig::Particle {
+                order,
+                speed: p.speed,
+            })
+        }
+        PlantKind::Submarine => {
+            if raw.particle.is_some() {
+                return Err(map.error_at("particle", "[particle] given but plant = \"submarine\""));
+            }
+            let (vehicle, tank) = match &raw.submarine {
+                Some(s) => (PathBuf::from(&s.vehicle), s.tank),
+                None => (PathBuf::from("models/albacore.toml"), false),
+            };
+            Ok(PlantConfig::Submarine { vehicle, tank })
+        }
+    }
+}
+
+fn check_vehicles(
+    v: &file::VehiclesSection,
+    scenario_seed: u64,
+    particle: bool,
+    map: &SourceMap,
+) -> Result<Vec<InitialCondition>, ScenarioError> {
+    if v.count == 0 {
+        return Err(map.error_at("vehicles.count", "must be at least 1"));
+    }
+    let initial = match (&v.initial, &v.random) {
+        (Some(_), Some(_)) => {
+            return Err(map.error_at(
+                "vehicles.random",
+                "give either vehicles.initial or vehicles.random, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(map.error_at(
+                "vehicles",
+                "needs initial conditions: vehicles.initial (a list) or [vehicles.random]",
+            ))
+        }
+        (Some(list), None) => {
+            if list.len() != v.count {
+                return Err(map.error_at(
+                    "vehicles.initial",
+                    format!(
+                        "lists {} initial conditions for vehicles.count = {}",
+                        list.len(),
+                        v.count
+                    ),
+                ));
+            }
+            let mut out = Vec::new();
+            for (i, e) in list.iter().enumerate() {
+                let at = |field: &str| format!("vehicles.initial[{i}].{field}");
+                for (field, value) in [
+                    ("x", e.x),
+                    ("y", e.y),
+                    ("course", e.course),
+                    ("turn_rate", e.turn_rate),
+                ] {
+                    if !value.is_finite() {
+                        return Err(
+                            map.error_at(&at(field), format!("must be finite, got {value}"))
+                        );
+                    }
+                }
+                for (field, value) in [("depth", e.depth), ("speed", e.speed)] {
+                    if let Some(value) = value {
+                        if particle {
+                            return Err(map.error_at(&at(field), "applies to the submarine plant only (particles are planar, at the [particle] speed)"));
+                        }
+                        if !value.is_finite() {
+                            return Err(
+                                map.error_at(&at(field), format!("must be finite, got {value}"))
+                            );
+                        }
+                    }
+                }
+                out.push(InitialCondition {
+                    x: e.x,
+                    y: e.y,
+                    course: e.course,
+                    turn_rate: e.turn_rate,
+                    depth: e.depth,
+                    speed: e.speed,
+                });
+            }
+            out
+        }
+        (None, Some(b)) => draw_random(b, v.count, scenario_seed, particle, map)?,
+    };
+    Ok(initial)
+}
+
+fn draw_random(
+    b: &file::RandomBox,
+    count: usize,
+    scenario_seed: u64,
+    particle: bool,
+    map: &SourceMap,
+) -> Result<Vec<InitialCondition>, ScenarioError> {
+    let range = |key: &str, r: [f64; 2]| -> Result<[f64; 2], ScenarioError> {
+        if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
+            return Err(map.error_at(
+                key,
+                format!(
+                    "must be [min, max] with finite min <= max, got [{}, {}]",
+                    r[0], r[1]
+                ),
+            ));
+        }
+        Ok(r)
+    };
+    let x = range("vehicles.random.x", b.x)?;
+    let y = range("vehicles.random.y", b.y)?;
+    let course = range("vehicles.random.course", b.course)?;
+    let turn_rate = b
+        .turn_rate
+        .map(|r| range("vehicles.random.turn_rate", r))
+        .transpose()?;
+    let depth = b
+        .depth
+        .map(|r| range("vehicles.random.depth", r))
+        .transpose()?;
+    let speed = b
+        .speed
+        .map(|r| range("vehicles.random.speed", r))
+        .transpose()?;
+    if particle {
+        for (key, given) in [
+            ("vehicles.random.depth", depth.is_some()),
+            ("vehicles.random.speed", speed.is_some()),
+        ] {
+            if given {
+                return Err(map.error_at(key, "applies to the submarine plant only"));
+            }
+        }
+    }
+    if !(b.min_separation.is_finite() && b.min_separation >= 0.0) {
+        return Err(map.error_at(
+            "vehicles.random.min_separation",
+            "must be a distance >= 0 m",
+        ));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(b.seed.unwrap_or(scenario_seed));
+    let mut draw = |r: [f64; 2]| {
+        if r[0] == r[1] {
+            r[0]
+        } else {
+            rng.random_range(r[0]..r[1])
+        }
+    };
+    let mut out: Vec<InitialCondition> = Vec::with_capacity(count);
+    const ATTEMPTS: usize = 10_000;
+    for _ in 0..count {
+        let mut placed = None;
+        for _ in 0..ATTEMPTS {
+            let (px, py) = (draw(x), draw(y));
+            let clear = out
+                .iter()
+                .all(|o| (o.x - px).hypot(o.y - py) >= b.min_separation);
+            if clear {
+                placed = Some((px, py));
+                break;
+            }
+        }
+        let Some((px, py)) = placed else {
+            return Err(map.error_at(
+                "vehicles.random.min_separation",
+                format!(
+                    "cannot place {count} vehicles {} m apart in the box",
+                    b.min_separation
+                ),
+            ));
+        };
+        out.push(InitialCondition {
+            x: px,
+            y: py,
+            course: draw(course),
+            turn_rate: turn_rate.map_or(0.0, &mut draw),
+            depth: depth.map(&mut draw),
+            speed: speed.map(&mut draw),
+        });
+    }
+    Ok(out)
+}
+
+fn check_controller(
+    c: &file::ControllerSection,
+    count: usize,
+    map: &SourceMap,
+) -> Result<ControllerConfig, ScenarioError> {
+    let mut common = Vec::new();
+    for (name, value) in &c.parameters {
+        let v = params::convert(name, value)
+            .map_err(|m| map.error_at(&format!("controller.parameters.{name}"), m))?;
+        common.push((name.clone(), v));
+    }
+    let mut per_vehicle = vec![common; count];
+    for (i, o) in c.overrides.iter().enumerate() {
+        let mut assignments = Vec::new();
+        for (name, value) in &o.parameters {
+            let v = params::convert(name, value).map_err(|m| {
+                map.error_at(&format!("controller.override[{i}].parameters.{name}"), m)
+            })?;
+            assignments.push((name.clone(), v));
+        }
+        if o.vehicles.is_empty() {
+            return Err(map.error_at(
+                &format!("controller.override[{i}].vehicles"),
+                "names no vehicle",
+            ));
+        }
+        for &k in &o.vehicles {
+            let Some(list) = per_vehicle.get_mut(k) else {
+                return Err(map.error_at(
+                    &format!("controller.override[{i}].vehicles"),
+                    format!("vehicle {k} does not exist (vehicles are 0..{})", count - 1),
+                ));
+            };
+            list.extend(assignments.iter().cloned());
+        }
+    }
+    let fmu = match &c.fmu {
+        Some(p) => PathBuf::from(p),
+        None => default_fmu_path(),
+    };
+    Ok(ControllerConfig {
+        backend: c.backend,
+        fmu,
+        latency: c.latency,
+        parameters: per_vehicle,
+    })
+}
+
+fn check_mocap(m: &file::MocapSection, map: &SourceMap) -> Result<MocapSettings, ScenarioError> {
+    for (key, value) in [
+        ("mocap.position_noise_std", m.position_noise_std),
+        ("mocap.attitude_noise_std", m.attitude_noise_std),
+        ("mocap.dropout_mean_duration", m.dropout_mean_duration),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(map.error_at(key, format!("must be finite and >= 0, got {value}")));
+        }
+    }
+    if !(0.0..=1.0).contains(&m.dropout_probability) {
+        return Err(map.error_at(
+            "mocap.dropout_probability",
+            format!(
+                "must be a probability in [0, 1], got {}",
+                m.dropout_probability
+            ),
+        ));
+    }
+    Ok(MocapSettings {
+        position_noise_std: m.position_noise_std,
+        attitude_noise_std: m.attitude_noise_std,
+        dropout_probability: m.dropout_probability,
+        dropout_mean_duration: m.dropout_mean_duration,
+        derived: m.derived,
+    })
+}
