@@ -2,6 +2,8 @@
 //! (section 5.3.1). They are not controlled and are measured exactly, as on the testbed,
 //! where the virtual vehicle lived in the control computer.
 
+use plant::virtual_vehicle::VirtualVehicle;
+
 use super::file::{VirtualKind, VirtualSection};
 use super::source::{ScenarioError, SourceMap};
 
@@ -26,17 +28,7 @@ pub enum VirtualSpec {
     },
 }
 
-/// Where a virtual vehicle is at a time.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VirtualState {
-    pub x: f64,
-    pub y: f64,
-    /// Direction of its velocity, rad.
-    pub course: f64,
-    pub speed: f64,
-    /// d course / dt, rad/s.
-    pub turn_rate: f64,
-}
+pub use plant::virtual_vehicle::VirtualState;
 
 impl VirtualSpec {
     pub(super) fn from_section(
@@ -120,20 +112,19 @@ impl VirtualSpec {
         }
     }
 
-    /// The state at time `t`, s, in closed form.
-    pub fn state_at(&self, t: f64) -> VirtualState {
+    /// The plant's scripted mover for this path.
+    pub fn vehicle(&self) -> VirtualVehicle {
         match *self {
             Self::Straight {
                 x,
                 y,
                 course,
                 speed,
-            } => VirtualState {
-                x: x + speed * t * course.cos(),
-                y: y + speed * t * course.sin(),
+            } => VirtualVehicle::Straight {
+                x0: x,
+                y0: y,
                 course,
                 speed,
-                turn_rate: 0.0,
             },
             Self::Circle {
                 center,
@@ -141,18 +132,19 @@ impl VirtualSpec {
                 phase,
                 counter_clockwise,
                 speed,
-            } => {
-                let sense = if counter_clockwise { 1.0 } else { -1.0 };
-                let angular_rate = sense * speed / radius;
-                let angle = phase + angular_rate * t;
-                VirtualState {
-                    x: center[0] + radius * angle.cos(),
-                    y: center[1] + radius * angle.sin(),
-                    course: angle + sense * std::f64::consts::FRAC_PI_2,
-                    speed,
-                    turn_rate: angular_rate,
-                }
-            }
+            } => VirtualVehicle::Circle {
+                center_x: center[0],
+                center_y: center[1],
+                radius,
+                speed,
+                phase0: phase,
+                turn_rate_sign: if counter_clockwise { 1.0 } else { -1.0 },
+            },
         }
+    }
+
+    /// The state at time `t`, s (`plant::virtual_vehicle`, in closed form).
+    pub fn state_at(&self, t: f64) -> VirtualState {
+        self.vehicle().state_at(t)
     }
 }
