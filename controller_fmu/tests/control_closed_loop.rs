@@ -313,6 +313,7 @@ fn other_observer_configurations_converge() {
                     );
                     assert!(spread < 0.3, "seed {seed}: spread {spread}");
                 }
+                ObserverKind::Ekf => unreachable!("the Kalman kind is tested in control_ekf.rs"),
             }
         }
     }

@@ -22,8 +22,8 @@ fn value_references_are_unique_and_match_the_table() {
         assert_eq!(vars.len(), table.variables().len());
         assert_eq!(
             vars.len(),
-            18 + 6 + 6 + 9 * (n - 1),
-            "18 parameters, 6 inputs, 6 outputs, 9 per neighbour"
+            20 + 6 + 6 + 9 * (n - 1),
+            "20 parameters, 6 inputs, 6 outputs, 9 per neighbour"
         );
         let mut seen_vr = HashSet::new();
         let mut seen_name = HashSet::new();

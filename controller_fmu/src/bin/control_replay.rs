@@ -178,6 +178,8 @@ fn real_param<'a>(params: &'a mut Params, name: &str) -> Option<&'a mut f64> {
         "omega0" => &mut params.omega0,
         "K1" => &mut params.k1,
         "K2" => &mut params.k2,
+        "ekf_position_noise" => &mut params.ekf_position_noise,
+        "ekf_accel_noise" => &mut params.ekf_accel_noise,
         "schedule_slope" => &mut params.schedule_slope,
         "schedule_offset" => &mut params.schedule_offset,
         "depth_setpoint" => &mut params.depth_setpoint,
@@ -220,6 +222,7 @@ fn set_param(params: &mut Params, assignment: &str) -> Result<(), String> {
             params.observer_kind = match code()? {
                 1 => ObserverKind::Thesis,
                 2 => ObserverKind::OwnTurnFeedForward,
+                3 => ObserverKind::Ekf,
                 _ => return Err(bad()),
             }
         }

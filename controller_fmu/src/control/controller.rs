@@ -1,11 +1,14 @@
 //! One vehicle's controller: the sampled-data loop around the laws, the observers and the
 //! depth PI.
 use super::depth::{DepthGains, DepthPi};
+use super::kalman::{self, Covariance, KalmanConfig};
 use super::laws::{self, CircularTerm};
 use super::lti::TransitionCache;
 use super::observer::{self, Estimate, ObserverConfig, StepEnds};
 use super::state::{Reader, Writer};
-use super::{Formation, Inputs, NeighbourInputs, NeighbourOutputs, Outputs, OwnInputs, Params};
+use super::{
+    Formation, Inputs, NeighbourInputs, NeighbourOutputs, ObserverKind, Outputs, OwnInputs, Params,
+};
 
 /// A parameter value that the controller refuses, naming the parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,6 +46,14 @@ struct Sample {
     neighbours: Vec<NeighbourInputs>,
 }
 
+/// One tracked neighbour: the estimate at the previous sample and, for the Kalman kind, its
+/// covariance (the other kinds keep the initial covariance untouched).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Tracked {
+    estimate: Estimate,
+    covariance: Covariance,
+}
+
 /// One vehicle's controller: parameters, the per-neighbour observers, the depth integrator.
 ///
 /// Every neighbour's observer runs whether or not `use_observer` is set, so the `est_*`
@@ -54,7 +65,7 @@ pub struct Controller {
     /// The previous sample; None before the first step.
     previous: Option<Sample>,
     /// Per neighbour: the estimate at the previous sample, None while not tracked.
-    estimates: Vec<Option<Estimate>>,
+    estimates: Vec<Option<Tracked>>,
     depth: DepthPi,
     /// e^{Ah} for the last step size (not part of the state: a function of K1, K2, h).
     transitions: TransitionCache,
@@ -62,7 +73,7 @@ pub struct Controller {
 
 /// First bytes of a serialized state, and the format version.
 const STATE_MAGIC: &[u8; 4] = b"FCst";
-const STATE_VERSION: u16 = 1;
+const STATE_VERSION: u16 = 2;
 
 impl Controller {
     /// A controller for a vehicle with up to `capacity` neighbours.
@@ -82,6 +93,22 @@ impl Controller {
     }
     pub fn capacity(&self) -> usize {
         self.capacity
+    }
+    /// The Kalman filter's covariance of neighbour `j`'s estimate (order x, y, s, v, in B_k
+    /// at the last sample), None while it is not tracked. Meaningful for the Kalman kind
+    /// only; the other kinds report the filter's initial covariance.
+    pub fn estimate_covariance(&self, j: usize) -> Option<Covariance> {
+        self.estimates
+            .get(j)
+            .copied()
+            .flatten()
+            .map(|t| t.covariance)
+    }
+    fn kalman_config(&self) -> KalmanConfig {
+        KalmanConfig {
+            position_noise: self.params.ekf_position_noise,
+            accel_noise: self.params.ekf_accel_noise,
+        }
     }
     /// Change parameters between steps (tunable gains). The observer and depth states are
     /// kept.
@@ -153,12 +180,13 @@ impl Controller {
             k1: self.params.k1,
             k2: self.params.k2,
         };
+        let kalman_config = self.kalman_config();
         for (j, nb) in neighbours.iter().enumerate() {
             let position = [nb.x, nb.y];
-            let estimate = &mut self.estimates[j];
-            *estimate = match (nb.valid, *estimate, &self.previous) {
+            let tracked = &mut self.estimates[j];
+            *tracked = match (nb.valid, *tracked, &self.previous) {
                 (false, _, _) => None,
-                (true, Some(est), Some(previous)) if previous.neighbours[j].valid => {
+                (true, Some(track), Some(previous)) if previous.neighbours[j].valid => {
                     if h > 0.0 {
                         let before = &previous.neighbours[j];
                         let ends = StepEnds {
@@ -168,17 +196,37 @@ impl Controller {
                             neighbour1: position,
                             h,
                         };
-                        Some(observer::advance(
-                            &config,
-                            &mut self.transitions,
-                            est,
-                            &ends,
-                        ))
+                        Some(match config.kind {
+                            ObserverKind::Ekf => {
+                                let (estimate, covariance) = kalman::advance(
+                                    &kalman_config,
+                                    track.estimate,
+                                    &track.covariance,
+                                    &ends,
+                                );
+                                Tracked {
+                                    estimate,
+                                    covariance,
+                                }
+                            }
+                            ObserverKind::Thesis | ObserverKind::OwnTurnFeedForward => Tracked {
+                                estimate: observer::advance(
+                                    &config,
+                                    &mut self.transitions,
+                                    track.estimate,
+                                    &ends,
+                                ),
+                                ..track
+                            },
+                        })
                     } else {
-                        Some(est)
+                        Some(track)
                     }
                 }
-                (true, _, _) => Some(observer::initial_estimate(own, position)),
+                (true, _, _) => Some(Tracked {
+                    estimate: observer::initial_estimate(own, position),
+                    covariance: kalman::initial_covariance(&kalman_config, own),
+                }),
             };
         }
     }
@@ -196,7 +244,7 @@ impl Controller {
         let mut sines = Vec::with_capacity(self.capacity);
         let mut circular_terms = Vec::with_capacity(self.capacity);
         for (j, nb) in neighbours.iter().enumerate() {
-            let Some(est) = self.estimates[j].filter(|_| nb.valid) else {
+            let Some(est) = self.estimates[j].filter(|_| nb.valid).map(|t| t.estimate) else {
                 continue;
             };
             let (course, sine) = if p.use_observer {
@@ -253,10 +301,12 @@ impl Controller {
 
     /// Append the dynamic state (not the parameters) as bytes.
     ///
-    /// Format, little-endian, version 1: magic `FCst`, u16 version, u32 capacity,
+    /// Format, little-endian, version 2: magic `FCst`, u16 version, u32 capacity,
     /// u8 has-previous, f64 previous time, 6 f64 previous own inputs (x, y, course, speed,
     /// turn_rate, depth), f64 depth integral, then per neighbour u8 valid, 3 f64
-    /// (x, y, course), u8 tracked, 4 f64 estimate. Fixed length for a given capacity.
+    /// (x, y, course), u8 tracked, 4 f64 estimate, 10 f64 covariance (upper triangle by
+    /// rows: xx, xy, xs, xv, yy, ys, yv, ss, sv, vv; zeros when not tracked). Fixed length
+    /// for a given capacity. (Version 1 had no covariance.)
     pub fn serialize_state(&self, out: &mut Vec<u8>) {
         let mut w = Writer(out);
         w.bytes(STATE_MAGIC);
@@ -281,8 +331,15 @@ impl Controller {
                 w.f64(v);
             }
             w.bool(est.is_some());
-            for v in est.unwrap_or_default() {
+            let (estimate, covariance) =
+                est.map(|t| (t.estimate, t.covariance)).unwrap_or_default();
+            for v in estimate {
                 w.f64(v);
+            }
+            for (i, row) in covariance.iter().enumerate() {
+                for &v in &row[i..] {
+                    w.f64(v);
+                }
             }
         }
     }
@@ -304,7 +361,7 @@ impl Controller {
     fn parse_state(
         &self,
         r: &mut Reader,
-    ) -> Result<(Option<Sample>, Vec<Option<Estimate>>, DepthPi), String> {
+    ) -> Result<(Option<Sample>, Vec<Option<Tracked>>, DepthPi), String> {
         if r.take(4, "magic")? != STATE_MAGIC {
             return Err("not a controller state (bad magic)".into());
         }
@@ -348,13 +405,28 @@ impl Controller {
             for (i, v) in est.iter_mut().enumerate() {
                 *v = r.f64(&format!("neighbour {} estimate {i}", j + 1))?;
             }
+            let mut covariance = [[0.0; 4]; 4];
+            for (i, k) in (0..4).flat_map(|i| (i..4).map(move |k| (i, k))) {
+                let v = r.f64(&format!("neighbour {} covariance {i}{k}", j + 1))?;
+                covariance[i][k] = v;
+                covariance[k][i] = v;
+            }
             if tracked && !(has_previous && valid) {
                 return Err(format!(
                     "controller state: neighbour {} tracked without a valid previous sample",
                     j + 1
                 ));
             }
-            estimates.push(tracked.then_some(est));
+            if tracked && !kalman::is_positive_definite(&covariance) {
+                return Err(format!(
+                    "controller state: neighbour {} covariance is not positive definite",
+                    j + 1
+                ));
+            }
+            estimates.push(tracked.then_some(Tracked {
+                estimate: est,
+                covariance,
+            }));
         }
         let previous = has_previous.then(|| Sample {
             time,

@@ -37,6 +37,13 @@ pub enum ObserverKind {
     /// distant neighbours while the vehicle turns; leaves a small steady bias in circular
     /// formations (see [`observer`]).
     OwnTurnFeedForward = 2,
+    /// Ours, not the thesis's: the Kalman filter of its section 6.2 (future work) on the
+    /// relative position and velocity, with the own-motion terms of the feed-forward kind, a
+    /// white-noise acceleration of the neighbour and the motion-capture noise level
+    /// (`ekf_position_noise`, `ekf_accel_noise`). FMU value 3. Linear given the own samples,
+    /// so a Kalman filter, not linearised (see [`kalman`]); discretised exactly whatever
+    /// `observer_integrator` says.
+    Ekf = 3,
 }
 
 /// The controller's parameters. Defaults are the thesis's values (see [`Params::default`]).
@@ -55,6 +62,12 @@ pub struct Params {
     /// Observer gains K1 (1/s) and K2 (1/s^2) of (3.9).
     pub k1: f64,
     pub k2: f64,
+    /// Kalman filter (observer kind 3): standard deviation of each axis of one vehicle's
+    /// measured position, m (the relative position has sqrt(2) times it).
+    pub ekf_position_noise: f64,
+    /// Kalman filter (observer kind 3): power spectral density of each axis of a neighbour's
+    /// acceleration, modelled as white noise, m^2/s^3 = (m/s^2)^2/Hz.
+    pub ekf_accel_noise: f64,
     /// Gain schedule of section 4.3.2: K = schedule_slope |p_theta_hat| + schedule_offset,
     /// in the parallel law only.
     pub gain_schedule: bool,
@@ -112,7 +125,8 @@ pub struct Inputs {
 pub struct NeighbourOutputs {
     /// Relative course theta_j - theta_k in use, wrapped to (-pi, pi].
     pub rel_course: f64,
-    /// Observer state (x, y, s, v) of (3.9) in the path frame B_k.
+    /// Observer state (x, y, s, v) of (3.9) in the path frame B_k (for the Kalman kind, the
+    /// filter's mean of the same quantities).
     pub est_x: f64,
     pub est_y: f64,
     pub est_s: f64,
@@ -139,6 +153,7 @@ pub struct Outputs {
 
 mod controller;
 mod depth;
+pub mod kalman;
 pub mod laws;
 pub mod lti;
 pub mod observer;

@@ -110,6 +110,10 @@ pub struct ObserverConfig {
 }
 
 /// Advance one neighbour's estimate from the previous sample to the current one.
+///
+/// The Kalman kind needs its covariance and is advanced by [`super::kalman::advance`]; given
+/// [`ObserverKind::Ekf`] here, this runs the deterministic observer with the same own-motion
+/// terms, the feed-forward kind.
 pub fn advance(
     config: &ObserverConfig,
     transitions: &mut TransitionCache,
@@ -121,7 +125,7 @@ pub fn advance(
         (ObserverKind::Thesis, ObserverIntegrator::Exact) => {
             thesis_exact(config, transitions, estimate, ends)
         }
-        (ObserverKind::OwnTurnFeedForward, integrator) => {
+        (ObserverKind::OwnTurnFeedForward | ObserverKind::Ekf, integrator) => {
             feed_forward(config, integrator, transitions, estimate, ends)
         }
     }
@@ -167,13 +171,7 @@ fn feed_forward(
     ends: &StepEnds,
 ) -> Estimate {
     let (own0, own1) = (ends.own0, ends.own1);
-    let r0 = [est[0], est[1]];
-    // Neighbour's own velocity in F0: w = v + omega J r (3.5), plus our own [s_k, 0].
-    let j_r0 = perp(r0);
-    let u0 = [
-        est[2] + own0.turn_rate * j_r0[0] + own0.speed,
-        est[3] + own0.turn_rate * j_r0[1],
-    ];
+    let (r0, u0) = to_frozen_frame(est, own0);
     let q0 = relative_position(own0, ends.neighbour0);
     let q1 = rotate_into(
         own0.course,
@@ -199,11 +197,42 @@ fn feed_forward(
             (euler(r0[0], u0[0], q0[0]), euler(r0[1], u0[1], q0[1]))
         }
     };
-    // Back to B_k(t1): subtract our own displacement, turn by the course change.
+    // Our own displacement, from the measured positions.
     let own_shift = rotate_into(own0.course, [own1.x - own0.x, own1.y - own0.y]);
-    let turn = own1.course - own0.course;
-    let r1 = rotate_into(turn, [qx - own_shift[0], qy - own_shift[1]]);
-    let u1 = rotate_into(turn, [ux, uy]);
+    from_frozen_frame(
+        [qx, qy],
+        [ux, uy],
+        own_shift,
+        own1.course - own0.course,
+        own1,
+    )
+}
+
+/// An estimate in B_k at a sample, as (q, u) in the frame F0 frozen there (origin the
+/// vehicle's position, axes those of B_k): q = r unchanged, and the neighbour's own velocity
+/// u = v + omega_k J r + [s_k, 0] by the transport equation (3.5).
+pub(super) fn to_frozen_frame(est: Estimate, own: &OwnInputs) -> (Vec2, Vec2) {
+    let r = [est[0], est[1]];
+    let j_r = perp(r);
+    let u = [
+        est[2] + own.turn_rate * j_r[0] + own.speed,
+        est[3] + own.turn_rate * j_r[1],
+    ];
+    (r, u)
+}
+
+/// Back from the frame F0 of the previous sample to B_k at the current sample `own1`: subtract
+/// the vehicle's own displacement `own_shift` (in F0 axes), turn by the course change `turn`,
+/// then v = w - omega_k J r with w = u - [s_k, 0] (3.5).
+pub(super) fn from_frozen_frame(
+    q: Vec2,
+    u: Vec2,
+    own_shift: Vec2,
+    turn: f64,
+    own1: &OwnInputs,
+) -> Estimate {
+    let r1 = rotate_into(turn, [q[0] - own_shift[0], q[1] - own_shift[1]]);
+    let u1 = rotate_into(turn, u);
     let w1 = [u1[0] - own1.speed, u1[1]];
     let j_r1 = perp(r1);
     [

@@ -11,6 +11,12 @@ impl Default for Params {
     /// `depth_kp` = 0.5 per metre, `depth_ki` = 0.05 per metre second, `elevator_limit` = 0.5
     /// (22.5 degrees of the 45-degree full deflection of (4.1)), `depth_setpoint` = 2 m. They
     /// are to be checked on the submarine plant.
+    ///
+    /// The Kalman kind's noise model (ours): `ekf_position_noise` = 1 cm per axis, a
+    /// motion-capture tracker in a tank; `ekf_accel_noise` = 0.25 m^2/s^3, the spectral
+    /// density of manoeuvres of about 0.5 m/s^2 lasting about a second (2 a^2 tau for an
+    /// acceleration of standard deviation a and correlation time tau), as the particles and
+    /// the submarines turn.
     fn default() -> Self {
         Self {
             formation: Formation::Parallel,
@@ -22,6 +28,8 @@ impl Default for Params {
             omega0: 0.25,
             k1: 10.0,
             k2: 100.0,
+            ekf_position_noise: 0.01,
+            ekf_accel_noise: 0.25,
             gain_schedule: false,
             schedule_slope: 9.99,
             schedule_offset: -10.0,
@@ -73,8 +81,9 @@ fn non_negative(name: &'static str, value: f64) -> Result<(), ParamError> {
 impl Params {
     /// Refuse values out of range, naming the parameter by its FMU name.
     ///
-    /// Every real must be finite; `Kp`, `K1`, `K2` (Theorems 1 to 5 need them positive) and
-    /// `turn_rate_limit` must be > 0; `omega0` != 0 (the circle radius is 1/|omega0|);
+    /// Every real must be finite; `Kp`, `K1`, `K2` (Theorems 1 to 5 need them positive),
+    /// `ekf_position_noise` and `ekf_accel_noise` (the Kalman filter needs a positive
+    /// measurement noise and process noise) and `turn_rate_limit` must be > 0; `omega0` != 0 (the circle radius is 1/|omega0|);
     /// `depth_kp`, `depth_ki` >= 0 (the sign convention lives in the controller);
     /// 0 < `elevator_limit` <= 1 (the command is normalised); 0 <= `thrust` <= 1.
     /// `K`, `schedule_slope`, `schedule_offset` and `depth_setpoint` may take any sign.
@@ -90,6 +99,8 @@ impl Params {
         }
         positive("K1", self.k1)?;
         positive("K2", self.k2)?;
+        positive("ekf_position_noise", self.ekf_position_noise)?;
+        positive("ekf_accel_noise", self.ekf_accel_noise)?;
         finite("schedule_slope", self.schedule_slope)?;
         finite("schedule_offset", self.schedule_offset)?;
         finite("depth_setpoint", self.depth_setpoint)?;

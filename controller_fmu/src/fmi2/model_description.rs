@@ -30,6 +30,7 @@ fn base_unit(unit: &str) -> Option<&'static str> {
         "1/s2" => r#"s="-2""#,
         "1/m" => r#"m="-1""#,
         "1/(m.s)" => r#"m="-1" s="-1""#,
+        "m2/s3" => r#"m="2" s="-3""#,
         _ => return None,
     })
 }

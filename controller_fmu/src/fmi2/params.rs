@@ -15,6 +15,8 @@ pub enum ParamSlot {
     Omega0,
     K1,
     K2,
+    EkfPositionNoise,
+    EkfAccelNoise,
     GainSchedule,
     ScheduleSlope,
     ScheduleOffset,
@@ -28,7 +30,7 @@ pub enum ParamSlot {
 
 impl ParamSlot {
     /// Every parameter, in the order of the variable table.
-    pub const ALL: [ParamSlot; 18] = [
+    pub const ALL: [ParamSlot; 20] = [
         Self::Formation,
         Self::UseObserver,
         Self::ObserverIntegrator,
@@ -38,6 +40,8 @@ impl ParamSlot {
         Self::Omega0,
         Self::K1,
         Self::K2,
+        Self::EkfPositionNoise,
+        Self::EkfAccelNoise,
         Self::GainSchedule,
         Self::ScheduleSlope,
         Self::ScheduleOffset,
@@ -61,6 +65,8 @@ impl ParamSlot {
             Self::Omega0 => "omega0",
             Self::K1 => "K1",
             Self::K2 => "K2",
+            Self::EkfPositionNoise => "ekf_position_noise",
+            Self::EkfAccelNoise => "ekf_accel_noise",
             Self::GainSchedule => "gain_schedule",
             Self::ScheduleSlope => "schedule_slope",
             Self::ScheduleOffset => "schedule_offset",
@@ -93,7 +99,8 @@ impl ParamSlot {
             Self::Kp | Self::K1 => Some("1/s"),
             Self::K2 => Some("1/s2"),
             Self::Omega0 => Some("rad/m"),
-            Self::DepthSetpoint => Some("m"),
+            Self::DepthSetpoint | Self::EkfPositionNoise => Some("m"),
+            Self::EkfAccelNoise => Some("m2/s3"),
             Self::DepthKp => Some("1/m"),
             Self::DepthKi => Some("1/(m.s)"),
             Self::TurnRateLimit => Some("rad/s"),
@@ -111,13 +118,22 @@ impl ParamSlot {
                 "1: forward Euler (section 4.3.2); 2: exact discretisation with first-order hold"
             }
             Self::ObserverKind => {
-                "1: the thesis's observer (3.9); 2: ours, (3.9) with the own-turn terms fed forward"
+                "1: the thesis's observer (3.9); 2: ours, (3.9) with the own-turn terms fed \
+                 forward; 3: ours, Kalman filter on relative position and velocity (section 6.2)"
             }
             Self::K => "formation gain K of (2.2) and (2.4): K < 0 parallel, K > 0 circular",
             Self::Kp => "turn-rate loop gain Kp of (2.6)",
             Self::Omega0 => "circle turn rate omega0 per unit speed; radius 1/|omega0|",
             Self::K1 => "observer gain K1 of (3.9)",
             Self::K2 => "observer gain K2 of (3.9)",
+            Self::EkfPositionNoise => {
+                "Kalman filter (observer_kind 3): std of each axis of one vehicle's measured \
+                 position (relative position: sqrt(2) times it)"
+            }
+            Self::EkfAccelNoise => {
+                "Kalman filter (observer_kind 3): power spectral density of each axis of a \
+                 neighbour's white-noise acceleration, (m/s2)^2/Hz"
+            }
             Self::GainSchedule => {
                 "parallel law only: K = schedule_slope |p_theta_hat| + schedule_offset"
             }
@@ -144,6 +160,8 @@ impl ParamSlot {
             Self::Omega0 => Value::Real(params.omega0),
             Self::K1 => Value::Real(params.k1),
             Self::K2 => Value::Real(params.k2),
+            Self::EkfPositionNoise => Value::Real(params.ekf_position_noise),
+            Self::EkfAccelNoise => Value::Real(params.ekf_accel_noise),
             Self::GainSchedule => Value::Boolean(params.gain_schedule),
             Self::ScheduleSlope => Value::Real(params.schedule_slope),
             Self::ScheduleOffset => Value::Real(params.schedule_offset),
@@ -180,11 +198,12 @@ impl ParamSlot {
                 params.observer_kind = match code {
                     1 => ObserverKind::Thesis,
                     2 => ObserverKind::OwnTurnFeedForward,
+                    3 => ObserverKind::Ekf,
                     _ => {
                         return Err(bad_code(
                             name,
                             code,
-                            "1 (thesis) or 2 (own-turn feed-forward)",
+                            "1 (thesis), 2 (own-turn feed-forward) or 3 (Kalman filter)",
                         ))
                     }
                 }
@@ -215,6 +234,8 @@ impl ParamSlot {
             Self::Omega0 => &mut params.omega0,
             Self::K1 => &mut params.k1,
             Self::K2 => &mut params.k2,
+            Self::EkfPositionNoise => &mut params.ekf_position_noise,
+            Self::EkfAccelNoise => &mut params.ekf_accel_noise,
             Self::ScheduleSlope => &mut params.schedule_slope,
             Self::ScheduleOffset => &mut params.schedule_offset,
             Self::DepthSetpoint => &mut params.depth_setpoint,

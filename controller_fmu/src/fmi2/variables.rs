@@ -3,8 +3,8 @@
 //! `config.h`). `modelDescription.xml` is generated from it, the instance resolves value
 //! references through it, and the GUID is a hash of it.
 //!
-//! Layout of the value references: the vehicle's own variables first (the 18 parameters,
-//! the 6 own inputs, the 6 scalar outputs: VR 0 to 29 whatever the group size), then one
+//! Layout of the value references: the vehicle's own variables first (the 20 parameters,
+//! the 6 own inputs, the 6 scalar outputs: VR 0 to 31 whatever the group size), then one
 //! block of 9 per neighbour j = 1..M (`nbr[j].x`, `.y`, `.course`, `.valid`, `.rel_course`,
 //! `.est_x`, `.est_y`, `.est_s`, `.est_v`). The value reference of a variable is its index
 //! in the table, so the references are dense and unique by construction.
