@@ -5,9 +5,11 @@
 //! squared consistent with the filter's covariance; the closed loop on second-order
 //! particles.
 mod control_support;
+use control_support::particles::{settling_time, simulate, start, SEEDS};
 use control_support::*;
 use controller_fmu::control::{
-    Controller, Inputs, NeighbourInputs, ObserverIntegrator, ObserverKind, OwnInputs, Params,
+    Controller, Formation, Inputs, NeighbourInputs, ObserverIntegrator, ObserverKind, OwnInputs,
+    Params,
 };
 use nalgebra::{Matrix2, Matrix3, Matrix4, Vector2, Vector4};
 use rand::{Rng, SeedableRng};
@@ -388,5 +390,92 @@ fn turning_observer_has_no_distance_dependent_lag() {
             e[0] < 1e-9 && e[1] < 1e-9 && e[2] < 1e-9,
             "Kalman neighbour {j}: {e:?}"
         );
+    }
+}
+
+fn closed_loop_params(formation: Formation) -> Params {
+    Params {
+        formation,
+        k: match formation {
+            Formation::Parallel => -1.0,
+            Formation::Circular => 1.0,
+        },
+        omega0: 0.25,
+        ..ekf_params()
+    }
+}
+
+/// The steady error [position, velocity] of one axis of the steady-state Kalman filter (the
+/// Riccati solution above) when the neighbour has a constant acceleration `accel` that the
+/// model calls noise: the prediction misses [a h^2/2, a h] every step, so the error's fixed
+/// point is e = -(I - (I - K H) Phi)^-1 (I - K H) [a h^2/2, a h].
+fn kalman_bias_under_constant_acceleration(q: f64, r: f64, h: f64, accel: f64) -> Vector2<f64> {
+    let (phi, big_q) = cv_model(q, h);
+    let p_post = kalman_steady_state(q, r, h);
+    let pp = phi * p_post * phi.transpose() + big_q;
+    let k = Vector2::new(pp[(0, 0)], pp[(1, 0)]) / (pp[(0, 0)] + r);
+    let i_kh = Matrix2::new(1.0 - k[0], 0.0, -k[1], 1.0);
+    let miss = Vector2::new(accel * h * h / 2.0, accel * h);
+    -(Matrix2::identity() - i_kh * phi).try_inverse().unwrap() * (i_kh * miss)
+}
+
+/// (4) The closed loop on five second-order particles (`control_support::particles`, 20 Hz,
+/// seeds 1 to 5, noise-free positions, the default noise model sigma = 1 cm,
+/// q = 0.25 m^2/s^3). Parallel: |p_theta| > 0.99 within 40 s and the estimates exact at the
+/// end (every neighbour then moves straight). Circular: the same limit as the feed-forward
+/// kind. On the circle every neighbour accelerates by s^2 omega0 = 0.25 m/s^2 toward the
+/// centre, which the white-noise-acceleration model cannot tell from noise; the filter keeps
+/// the quasi-static error of a fixed-gain filter under constant acceleration (predicted
+/// here from the steady-state gain, [`kalman_bias_under_constant_acceleration`]), about
+/// 0.023 m/s, and the circle centres stay about 0.1 m apart instead of converging below
+/// 0.05 m. The thesis observer has no such bias there (its perturbation vanishes when the
+/// neighbours are at rest in B_k); the Kalman kind trades it for the absence of the
+/// distance-dependent lag and for its noise rejection.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "long simulation: run with --release")]
+fn closed_loop_formations_converge() {
+    let params = closed_loop_params(Formation::Circular);
+    let accel = params.omega0; // s^2 omega0 at unit speed
+    let bias = kalman_bias_under_constant_acceleration(
+        params.ekf_accel_noise,
+        2.0 * params.ekf_position_noise.powi(2),
+        0.05,
+        accel,
+    );
+    // In B_k the velocity error is e_u - omega J e_r, with e_r along e_u.
+    let predicted = bias[1].hypot(params.omega0 * bias[0]);
+    for seed in SEEDS {
+        let run = simulate(&closed_loop_params(Formation::Parallel), start(seed), 60.0);
+        let tp = settling_time(&run.times, &run.order, |p| p > 0.99);
+        let last = run.times.len() - 1;
+        eprintln!(
+            "Kalman parallel seed {seed}: |p| > 0.99 from {tp:?} s, final |p| {:.6}, \
+             estimate errors {:.2e} m {:.2e} m/s",
+            run.order[last], run.position_error[last], run.velocity_error[last]
+        );
+        assert!(tp.is_some_and(|t| t < 40.0), "seed {seed}: parallel {tp:?}");
+        assert!(run.order[last] > 0.999_999, "seed {seed}");
+        assert!(
+            run.velocity_error[last] < 1e-9 && run.position_error[last] < 1e-9,
+            "seed {seed}"
+        );
+        let run = simulate(&params, start(seed), 300.0);
+        let tc = settling_time(&run.times, &run.centre_spread, |s| s < 0.05);
+        let tail = run.times.iter().position(|&t| t >= 250.0).unwrap();
+        let tail_max = |v: &[f64]| v[tail..].iter().fold(0.0f64, |a, &b| a.max(b));
+        let (spread, vel_err) = (tail_max(&run.centre_spread), tail_max(&run.velocity_error));
+        eprintln!(
+            "Kalman circular seed {seed}: spread < 0.05 m from {tc:?} s; last 50 s: spread <= \
+             {spread:.3e} m, velocity error <= {vel_err:.3e} m/s (predicted bias {predicted:.3e}), \
+             position error <= {:.3e} m (predicted {:.3e})",
+            tail_max(&run.position_error),
+            bias[0].abs()
+        );
+        let ratio = vel_err / predicted;
+        assert!(
+            (0.9..1.1).contains(&ratio),
+            "seed {seed}: velocity error {vel_err}"
+        );
+        assert!(spread < 0.15, "seed {seed}: spread {spread}");
     }
 }

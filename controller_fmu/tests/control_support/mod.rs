@@ -1,5 +1,6 @@
 //! Helpers shared by the control_* integration tests.
 #![allow(dead_code)]
+pub mod particles;
 use controller_fmu::control::{
     Controller, Formation, Inputs, NeighbourInputs, NeighbourOutputs, ObserverIntegrator,
     ObserverKind, OwnInputs, Params,
