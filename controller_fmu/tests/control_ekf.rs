@@ -8,8 +8,8 @@ mod control_support;
 use control_support::particles::{settling_time, simulate, start, SEEDS};
 use control_support::*;
 use controller_fmu::control::{
-    Controller, Formation, Inputs, NeighbourInputs, ObserverIntegrator, ObserverKind, OwnInputs,
-    Params,
+    kalman, Controller, Formation, Inputs, NeighbourInputs, ObserverIntegrator, ObserverKind,
+    OwnInputs, Params,
 };
 use nalgebra::{Matrix2, Matrix3, Matrix4, Vector2, Vector4};
 use rand::{Rng, SeedableRng};
@@ -477,5 +477,99 @@ fn closed_loop_formations_converge() {
             "seed {seed}: velocity error {vel_err}"
         );
         assert!(spread < 0.15, "seed {seed}: spread {spread}");
+    }
+}
+
+/// The filter's covariance is part of the saved state (format version 2): a controller
+/// restored mid-run continues bit for bit; a state whose covariance is not positive
+/// definite is refused, naming the neighbour; reacquisition restarts the filter at the
+/// documented initial covariance.
+#[test]
+fn state_round_trip_and_reacquisition() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let samples = random_inputs(&mut rng, 3);
+    let params = Params {
+        use_observer: true,
+        ..ekf_params()
+    };
+    let mut a = Controller::new(params.clone(), 3).unwrap();
+    for (n, inputs) in samples[..20].iter().enumerate() {
+        a.step(n as f64 * 0.05, inputs);
+    }
+    let mut bytes = Vec::new();
+    a.serialize_state(&mut bytes);
+    let mut b = Controller::new(params.clone(), 3).unwrap();
+    assert_eq!(b.restore_state(&bytes), Ok(bytes.len()));
+    for (n, inputs) in samples.iter().enumerate().skip(20) {
+        let t = n as f64 * 0.05;
+        assert_eq!(a.step(t, inputs), b.step(t, inputs));
+        assert_eq!(a.estimate_covariance(0), b.estimate_covariance(0));
+    }
+    // Neighbour 2 (index 1) is lost at steps 10..14: untracked then, restarted at step 14
+    // with the initial covariance, tracked and much more certain at the end.
+    let config = kalman::KalmanConfig {
+        position_noise: params.ekf_position_noise,
+        accel_noise: params.ekf_accel_noise,
+    };
+    let mut d = Controller::new(params.clone(), 3).unwrap();
+    for (n, inputs) in samples[..=14].iter().enumerate() {
+        d.step(n as f64 * 0.05, inputs);
+        let p = d.estimate_covariance(1);
+        match n {
+            10..=13 => assert_eq!(p, None),
+            0 | 14 => assert_eq!(
+                p,
+                Some(kalman::initial_covariance(&config, &inputs.own)),
+                "step {n}"
+            ),
+            _ => assert!(p.is_some_and(|p| p[2][2] < 0.5 * inputs.own.speed.powi(2))),
+        }
+    }
+    let p = a.estimate_covariance(1).unwrap();
+    assert!(p[2][2] < 0.1 && p[3][3] < 0.1, "{p:?}");
+    // A covariance with a negative variance: refused, and the controller unchanged.
+    let mut c = Controller::new(params.clone(), 3).unwrap();
+    c.restore_state(&bytes).unwrap();
+    let header = 4 + 2 + 4 + 1 + 8 + 6 * 8 + 8;
+    let per_neighbour = 1 + 3 * 8 + 1 + 4 * 8 + 10 * 8;
+    let xx = header + 1 + 3 * 8 + 1 + 4 * 8; // neighbour 1's first covariance entry
+    assert_eq!(bytes.len(), header + 3 * per_neighbour);
+    let mut bad = bytes.clone();
+    bad[xx..xx + 8].copy_from_slice(&(-1.0f64).to_le_bytes());
+    let before = c.estimate_covariance(0);
+    assert!(before.is_some());
+    let err = c.restore_state(&bad).unwrap_err();
+    assert!(err.0.contains("neighbour 1 covariance"), "{err}");
+    assert_eq!(c.estimate_covariance(0), before);
+}
+
+/// The new parameters are range-checked by name.
+#[test]
+fn noise_parameters_are_validated() {
+    for (params, name) in [
+        (
+            Params {
+                ekf_position_noise: 0.0,
+                ..Params::default()
+            },
+            "ekf_position_noise",
+        ),
+        (
+            Params {
+                ekf_accel_noise: f64::NAN,
+                ..Params::default()
+            },
+            "ekf_accel_noise",
+        ),
+        (
+            Params {
+                ekf_accel_noise: -1.0,
+                ..Params::default()
+            },
+            "ekf_accel_noise",
+        ),
+    ] {
+        let err = Controller::new(params, 1).unwrap_err();
+        assert_eq!(err.name, name);
     }
 }

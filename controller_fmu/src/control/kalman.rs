@@ -264,3 +264,161 @@ pub fn is_positive_definite(p: &Covariance) -> bool {
     let m = to_matrix(p);
     m == m.transpose() && m.cholesky().is_some()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn own(x: f64, y: f64, course: f64, speed: f64, turn_rate: f64) -> OwnInputs {
+        OwnInputs {
+            x,
+            y,
+            course,
+            speed,
+            turn_rate,
+            depth: 0.0,
+        }
+    }
+
+    /// Constant turn rate and speed: the arc s [sin(w h), 1 - cos(w h)] / w; constant turn
+    /// acceleration (the second-order particle, course quadratic) and varying speed: a
+    /// 100 000-step midpoint integration.
+    #[test]
+    fn dead_reckoning_is_exact_for_arcs_and_quadratic_courses() {
+        let (s, w, h) = (1.3, 0.7, 0.05);
+        let d = dead_reckoned_displacement(
+            &own(0.0, 0.0, 2.0, s, w),
+            &own(0.0, 0.0, 2.0 + w * h, s, w),
+            h,
+        );
+        let arc = [s * (w * h).sin() / w, s * (1.0 - (w * h).cos()) / w];
+        assert!((d[0] - arc[0]).abs() < 1e-15 && (d[1] - arc[1]).abs() < 1e-15);
+        // course(t) = c0 + w0 t + u t^2 / 2, speed linear; wrapped across +-pi.
+        let (c0, w0, u, s0, s1, h) = (3.1, 0.4, -2.0, 1.0, 1.2, 0.1);
+        let c1 = c0 + w0 * h + u * h * h / 2.0;
+        let d = dead_reckoned_displacement(
+            &own(0.0, 0.0, c0, s0, w0),
+            &own(0.0, 0.0, wrap_angle(c1), s1, w0 + u * h),
+            h,
+        );
+        let n = 100_000;
+        let mut reference = [0.0, 0.0];
+        for i in 0..n {
+            let t = (i as f64 + 0.5) * h / n as f64;
+            let angle = w0 * t + u * t * t / 2.0;
+            let speed = s0 + (s1 - s0) * t / h;
+            reference[0] += speed * angle.cos() * h / n as f64;
+            reference[1] += speed * angle.sin() * h / n as f64;
+        }
+        assert!(
+            (d[0] - reference[0]).abs() < 1e-11 && (d[1] - reference[1]).abs() < 1e-11,
+            "{d:?} {reference:?}"
+        );
+    }
+
+    fn step_ends<'a>(own0: &'a OwnInputs, own1: &'a OwnInputs, nb: Vec2) -> StepEnds<'a> {
+        StepEnds {
+            own0,
+            own1,
+            neighbour0: nb,
+            neighbour1: nb,
+            h: 0.05,
+        }
+    }
+
+    /// The covariance is propagated with the linear part of the mean's map: the prediction
+    /// of a perturbed estimate differs from the unperturbed one by F delta, which shows in
+    /// the updated estimate as (I - K H) F delta. Checked by finite differences against the
+    /// gain recovered from the covariances.
+    #[test]
+    fn covariance_propagation_matches_the_mean_map() {
+        let config = KalmanConfig {
+            position_noise: 0.02,
+            accel_noise: 0.3,
+        };
+        let own0 = own(1.0, 2.0, 0.3, 1.1, 0.4);
+        let own1 = own(1.05, 2.03, 0.32, 1.15, 0.45);
+        let ends = step_ends(&own0, &own1, [4.0, -1.0]);
+        let base = [2.0, -3.5, 0.3, -0.2];
+        let p = [
+            [0.5, 0.1, 0.05, 0.0],
+            [0.1, 0.4, 0.0, -0.02],
+            [0.05, 0.0, 0.9, 0.1],
+            [0.0, -0.02, 0.1, 0.7],
+        ];
+        let (x0, p1) = advance(&config, base, &p, &ends);
+        assert!(is_positive_definite(&p1));
+        // The update is linear in the estimate with the same gain for any estimate: the
+        // Jacobian of the whole step, (I - K H) F, is what the finite differences give.
+        let mut jacobian = Matrix4::zeros();
+        for k in 0..4 {
+            let mut e = base;
+            e[k] += 1e-3;
+            let (x, _) = advance(&config, e, &p, &ends);
+            for i in 0..4 {
+                jacobian[(i, k)] = (x[i] - x0[i]) / 1e-3;
+            }
+        }
+        let back = from_frozen_jacobian(own1.turn_rate);
+        let turn = own1.course - own0.course;
+        let f = back
+            * rotation(turn)
+            * constant_velocity_transition(0.05)
+            * to_frozen_jacobian(own0.turn_rate);
+        let p_pred = f * to_matrix(&p) * f.transpose()
+            + back * process_noise(config.accel_noise, 0.05) * back.transpose();
+        let s =
+            p_pred.fixed_view::<2, 2>(0, 0) + Matrix2::identity() * config.measurement_variance();
+        let gain = p_pred.fixed_view::<4, 2>(0, 0) * s.try_inverse().unwrap();
+        let mut kh = Matrix4::zeros();
+        kh.fixed_view_mut::<4, 2>(0, 0).copy_from(&gain);
+        let expected = (Matrix4::identity() - kh) * f;
+        assert!(
+            (jacobian - expected).abs().max() < 1e-9,
+            "{jacobian} {expected}"
+        );
+    }
+
+    /// The Joseph form equals the textbook P = P^- - K S K^T for the optimal gain, stays
+    /// symmetric positive definite, and shrinks the position variance below the
+    /// measurement's.
+    #[test]
+    fn joseph_update_equals_the_optimal_form() {
+        let config = KalmanConfig {
+            position_noise: 0.01,
+            accel_noise: 0.25,
+        };
+        let p_pred = Matrix4::new(
+            2e-4, 1e-5, 3e-4, 0.0, 1e-5, 3e-4, 0.0, 2e-4, 3e-4, 0.0, 0.02, 1e-3, 0.0, 2e-4, 1e-3,
+            0.03,
+        );
+        let (_, p) = update(&config, [1.0, 2.0, 0.0, 0.0], &p_pred, [1.01, 1.99]);
+        let r = config.measurement_variance();
+        let s = p_pred.fixed_view::<2, 2>(0, 0) + Matrix2::identity() * r;
+        let gain = p_pred.fixed_view::<4, 2>(0, 0) * s.try_inverse().unwrap();
+        let textbook = p_pred - gain * s * gain.transpose();
+        let p = to_matrix(&p);
+        assert!((p - textbook).abs().max() < 1e-15, "{p} {textbook}");
+        assert!(is_positive_definite(&from_matrix(&p)));
+        assert!(p[(0, 0)] < r && p[(1, 1)] < r);
+    }
+
+    #[test]
+    fn initial_covariance_is_documented_diagonal() {
+        let config = KalmanConfig {
+            position_noise: 0.03,
+            accel_noise: 1.0,
+        };
+        let p = initial_covariance(&config, &own(0.0, 0.0, 0.0, 1.3, 0.0));
+        assert_eq!(p[0][0], 2.0 * 0.03 * 0.03);
+        assert_eq!(p[1][1], 2.0 * 0.03 * 0.03);
+        assert_eq!(p[2][2], 1.3 * 1.3);
+        assert_eq!(p[3][3], 1.3 * 1.3);
+        let slow = initial_covariance(&config, &own(0.0, 0.0, 0.0, 0.1, 0.0));
+        assert_eq!(slow[2][2], 0.25);
+        assert!(is_positive_definite(&p));
+        let mut not_pd = p;
+        not_pd[0][0] = -1.0;
+        assert!(!is_positive_definite(&not_pd));
+    }
+}
