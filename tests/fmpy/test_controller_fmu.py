@@ -129,6 +129,11 @@ CASES = {
     "circular_measured": ({"formation": 2, "K": 1.0}, False),
     "circular_observer_euler": ({"formation": 2, "K": 1.0, "use_observer": True, "observer_integrator": 1}, False),
     "circular_observer_exact": ({"formation": 2, "K": 1.0, "use_observer": True, "observer_integrator": 2}, False),
+    "circular_kalman_observer": (
+        {"formation": 2, "K": 1.0, "use_observer": True, "observer_kind": 3,
+         "ekf_position_noise": 0.02, "ekf_accel_noise": 0.1},
+        False,
+    ),
 }
 
 
@@ -358,7 +363,7 @@ def test_pack_with_32_vehicles_gives_31_neighbours(controller_fmu, controller_fm
     md = read_model_description(str(controller_fmu_32))
     names = {v.name for v in md.modelVariables}
     assert "nbr[31].x" in names and "nbr[31].est_v" in names and "nbr[32].x" not in names
-    assert len(md.modelVariables) == 18 + 6 + 6 + 9 * 31
+    assert len(md.modelVariables) == 20 + 6 + 6 + 9 * 31
     assert md.guid != read_model_description(str(controller_fmu)).guid
     # It instantiates (the size reaches the binary through resources/config.txt) and runs
     # with the last neighbour slot in use: the measured relative course of nbr[31].
