@@ -79,8 +79,13 @@
 //! estimate converges geometrically to the true relative position and velocity, whatever
 //! vehicle k does (the prediction is exact and the filter stable). On a circular formation
 //! every neighbour accelerates by s_j^2 omega0 toward the centre, which the model calls
-//! noise: as the feed-forward observer, the filter keeps a small steady velocity error there
-//! (tests/control_ekf.rs measures it).
+//! noise: as the feed-forward observer, the filter keeps a steady velocity error there, the
+//! quasi-static error of its steady-state gain under a constant acceleration (0.023 m/s at
+//! the defaults, omega0 = 0.25, unit speed), and the circle centres stay about 0.1 m apart
+//! (tests/control_ekf.rs predicts and measures it). With noisy positions it beats the thesis
+//! observer at K1 = 10, K2 = 100 in velocity error by 10 % at the defaults (where those
+//! gains happen to be near the optimum) and by a factor 2.2 for sigma = 2 cm,
+//! q = 0.01 m^2/s^3, and its NEES matches its covariance.
 use super::laws::{wrap_angle, Vec2};
 use super::observer::{from_frozen_frame, relative_position, to_frozen_frame, Estimate, StepEnds};
 use super::OwnInputs;
