@@ -27,7 +27,7 @@
 //! ```
 //!
 //! The conversions B_k(t0) -> F0 -> B_k(t1) are the feed-forward observer's
-//! ([`super::observer::to_frozen_frame`], [`super::observer::from_frozen_frame`]); their
+//! (`observer::to_frozen_frame`, `observer::from_frozen_frame`); their
 //! linear parts are
 //! T(omega) = [[I, 0], [omega J, I]] (u = v + omega J r + [s_k, 0]) and, back, the rotation
 //! by the course change followed by T(omega_1)^-1. Q is isotropic, so rotating it changes

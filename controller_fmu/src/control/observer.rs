@@ -7,7 +7,7 @@
 //!
 //! Two observers ([`ObserverKind`]) and two integrators ([`ObserverIntegrator`]) here; the
 //! third kind, the Kalman filter, is [`super::kalman`] and reuses this module's frozen-frame
-//! conversions ([`to_frozen_frame`], [`from_frozen_frame`]):
+//! conversions (`to_frozen_frame`, `from_frozen_frame`):
 //!
 //! **Thesis** (3.9): x_hat' = -K1 (x_hat - x) + s_hat, s_hat' = -K2 (x_hat - x), likewise
 //! for y, v. Its error obeys (3.8), driven by the path-frame acceleration of j relative to k.
