@@ -35,6 +35,7 @@ fn params(formation: Formation) -> Params {
         elevator_limit: 1.0,
         thrust: 0.1,
         turn_rate_limit: 1.0,
+        ..Params::default()
     }
 }
 
