@@ -21,6 +21,8 @@ enum Command {
     Info(harness::info::InfoArgs),
     /// Simulate one co-simulation FMU the way fmpy's simulate_fmu does and write CSV.
     Simulate(harness::simulate::SimulateArgs),
+    /// Fly a closed-loop scenario (default: five submarines, observer-based parallel formation).
+    Run(harness::run::cli::RunArgs),
 }
 
 fn main() -> ExitCode {
@@ -29,6 +31,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
+        Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
