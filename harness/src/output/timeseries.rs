@@ -77,7 +77,9 @@ impl TimeseriesWriter {
         &self.path
     }
 
-    /// Append one sample's rows.
+    /// Append one sample's rows and hand them to the operating system, so that a process
+    /// that dies later (an FMU crash ends it through the crash handler's `_exit`) keeps every
+    /// sample logged so far. One `write(2)` per log tick.
     pub fn write(&mut self, sample: &Sample) -> std::io::Result<()> {
         let mut line = String::with_capacity(256 + 128 * self.neighbour_slots);
         for (k, row) in sample.rows.iter().enumerate() {
@@ -162,7 +164,7 @@ impl TimeseriesWriter {
             line.push('\n');
             self.out.write_all(line.as_bytes())?;
         }
-        Ok(())
+        self.out.flush()
     }
 
     /// Flush everything written so far to the file.
