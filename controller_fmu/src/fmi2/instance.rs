@@ -205,6 +205,15 @@ impl Instance {
                 self.time
             ));
         }
+        // The end of the step becomes the next communication point: it must be finite, or
+        // the tolerance above turns infinite and accepts any later point.
+        if !(t + h).is_finite() {
+            return Err(format!(
+                "communicationStepSize = {h} refused: the step would end at t + h = {}, \
+                 beyond the range of a double",
+                t + h
+            ));
+        }
         let Some(controller) = self.controller.as_mut() else {
             return Err("no controller (internal error)".into());
         };
