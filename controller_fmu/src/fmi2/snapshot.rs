@@ -12,8 +12,8 @@
 //! The controller's own parameters are stored apart from the instance's because tunable
 //! parameters set between steps reach the controller only at the next step. Deserializing
 //! checks the checksum, the magic, the version, the GUID (a state of another group size or
-//! another table is refused), every code and every value, so garbage is refused with a
-//! message instead of being restored.
+//! another table is refused), every code and every value, and that a stepComplete state has
+//! a controller, so garbage is refused with a message instead of being restored.
 use super::machine::MachineState;
 use super::values::Values;
 use super::variables::{Causality, Value, VarType, VariableTable};
@@ -170,6 +170,10 @@ impl Snapshot {
         };
         if r.at != body.len() {
             return Err(format!("{} trailing bytes", body.len() - r.at));
+        }
+        // fmi2DoStep needs the controller: a state cannot be stepComplete without one.
+        if state == MachineState::StepComplete && controller.is_none() {
+            return Err("machine state stepComplete without a controller".into());
         }
         Ok(Self {
             state,
