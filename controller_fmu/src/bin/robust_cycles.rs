@@ -1,0 +1,414 @@
+//! Life cycles of the FMU in one process, for a leak checker (scripts/leakcheck.sh runs this
+//! under valgrind; tests/robust_leaks.rs runs the short form).
+//!
+//! ```sh
+//! robust_cycles [--cycles N] [--no-logger] [--leak-one]
+//! ```
+//!
+//! Phase 1, N times: fmi2Instantiate (debug logging on), fmi2SetupExperiment, parameters,
+//! fmi2EnterInitializationMode, fmi2ExitInitializationMode, inputs and 5 fmi2DoStep, one
+//! refused and one illegal call (their log lines), an FMU state left for fmi2FreeInstance to
+//! free, fmi2Terminate, fmi2FreeInstance; and a refused fmi2Instantiate (wrong GUID).
+//! Phase 2, N times on one stepping instance: fmi2GetFMUstate, fmi2SerializedFMUstateSize,
+//! fmi2SerializeFMUstate, fmi2DeSerializeFMUstate, fmi2SetFMUstate, a refused
+//! deserialization of damaged bytes, fmi2FreeFMUstate of both states, one fmi2DoStep.
+//!
+//! The FMU logs through a real variadic C logger: a shim compiled with the system C compiler
+//! (`cc`) at start and loaded with dlopen, which formats every message with vsnprintf and
+//! counts the messages. `--no-logger` passes no logger instead. `--leak-one` leaks one
+//! allocation on purpose, to show the leak checker catches one.
+use controller_fmu::fmi2::{self, VariableTable};
+use fmi::*;
+use std::ffi::{c_char, c_int, c_void, CString};
+use std::process::{Command, ExitCode};
+
+const SHIM_C: &str = r#"
+#include <stdarg.h>
+#include <stdio.h>
+typedef struct { unsigned long messages; unsigned long bytes; } counter_t;
+void cycles_logger(void *env, const char *instance, int status, const char *category,
+                   const char *format, ...) {
+    char text[4096];
+    va_list ap;
+    va_start(ap, format);
+    int n = vsnprintf(text, sizeof text, format, ap);
+    va_end(ap);
+    counter_t *c = (counter_t *)env;
+    if (c) { c->messages++; c->bytes += n > 0 ? (unsigned long)n : 0; }
+    (void)instance; (void)status; (void)category;
+}
+"#;
+
+/// What the shim counts (its counter_t).
+#[repr(C)]
+#[derive(Default)]
+struct Counter {
+    messages: std::ffi::c_ulong,
+    bytes: std::ffi::c_ulong,
+}
+
+extern "C" {
+    fn dlopen(filename: *const c_char, flags: c_int) -> *mut c_void;
+    fn dlsym(handle: *mut c_void, symbol: *const c_char) -> *mut c_void;
+}
+const RTLD_NOW: c_int = 2;
+
+type Logger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+
+/// Compile and load the logger shim.
+fn load_logger() -> Result<Logger, String> {
+    let dir = std::env::temp_dir();
+    let source = dir.join(format!("robust_cycles_shim_{}.c", std::process::id()));
+    let library = dir.join(format!("robust_cycles_shim_{}.so", std::process::id()));
+    std::fs::write(&source, SHIM_C).map_err(|e| format!("{}: {e}", source.display()))?;
+    let status = Command::new("cc")
+        .args(["-shared", "-fPIC", "-O1", "-o"])
+        .arg(&library)
+        .arg(&source)
+        .status()
+        .map_err(|e| format!("the logger shim needs a C compiler `cc`: {e}"))?;
+    let _ = std::fs::remove_file(&source);
+    if !status.success() {
+        return Err("cc failed on the logger shim".into());
+    }
+    let path = CString::new(library.to_str().ok_or("temp dir is not UTF-8")?).unwrap();
+    // SAFETY: dlopen of our own shim (no initialisers) with a NUL-terminated path.
+    let handle = unsafe { dlopen(path.as_ptr(), RTLD_NOW) };
+    let _ = std::fs::remove_file(&library);
+    if handle.is_null() {
+        return Err(format!("dlopen {} failed", library.display()));
+    }
+    // SAFETY: a live handle and a NUL-terminated symbol name.
+    let symbol = unsafe { dlsym(handle, c"cycles_logger".as_ptr()) };
+    if symbol.is_null() {
+        return Err("cycles_logger not found in the shim".into());
+    }
+    // SAFETY: the symbol is the shim's function, which has the fmi2CallbackLogger signature.
+    Ok(unsafe { std::mem::transmute::<*mut c_void, Logger>(symbol) })
+}
+
+struct Options {
+    cycles: usize,
+    logger: bool,
+    leak_one: bool,
+}
+
+fn options() -> Result<Options, String> {
+    let mut o = Options {
+        cycles: 1000,
+        logger: true,
+        leak_one: false,
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--cycles" => {
+                let n = args.next().ok_or("--cycles needs a number")?;
+                o.cycles = n
+                    .parse()
+                    .map_err(|_| format!("--cycles {n}: not a whole number"))?;
+            }
+            "--no-logger" => o.logger = false,
+            "--leak-one" => o.leak_one = true,
+            other => {
+                return Err(format!(
+                    "unknown argument {other} (usage: robust_cycles [--cycles N] [--no-logger] [--leak-one])"
+                ))
+            }
+        }
+    }
+    Ok(o)
+}
+
+/// Checks a status; the cycles stop at the first surprise.
+fn expect(what: &str, got: fmi2Status, want: fmi2Status) -> Result<(), String> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(format!("{what}: {got:?}, expected {want:?}"))
+    }
+}
+
+struct Run {
+    callbacks: fmi2CallbackFunctions,
+    guid: CString,
+    calls: u64,
+    /// Sum of all outputs read, printed so that nothing is optimised away.
+    checksum: f64,
+}
+
+const H: f64 = 0.05;
+const OUTPUTS: [u32; 6] = [24, 25, 26, 27, 28, 29];
+
+impl Run {
+    fn instantiate(&mut self, name: &str, guid: &CString) -> fmi2Component {
+        let name = CString::new(name).unwrap();
+        self.calls += 1;
+        // SAFETY: valid strings; the callbacks struct and the counter it points to outlive
+        // every instance (both live in `main`'s frame).
+        unsafe {
+            fmi2::fmi2Instantiate(
+                name.as_ptr(),
+                fmi2Type::CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &self.callbacks,
+                fmi2False,
+                fmi2True,
+            )
+        }
+    }
+
+    /// Set inputs for step n and do it; read the outputs.
+    ///
+    /// # Safety
+    /// `c` is a live instance in stepComplete.
+    unsafe fn step(&mut self, c: fmi2Component, n: usize) -> Result<(), String> {
+        let t = n as f64 * H;
+        let vrs = [18u32, 19, 20, 30, 31, 39, 40];
+        let values = [t, 0.2 * t, 0.1, 3.0 + t, -1.0, -2.0, 4.0 - 0.5 * t];
+        let valid = [1i32, 1];
+        let mut out = [0.0f64; OUTPUTS.len()];
+        // SAFETY: the caller's live instance; arrays of the lengths given.
+        unsafe {
+            expect(
+                "fmi2SetReal",
+                fmi2::fmi2SetReal(c, vrs.as_ptr(), vrs.len(), values.as_ptr()),
+                fmi2Status::OK,
+            )?;
+            expect(
+                "fmi2SetBoolean",
+                fmi2::fmi2SetBoolean(c, [33u32, 42].as_ptr(), 2, valid.as_ptr()),
+                fmi2Status::OK,
+            )?;
+            expect(
+                "fmi2DoStep",
+                fmi2::fmi2DoStep(c, t, H, fmi2True),
+                fmi2Status::OK,
+            )?;
+            expect(
+                "fmi2GetReal",
+                fmi2::fmi2GetReal(c, OUTPUTS.as_ptr(), OUTPUTS.len(), out.as_mut_ptr()),
+                fmi2Status::OK,
+            )?;
+        }
+        self.calls += 4;
+        self.checksum += out.iter().sum::<f64>();
+        Ok(())
+    }
+
+    /// Phase 1: one whole life of an instance.
+    fn life_cycle(&mut self, k: usize) -> Result<(), String> {
+        let guid = self.guid.clone();
+        let c = self.instantiate(&format!("cycle {k}"), &guid);
+        if c.is_null() {
+            return Err("fmi2Instantiate returned NULL".into());
+        }
+        // SAFETY: `c` is live until fmi2FreeInstance at the end; arrays as given.
+        unsafe {
+            expect(
+                "fmi2SetupExperiment",
+                fmi2::fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
+                fmi2Status::OK,
+            )?;
+            expect(
+                "fmi2SetBoolean(use_observer)",
+                fmi2::fmi2SetBoolean(c, &1, 1, &1),
+                fmi2Status::OK,
+            )?;
+            expect(
+                "fmi2SetInteger(observer_kind)",
+                fmi2::fmi2SetInteger(c, &3, 1, &(1 + (k % 2) as i32)),
+                fmi2Status::OK,
+            )?;
+            expect(
+                "fmi2EnterInitializationMode",
+                fmi2::fmi2EnterInitializationMode(c),
+                fmi2Status::OK,
+            )?;
+            expect(
+                "fmi2ExitInitializationMode",
+                fmi2::fmi2ExitInitializationMode(c),
+                fmi2Status::OK,
+            )?;
+            self.calls += 5;
+            for n in 0..5 {
+                self.step(c, n)?;
+            }
+            // A refused value and an illegal call: both log an error.
+            expect(
+                "fmi2SetReal(NaN)",
+                fmi2::fmi2SetReal(c, &18, 1, &f64::NAN),
+                fmi2Status::Error,
+            )?;
+            expect(
+                "fmi2EnterInitializationMode (illegal)",
+                fmi2::fmi2EnterInitializationMode(c),
+                fmi2Status::Error,
+            )?;
+            // A state the importer never frees: fmi2FreeInstance must.
+            let mut state: fmi2FMUstate = std::ptr::null_mut();
+            expect(
+                "fmi2GetFMUstate",
+                fmi2::fmi2GetFMUstate(c, &mut state),
+                fmi2Status::OK,
+            )?;
+            expect("fmi2Terminate", fmi2::fmi2Terminate(c), fmi2Status::OK)?;
+            fmi2::fmi2FreeInstance(c);
+            self.calls += 5;
+        }
+        // A refused instantiation.
+        let wrong = CString::new("{not-the-guid}").unwrap();
+        if !self.instantiate("refused", &wrong).is_null() {
+            return Err("fmi2Instantiate accepted a wrong GUID".into());
+        }
+        Ok(())
+    }
+
+    /// Phase 2: FMU-state round trips on one instance.
+    fn state_cycles(&mut self, cycles: usize) -> Result<(), String> {
+        let guid = self.guid.clone();
+        let c = self.instantiate("states", &guid);
+        if c.is_null() {
+            return Err("fmi2Instantiate returned NULL".into());
+        }
+        // SAFETY: `c` is live until fmi2FreeInstance at the end; pointers to locals; buffers
+        // of the sizes given.
+        unsafe {
+            fmi2::fmi2SetBoolean(c, &1, 1, &1);
+            fmi2::fmi2EnterInitializationMode(c);
+            expect(
+                "fmi2ExitInitializationMode",
+                fmi2::fmi2ExitInitializationMode(c),
+                fmi2Status::OK,
+            )?;
+            for k in 0..cycles {
+                let mut state: fmi2FMUstate = std::ptr::null_mut();
+                expect(
+                    "fmi2GetFMUstate",
+                    fmi2::fmi2GetFMUstate(c, &mut state),
+                    fmi2Status::OK,
+                )?;
+                let mut size = 0usize;
+                expect(
+                    "fmi2SerializedFMUstateSize",
+                    fmi2::fmi2SerializedFMUstateSize(c, state, &mut size),
+                    fmi2Status::OK,
+                )?;
+                let mut bytes = vec![0u8; size];
+                expect(
+                    "fmi2SerializeFMUstate",
+                    fmi2::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut _, size),
+                    fmi2Status::OK,
+                )?;
+                let mut copy: fmi2FMUstate = std::ptr::null_mut();
+                expect(
+                    "fmi2DeSerializeFMUstate",
+                    fmi2::fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const _, size, &mut copy),
+                    fmi2Status::OK,
+                )?;
+                expect(
+                    "fmi2SetFMUstate",
+                    fmi2::fmi2SetFMUstate(c, copy),
+                    fmi2Status::OK,
+                )?;
+                bytes[size / 2] ^= 1;
+                let mut refused: fmi2FMUstate = std::ptr::null_mut();
+                expect(
+                    "fmi2DeSerializeFMUstate (damaged)",
+                    fmi2::fmi2DeSerializeFMUstate(
+                        c,
+                        bytes.as_ptr() as *const _,
+                        size,
+                        &mut refused,
+                    ),
+                    fmi2Status::Error,
+                )?;
+                expect(
+                    "fmi2FreeFMUstate",
+                    fmi2::fmi2FreeFMUstate(c, &mut state),
+                    fmi2Status::OK,
+                )?;
+                expect(
+                    "fmi2FreeFMUstate",
+                    fmi2::fmi2FreeFMUstate(c, &mut copy),
+                    fmi2Status::OK,
+                )?;
+                self.calls += 8;
+                self.step(c, k)?;
+            }
+            fmi2::fmi2FreeInstance(c);
+            self.calls += 4;
+        }
+        Ok(())
+    }
+}
+
+/// Lose 1000 bytes for good (before the cycles, which overwrite any stale copy of the
+/// pointer on the stack, so that valgrind classifies them as definitely lost).
+#[inline(never)]
+fn leak_one() {
+    let bytes = std::hint::black_box(vec![0x5au8; 1000]);
+    std::mem::forget(bytes);
+}
+
+fn main() -> ExitCode {
+    let options = match options() {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("robust_cycles: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let logger = if options.logger {
+        match load_logger() {
+            Ok(l) => Some(l),
+            Err(e) => {
+                eprintln!("robust_cycles: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        None
+    };
+    if options.leak_one {
+        leak_one();
+    }
+    let mut counter = Counter::default();
+    let mut run = Run {
+        callbacks: fmi2CallbackFunctions {
+            logger,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: &mut counter as *mut Counter as *mut c_void,
+        },
+        guid: CString::new(VariableTable::new(16).unwrap().guid()).unwrap(),
+        calls: 0,
+        checksum: 0.0,
+    };
+    let outcome = (0..options.cycles)
+        .try_for_each(|k| run.life_cycle(k))
+        .and_then(|()| run.state_cycles(options.cycles));
+    if let Err(e) = outcome {
+        eprintln!("robust_cycles: {e}");
+        return ExitCode::FAILURE;
+    }
+    println!(
+        "robust_cycles: {n} instance life cycles and {n} FMU-state cycles, {} calls, {} log \
+         messages ({} bytes), output checksum {}",
+        run.calls,
+        counter.messages,
+        counter.bytes,
+        run.checksum,
+        n = options.cycles
+    );
+    ExitCode::SUCCESS
+}
