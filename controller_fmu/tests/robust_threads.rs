@@ -99,7 +99,7 @@ fn step(host: &mut Host, i: usize, n: usize) -> Vec<f64> {
     let c = host.c;
     let (vrs, values) = inputs(i, n);
     let valid: Vec<i32> = (0..NEIGHBOURS)
-        .map(|j| ((n / 40 + j) % 5 != 0) as i32)
+        .map(|j| !(n / 40 + j).is_multiple_of(5) as i32)
         .collect();
     let valid_vrs: Vec<u32> = (0..NEIGHBOURS).map(|j| nbr(j, 3)).collect();
     let out_vrs = outputs();
