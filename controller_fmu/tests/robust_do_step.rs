@@ -1,0 +1,204 @@
+//! fmi2DoStep returning anything but fmi2OK is explained in the log, and no FMU of this
+//! project returns fmi2Discard without reporting fmi2Terminated (issue 7: fmpy retries a
+//! discarded step forever).
+//!
+//! Every way fmi2DoStep can fail is provoked here, and each must give fmi2Error with a line
+//! "fmi2DoStep: ..." that says why. The sources of the FMUs are searched for fmi2Discard; the
+//! fuzzer (robust_fuzz.rs) checks at run time that no call of any kind ever returns it.
+mod robust_support;
+
+use controller_fmu::fmi2;
+use fmi::*;
+use robust_support::Host;
+use std::path::{Path, PathBuf};
+
+const H: f64 = 0.05;
+
+fn initialized(start: f64) -> Host {
+    let mut host = Host::new("stepper", false);
+    // SAFETY: a live instance.
+    unsafe {
+        fmi2::fmi2SetupExperiment(host.c, fmi2False, 0.0, start, fmi2False, 0.0);
+        fmi2::fmi2EnterInitializationMode(host.c);
+        assert_eq!(
+            fmi2::fmi2ExitInitializationMode(host.c),
+            fmi2Status::OK,
+            "{:?}",
+            host.log()
+        );
+    }
+    host.log();
+    host
+}
+
+fn do_step(host: &Host, t: f64, h: f64) -> fmi2Status {
+    // SAFETY: a live instance.
+    unsafe { fmi2::fmi2DoStep(host.c, t, h, fmi2True) }
+}
+
+/// The step failed with fmi2Error and one error line of fmi2DoStep containing all of `parts`.
+fn explained(host: &mut Host, status: fmi2Status, parts: &[&str]) {
+    let log = host.log();
+    assert_eq!(status, fmi2Status::Error, "{log:?}");
+    assert!(
+        log.iter().any(|l| l.status == fmi2Status::Error.0
+            && l.message.starts_with("fmi2DoStep: ")
+            && parts.iter().all(|p| l.message.contains(p))),
+        "no fmi2DoStep line with {parts:?}: {log:?}"
+    );
+}
+
+#[test]
+fn every_failed_step_is_explained() {
+    // Not yet initialised, or in initialization mode.
+    let mut host = Host::new("early", false);
+    let s = do_step(&host, 0.0, H);
+    explained(&mut host, s, &["illegal call sequence", "instantiated"]);
+    // SAFETY: a live instance.
+    unsafe { fmi2::fmi2EnterInitializationMode(host.c) };
+    let s = do_step(&host, 0.0, H);
+    explained(
+        &mut host,
+        s,
+        &["illegal call sequence", "initializationMode"],
+    );
+
+    // Bad step sizes and communication points; each refusal leaves the instance usable.
+    let mut host = initialized(1.0);
+    for h in [0.0, -0.0, -H, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let s = do_step(&host, 1.0, h);
+        explained(
+            &mut host,
+            s,
+            &["communicationStepSize", "must be positive and finite"],
+        );
+    }
+    for t in [f64::NAN, f64::INFINITY, 0.0, 1.0 + 1e-6, 1.0 + H] {
+        let s = do_step(&host, t, H);
+        explained(
+            &mut host,
+            s,
+            &[
+                "currentCommunicationPoint",
+                "previous communication point is 1",
+            ],
+        );
+    }
+    let s = do_step(&host, 1.0, f64::MAX);
+    assert_eq!(
+        s,
+        fmi2Status::OK,
+        "a huge but finite step: {:?}",
+        host.log()
+    );
+    let s = do_step(&host, f64::MAX, f64::MAX);
+    explained(
+        &mut host,
+        s,
+        &["t + h = inf", "beyond the range of a double"],
+    );
+
+    // After fmi2Terminate.
+    let mut host = initialized(0.0);
+    assert_eq!(do_step(&host, 0.0, H), fmi2Status::OK);
+    // SAFETY: a live instance.
+    unsafe { fmi2::fmi2Terminate(host.c) };
+    let s = do_step(&host, H, H);
+    explained(&mut host, s, &["illegal call sequence", "terminated"]);
+
+    // A diverging controller (forward Euler at K2 = 1e4), then the error state.
+    let mut host = Host::new("diverging", false);
+    // SAFETY: a live instance; arrays of one element.
+    unsafe {
+        fmi2::fmi2SetInteger(host.c, &2, 1, &1);
+        fmi2::fmi2SetReal(host.c, &8, 1, &1e4);
+        fmi2::fmi2EnterInitializationMode(host.c);
+        fmi2::fmi2ExitInitializationMode(host.c);
+        fmi2::fmi2SetBoolean(host.c, &33, 1, &1);
+    }
+    let mut n = 0;
+    let status = loop {
+        // SAFETY: as above.
+        unsafe { fmi2::fmi2SetReal(host.c, &30, 1, &(n as f64).sin()) };
+        let s = do_step(&host, n as f64 * H, H);
+        if s != fmi2Status::OK {
+            break s;
+        }
+        n += 1;
+        assert!(n < 10_000, "never diverged");
+    };
+    explained(&mut host, status, &["output", "diverged", "error state"]);
+    let s = do_step(&host, n as f64 * H, H);
+    explained(&mut host, s, &["illegal call sequence", "state error"]);
+}
+
+#[test]
+fn a_good_step_logs_no_warning_or_error() {
+    let mut host = initialized(0.0);
+    for n in 0..100 {
+        assert_eq!(do_step(&host, n as f64 * H, H), fmi2Status::OK);
+    }
+    assert!(host.log().is_empty());
+    let mut terminated = -1;
+    // SAFETY: a live instance, a pointer to a local.
+    let s =
+        unsafe { fmi2::fmi2GetBooleanStatus(host.c, fmi2StatusKind::Terminated, &mut terminated) };
+    assert_eq!((s, terminated), (fmi2Status::OK, fmi2False));
+}
+
+/// Lines of Rust source that are code, not comments.
+fn code_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.split("//").next().unwrap_or("")))
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// fmpy retries a step that returned fmi2Discard until fmi2GetBooleanStatus(fmi2Terminated)
+/// says true. No FMU here ever discards, so none needs to report fmi2Terminated: the sources
+/// of every FMU of the workspace (controller_fmu, test_fmus/*) must not return fmi2Discard.
+/// Should one ever have to, this test fails and says what else it must do.
+#[test]
+fn no_fmu_source_returns_fmi2_discard() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let mut dirs = vec![root.join("controller_fmu/src")];
+    if let Ok(entries) = std::fs::read_dir(root.join("test_fmus")) {
+        dirs.extend(
+            entries
+                .map(|e| e.unwrap().path().join("src"))
+                .filter(|p| p.is_dir()),
+        );
+    }
+    let mut files = Vec::new();
+    for dir in &dirs {
+        rust_files(dir, &mut files);
+    }
+    assert!(files.len() > 10, "found only {files:?}");
+    let mut offending = Vec::new();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        for (line_no, code) in code_lines(&text) {
+            // fmi2Status::Discard, Status(2), or the C name in a string.
+            if code.contains("Discard") || code.contains("fmi2Status(2)") {
+                offending.push(format!("{}:{line_no}: {}", file.display(), code.trim()));
+            }
+        }
+    }
+    assert!(
+        offending.is_empty(),
+        "fmi2Discard in an FMU: fmpy retries such a step forever unless \
+         fmi2GetBooleanStatus(fmi2Terminated) returns fmi2True; make that so and extend this \
+         test before allowing it:\n{}",
+        offending.join("\n")
+    );
+}
