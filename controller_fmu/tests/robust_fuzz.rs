@@ -16,7 +16,7 @@
 //! back bit for bit; and after every successful fmi2DoStep all outputs equal those of the
 //! plain `control::Controller` driven with the same inputs.
 //!
-//! Budget: `FMU_FUZZ_CASES` sequences (default 300, a few seconds in release mode) of up to
+//! Budget: `FMU_FUZZ_CASES` sequences (default 1000, a few seconds in release mode) of up to
 //! `FMU_FUZZ_CHUNKS` chunks (default 25; a chunk is up to 12 random actions, a proper
 //! initialisation, or up to 24 steps of a proper co-simulation loop); `FMU_FUZZ_SEED` picks
 //! another deterministic seed.
@@ -290,7 +290,7 @@ fn merge(into: &mut Stats, from: Stats) {
 
 #[test]
 fn fuzz_fmi2_call_sequences() {
-    let cases = env_number("FMU_FUZZ_CASES", 300) as u32;
+    let cases = env_number("FMU_FUZZ_CASES", 1000) as u32;
     let max_chunks = env_number("FMU_FUZZ_CHUNKS", 25) as usize;
     let seed = env_number("FMU_FUZZ_SEED", 7);
     let mut seed_bytes = [0u8; 32];

@@ -4,11 +4,14 @@
 //! illegal-sequence line exactly when the standard's table forbids the call), the values
 //! read back (bit for bit), and the FMU-state handles.
 #![allow(dead_code)]
-use crate::robust_actions::{Blob, Handle, Nulls, Op, Target, TimeArg};
+mod resolve;
+
+use crate::robust_actions::{Nulls, Op, TimeArg};
 use crate::robust_model::{self as model, BlobPool, Call, Expect, Model, Stats, Ty, Val};
 use crate::robust_support::{Host, LogLine};
 use controller_fmu::fmi2;
 use fmi::*;
+pub use resolve::*;
 use std::ffi::{c_char, CString};
 use std::ptr::{null, null_mut};
 
@@ -120,67 +123,6 @@ impl Slot {
         let log = self.host.log();
         let events = self.model.debug_logging && self.model.events;
         check(call.name(), status, expect, &log, events, stats);
-    }
-}
-
-/// The live FMU-state addresses of an instance, oldest first.
-fn live(m: &Model) -> Vec<usize> {
-    m.states.iter().map(|(a, _)| *a).collect()
-}
-
-fn pick(list: &[usize], i: usize) -> Option<usize> {
-    (!list.is_empty()).then(|| list[i % list.len()])
-}
-
-/// The fmi2FMUstate value a symbolic handle stands for now.
-pub fn resolve(h: Handle, mine: &Model, other: &Model, shared: &Shared) -> fmi2FMUstate {
-    let garbage = shared.garbage.as_ptr() as usize;
-    let address = match h {
-        Handle::Null => 0,
-        Handle::Live(i) => pick(&live(mine), i).unwrap_or(0),
-        Handle::Foreign(i) => pick(&live(other), i).unwrap_or(garbage),
-        Handle::Stale(i) => pick(&shared.stale, i).unwrap_or(garbage),
-        Handle::Garbage => garbage,
-    };
-    address as fmi2FMUstate
-}
-
-fn arrays<T: Copy>(values: &[T], nulls: Nulls, vr_side: bool) -> *const T {
-    let null_here = matches!(
-        (nulls, vr_side),
-        (Nulls::Both, _) | (Nulls::Refs, true) | (Nulls::Values, false)
-    );
-    if null_here {
-        null()
-    } else {
-        values.as_ptr()
-    }
-}
-
-fn any_null(nulls: Nulls, n: usize) -> bool {
-    n > 0 && !matches!(nulls, Nulls::None)
-}
-
-/// Bytes of a symbolic blob, and whether the model expects them to deserialize.
-pub fn bytes_of_blob(blob: &Blob, pool: &BlobPool) -> (Option<Vec<u8>>, Option<model::Snap>) {
-    let from_pool = |i: usize| (!pool.is_empty()).then(|| &pool[i % pool.len()]);
-    match blob {
-        Blob::Pool(i) => match from_pool(*i) {
-            Some((bytes, snap)) => (Some(bytes.clone()), Some(snap.clone())),
-            None => (Some(Vec::new()), None),
-        },
-        Blob::Truncated(i, n) => {
-            let bytes = from_pool(*i).map_or(Vec::new(), |(b, _)| b[..n % b.len()].to_vec());
-            (Some(bytes), None)
-        }
-        Blob::BitFlip(i, p, bit) => {
-            let mut bytes = from_pool(*i).map_or(vec![0; 64], |(b, _)| b.clone());
-            let at = p % bytes.len();
-            bytes[at] ^= 1 << bit;
-            (Some(bytes), None)
-        }
-        Blob::Random(bytes) => (Some(bytes.clone()), None),
-        Blob::Null(_) => (None, None),
     }
 }
 
@@ -453,19 +395,4 @@ pub fn compare_outputs(slot: &mut Slot, s: &mut Stats) {
         );
     }
     s.outputs_compared += 1;
-}
-
-/// The pointer a [`Target`] stands for: NULL, or `var` set to the handle's value.
-pub fn target_pointer(
-    t: Target,
-    var: &mut fmi2FMUstate,
-    resolved: fmi2FMUstate,
-) -> *mut fmi2FMUstate {
-    match t {
-        Target::NullPointer => null_mut(),
-        Target::Holding(_) => {
-            *var = resolved;
-            var
-        }
-    }
 }

@@ -1,0 +1,212 @@
+//! The value-reference layout of the default FMU (groups of 16), rebuilt from the
+//! documentation of controller_fmu/src/fmi2/variables.rs and the names of apis.md, and the
+//! parameter fields of `control::Params` addressed by it.
+use controller_fmu::control::{Formation, ObserverIntegrator, ObserverKind, Outputs, Params};
+
+/// Neighbour slots of the default FMU (groups of 16).
+pub const M: usize = 15;
+/// Value references 0 .. N_VARS exist.
+pub const N_VARS: u32 = 30 + 9 * M as u32;
+
+/// The parameters in value-reference order (apis.md).
+pub const PARAMS: [&str; 18] = [
+    "formation",
+    "use_observer",
+    "observer_integrator",
+    "observer_kind",
+    "K",
+    "Kp",
+    "omega0",
+    "K1",
+    "K2",
+    "gain_schedule",
+    "schedule_slope",
+    "schedule_offset",
+    "depth_setpoint",
+    "depth_kp",
+    "depth_ki",
+    "elevator_limit",
+    "thrust",
+    "turn_rate_limit",
+];
+pub const OWN: [&str; 6] = ["x", "y", "course", "speed", "turn_rate", "depth"];
+pub const OUT: [&str; 6] = [
+    "turn_rate_cmd",
+    "steer_cmd",
+    "elevator_cmd",
+    "thrust_cmd",
+    "order_estimate",
+    "K_effective",
+];
+pub const NBR: [&str; 9] = [
+    "x",
+    "y",
+    "course",
+    "valid",
+    "rel_course",
+    "est_x",
+    "est_y",
+    "est_s",
+    "est_v",
+];
+
+/// What a value reference addresses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Var {
+    Param(usize),
+    Own(usize),
+    Out(usize),
+    /// Neighbour j (0-based), field 0..4 of NBR (inputs).
+    NbrIn(usize, usize),
+    /// Neighbour j (0-based), field 4..9 of NBR (outputs).
+    NbrOut(usize, usize),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ty {
+    Real,
+    Integer,
+    Boolean,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Val {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl Val {
+    pub fn ty(self) -> Ty {
+        match self {
+            Val::Real(_) => Ty::Real,
+            Val::Integer(_) => Ty::Integer,
+            Val::Boolean(_) => Ty::Boolean,
+        }
+    }
+}
+
+pub fn var(vr: u32) -> Option<Var> {
+    let i = vr as usize;
+    Some(match i {
+        0..18 => Var::Param(i),
+        18..24 => Var::Own(i - 18),
+        24..30 => Var::Out(i - 24),
+        _ if vr < N_VARS => {
+            let (j, f) = ((i - 30) / 9, (i - 30) % 9);
+            if f < 4 {
+                Var::NbrIn(j, f)
+            } else {
+                Var::NbrOut(j, f)
+            }
+        }
+        _ => return None,
+    })
+}
+
+pub fn name(v: Var) -> String {
+    match v {
+        Var::Param(p) => PARAMS[p].into(),
+        Var::Own(o) => OWN[o].into(),
+        Var::Out(o) => OUT[o].into(),
+        Var::NbrIn(j, f) | Var::NbrOut(j, f) => format!("nbr[{}].{}", j + 1, NBR[f]),
+    }
+}
+
+pub fn ty(v: Var) -> Ty {
+    match v {
+        Var::Param(0 | 2 | 3) => Ty::Integer,
+        Var::Param(1 | 9) => Ty::Boolean,
+        Var::NbrIn(_, 3) => Ty::Boolean,
+        _ => Ty::Real,
+    }
+}
+
+/// Structural parameters (Integer and Boolean) are fixed, the real gains tunable.
+pub fn fixed(p: usize) -> bool {
+    ty(Var::Param(p)) != Ty::Real
+}
+
+pub fn param_get(p: &Params, i: usize) -> Val {
+    match i {
+        0 => Val::Integer(p.formation as i32),
+        1 => Val::Boolean(p.use_observer),
+        2 => Val::Integer(p.observer_integrator as i32),
+        3 => Val::Integer(p.observer_kind as i32),
+        9 => Val::Boolean(p.gain_schedule),
+        _ => Val::Real(*real_param(&mut p.clone(), i)),
+    }
+}
+
+pub fn real_param(p: &mut Params, i: usize) -> &mut f64 {
+    match i {
+        4 => &mut p.k,
+        5 => &mut p.kp,
+        6 => &mut p.omega0,
+        7 => &mut p.k1,
+        8 => &mut p.k2,
+        10 => &mut p.schedule_slope,
+        11 => &mut p.schedule_offset,
+        12 => &mut p.depth_setpoint,
+        13 => &mut p.depth_kp,
+        14 => &mut p.depth_ki,
+        15 => &mut p.elevator_limit,
+        16 => &mut p.thrust,
+        17 => &mut p.turn_rate_limit,
+        _ => unreachable!("parameter {i} is not Real"),
+    }
+}
+
+pub fn param_set(p: &mut Params, i: usize, v: Val) -> Result<(), ()> {
+    match (i, v) {
+        (0, Val::Integer(c)) => {
+            p.formation = match c {
+                1 => Formation::Parallel,
+                2 => Formation::Circular,
+                _ => return Err(()),
+            }
+        }
+        (2, Val::Integer(c)) => {
+            p.observer_integrator = match c {
+                1 => ObserverIntegrator::Euler,
+                2 => ObserverIntegrator::Exact,
+                _ => return Err(()),
+            }
+        }
+        (3, Val::Integer(c)) => {
+            p.observer_kind = match c {
+                1 => ObserverKind::Thesis,
+                2 => ObserverKind::OwnTurnFeedForward,
+                _ => return Err(()),
+            }
+        }
+        (1, Val::Boolean(b)) => p.use_observer = b,
+        (9, Val::Boolean(b)) => p.gain_schedule = b,
+        (_, Val::Real(x)) => *real_param(p, i) = x,
+        _ => unreachable!("types checked by the caller"),
+    }
+    Ok(())
+}
+
+/// The outputs in value-reference order: six scalars, then five per neighbour.
+pub fn flatten(o: &Outputs) -> Vec<f64> {
+    let mut v = vec![
+        o.turn_rate_cmd,
+        o.steer_cmd,
+        o.elevator_cmd,
+        o.thrust_cmd,
+        o.order_estimate,
+        o.k_effective,
+    ];
+    for n in &o.neighbours {
+        v.extend([n.rel_course, n.est_x, n.est_y, n.est_s, n.est_v]);
+    }
+    v
+}
+
+/// The value references of all outputs, in order.
+pub fn output_vrs() -> Vec<u32> {
+    (0..N_VARS)
+        .filter(|&vr| matches!(var(vr), Some(Var::Out(_) | Var::NbrOut(..))))
+        .collect()
+}
