@@ -1,5 +1,5 @@
 //! 32 instances stepped from 8 threads give the same results as the same 32 stepped one after
-//! the other, bit for bit (issue 7).
+//! the other, bit for bit (issue 7). The threads also instantiate and free them.
 //!
 //! The 32 instances cover the 16 structural configurations (formation, observer on or off,
 //! integrator, observer kind) twice, each in its own scripted scene. In the threaded run
@@ -160,21 +160,33 @@ fn serial() -> Vec<Trace> {
         .collect()
 }
 
+/// Each instance is made, stepped and freed by the worker threads: thread k makes the
+/// instances i with i mod 8 = k at step 0 (instantiations run in parallel), steps those with
+/// (i + n) mod 8 = k at step n, and frees the ones it stepped last.
 fn threaded() -> Vec<Trace> {
-    let cells: Vec<Mutex<(Host, Trace)>> = (0..INSTANCES)
-        .map(|i| Mutex::new((make(i), Vec::with_capacity(STEPS))))
+    let cells: Vec<Mutex<(Option<Host>, Trace)>> = (0..INSTANCES)
+        .map(|_| Mutex::new((None, Vec::with_capacity(STEPS))))
         .collect();
     let barrier = Barrier::new(THREADS);
     std::thread::scope(|scope| {
         for k in 0..THREADS {
             let (cells, barrier) = (&cells, &barrier);
             scope.spawn(move || {
+                for (i, cell) in cells.iter().enumerate() {
+                    if i % THREADS == k {
+                        cell.lock().unwrap().0 = Some(make(i));
+                    }
+                }
+                barrier.wait();
                 for n in 0..STEPS {
                     for (i, cell) in cells.iter().enumerate() {
                         if (i + n) % THREADS == k {
                             let mut guard = cell.lock().unwrap();
                             let (host, trace) = &mut *guard;
-                            trace.push(step(host, i, n));
+                            trace.push(step(host.as_mut().unwrap(), i, n));
+                            if n == STEPS - 1 {
+                                *host = None;
+                            }
                         }
                     }
                     barrier.wait();

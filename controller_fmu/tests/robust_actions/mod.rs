@@ -13,6 +13,8 @@ use proptest::sample::select;
 /// One call on an instance.
 #[derive(Clone, Debug)]
 pub enum Op {
+    /// On or off, category indices (logEvents, logStatusWarning, logStatusError, an unknown
+    /// name, a NULL entry), a NULL array.
     SetDebugLogging(bool, Vec<usize>, bool),
     Setup(RealArg, Option<RealArg>),
     EnterInit,
@@ -86,7 +88,7 @@ pub fn op() -> impl Strategy<Value = Op> {
         6 => Just(Op::ExitInit),
         1 => Just(Op::Terminate),
         1 => Just(Op::Reset),
-        1 => (any::<bool>(), prop::collection::vec(0..4usize, 0..3), any::<bool>())
+        1 => (any::<bool>(), prop::collection::vec(0..5usize, 0..3), any::<bool>())
             .prop_map(|(on, c, null)| Op::SetDebugLogging(on, c, null)),
     ];
     let values = prop_oneof![

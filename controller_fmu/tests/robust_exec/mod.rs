@@ -133,20 +133,29 @@ pub fn exec(slot: &mut Slot, other: &Model, op: &Op, shared: &mut Shared) {
     match op {
         Op::SetDebugLogging(on, categories, null_array) => {
             const NAMES: [&str; 4] = ["logEvents", "logStatusWarning", "logStatusError", "x%s"];
-            let names: Vec<&str> = categories.iter().map(|&i| NAMES[i]).collect();
-            let owned: Vec<CString> = names.iter().map(|n| CString::new(*n).unwrap()).collect();
-            let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+            let names: Vec<Option<&str>> =
+                categories.iter().map(|&i| NAMES.get(i).copied()).collect();
+            let owned: Vec<Option<CString>> = names
+                .iter()
+                .map(|n| n.map(|n| CString::new(n).unwrap()))
+                .collect();
+            let pointers: Vec<*const c_char> = owned
+                .iter()
+                .map(|c| c.as_ref().map_or(null(), |c| c.as_ptr()))
+                .collect();
             let array = if *null_array {
                 null()
             } else {
                 pointers.as_ptr()
             };
-            // SAFETY: NULL or an array of pointers.len() NUL-terminated strings.
+            // SAFETY: NULL or an array of pointers.len() NULL or NUL-terminated strings.
             let status =
                 unsafe { fmi2::fmi2SetDebugLogging(c, *on as fmi2Boolean, pointers.len(), array) };
-            let expect = if *null_array && !names.is_empty() {
+            let null_entry = names.iter().any(Option::is_none);
+            let expect = if (*null_array || null_entry) && !names.is_empty() {
                 Expect::Refused
             } else {
+                let names: Vec<&str> = names.into_iter().flatten().collect();
                 slot.model.set_debug_logging(*on, &names)
             };
             slot.finish(Call::SetDebugLogging, status, expect, s);
