@@ -1,0 +1,145 @@
+//! The `harness simulate` command line: fmpy's and fmusim's option names.
+
+use std::path::PathBuf;
+
+use super::{
+    read_signals, simulate_into, CsvRows, SimulateError, SimulationOptions, SimulationResult,
+};
+use crate::fmu::{Fmu, FmuError};
+
+/// Arguments of `harness simulate`, named like fmpy's and fmusim's options.
+#[derive(Debug, Default, clap::Args)]
+pub struct SimulateArgs {
+    /// The FMU file.
+    pub fmu: PathBuf,
+    /// Start time (default: the DefaultExperiment's, else 0).
+    #[arg(long)]
+    pub start_time: Option<f64>,
+    /// Stop time (default: the DefaultExperiment's, else start time + 1).
+    #[arg(long)]
+    pub stop_time: Option<f64>,
+    /// Output interval (default: the DefaultExperiment's stepSize, doubled until there are at
+    /// most 1000 steps; without one, fmpy's automatic interval).
+    #[arg(long)]
+    pub output_interval: Option<f64>,
+    /// Tolerance passed to fmi2SetupExperiment (default: the DefaultExperiment's).
+    #[arg(long)]
+    pub relative_tolerance: Option<f64>,
+    /// CSV file with the input signals (first column the time).
+    #[arg(long)]
+    pub input_file: Option<PathBuf>,
+    /// CSV file to write the result to (default: stdout).
+    #[arg(long)]
+    pub output_file: Option<PathBuf>,
+    /// A start value, NAME=VALUE (repeatable).
+    #[arg(long = "start-value", value_name = "NAME=VALUE")]
+    pub start_values: Vec<String>,
+    /// A variable to record (repeatable; default: all outputs).
+    #[arg(long = "output-variable", value_name = "NAME")]
+    pub output_variables: Vec<String>,
+    /// Turn on the FMU's debug logging and show all its messages.
+    #[arg(long)]
+    pub debug_logging: bool,
+}
+
+/// Parse `NAME=VALUE`.
+fn split_start_value(text: &str) -> Result<(String, String), String> {
+    match text.split_once('=') {
+        Some((name, value)) if !name.trim().is_empty() => {
+            Ok((name.trim().to_owned(), value.to_owned()))
+        }
+        _ => Err(format!("--start-value {text:?}: expected NAME=VALUE")),
+    }
+}
+
+/// Run `harness simulate`: write the CSV row by row (so what was recorded before an FMU
+/// failure or crash is on disk), then report a failure naming the FMU and the time.
+pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    let start_values = args
+        .start_values
+        .iter()
+        .map(|s| split_start_value(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(anyhow::Error::msg)?;
+    let input = match &args.input_file {
+        Some(path) => Some(read_signals(path).map_err(anyhow::Error::msg)?),
+        None => None,
+    };
+    let options = SimulationOptions {
+        start_time: args.start_time,
+        stop_time: args.stop_time,
+        output_interval: args.output_interval,
+        relative_tolerance: args.relative_tolerance,
+        start_values,
+        input,
+        output_variables: (!args.output_variables.is_empty())
+            .then(|| args.output_variables.clone()),
+        debug_logging: args.debug_logging,
+    };
+    let fmu = Fmu::open(&args.fmu)?;
+    // Each row goes to disk as it is recorded, so a crashing FMU loses nothing written.
+    let outcome = match &args.output_file {
+        Some(path) => {
+            let owned = path.clone();
+            let mut rows = CsvRows::create_on_first_row(move || {
+                std::fs::File::create(&owned).map(std::io::BufWriter::new)
+            });
+            let outcome = simulate_into(&fmu, &options, &mut rows);
+            finish(rows, &outcome, path.display().to_string())?;
+            outcome
+        }
+        None => {
+            let mut rows = CsvRows::new(std::io::stdout().lock());
+            let outcome = simulate_into(&fmu, &options, &mut rows);
+            finish(rows, &outcome, "stdout".into())?;
+            outcome
+        }
+    };
+    match outcome {
+        Ok(_) => Ok(()),
+        // It names the FMU file itself, and nothing ran yet.
+        Err(SimulateError::Fmu {
+            source: source @ FmuError::Instantiate { .. },
+            ..
+        }) => Err(source.into()),
+        Err(SimulateError::Fmu { time, source, .. }) => Err(anyhow::anyhow!(
+            "{}: simulation stopped at t = {time}: {source}",
+            args.fmu.display()
+        )),
+        Err(SimulateError::Setup(message)) => {
+            Err(anyhow::anyhow!("{}: {message}", args.fmu.display()))
+        }
+    }
+}
+
+/// Write what is left of the result (all of it, or what an FMU failure left), unless the
+/// simulation failed before it started.
+fn finish<W: std::io::Write>(
+    rows: CsvRows<W>,
+    outcome: &Result<SimulationResult, SimulateError>,
+    name: String,
+) -> anyhow::Result<()> {
+    let result = match outcome {
+        Ok(result) => result,
+        Err(SimulateError::Fmu { partial, .. }) => partial,
+        Err(SimulateError::Setup(_)) => &SimulationResult::default(),
+    };
+    let nothing = result.time.is_empty() && rows.rows_written() == 0;
+    if nothing && outcome.is_err() {
+        return Ok(());
+    }
+    rows.finish(result)
+        .map_err(|e| anyhow::anyhow!("{name}: cannot write the result: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn start_values_need_name_and_value() {
+        assert_eq!(split_start_value("a=1=2"), Ok(("a".into(), "1=2".into())));
+        assert!(split_start_value("=1").is_err());
+        assert!(split_start_value("a").is_err());
+    }
+}
