@@ -1,6 +1,6 @@
 //! fmi2DoStep returning anything but fmi2OK is explained in the log, and no FMU of this
 //! project returns fmi2Discard without reporting fmi2Terminated (issue 7: fmpy retries a
-//! discarded step forever).
+//! discarded step forever); the controller FMU never returns it at all.
 //!
 //! Every way fmi2DoStep can fail is provoked here, and each must give fmi2Error with a line
 //! "fmi2DoStep: ..." that says why. The sources of the FMUs are searched for fmi2Discard; the
@@ -9,7 +9,7 @@ mod robust_support;
 
 use controller_fmu::fmi2;
 use fmi::*;
-use robust_support::Host;
+use robust_support::{vr, Host};
 use std::path::{Path, PathBuf};
 
 const H: f64 = 0.05;
@@ -110,16 +110,16 @@ fn every_failed_step_is_explained() {
     let mut host = Host::new("diverging", false);
     // SAFETY: a live instance; arrays of one element.
     unsafe {
-        fmi2::fmi2SetInteger(host.c, &2, 1, &1);
-        fmi2::fmi2SetReal(host.c, &8, 1, &1e4);
+        fmi2::fmi2SetInteger(host.c, &vr("observer_integrator"), 1, &1);
+        fmi2::fmi2SetReal(host.c, &vr("K2"), 1, &1e4);
         fmi2::fmi2EnterInitializationMode(host.c);
         fmi2::fmi2ExitInitializationMode(host.c);
-        fmi2::fmi2SetBoolean(host.c, &33, 1, &1);
+        fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &1);
     }
     let mut n = 0;
     let status = loop {
         // SAFETY: as above.
-        unsafe { fmi2::fmi2SetReal(host.c, &30, 1, &(n as f64).sin()) };
+        unsafe { fmi2::fmi2SetReal(host.c, &vr("nbr[1].x"), 1, &(n as f64).sin()) };
         let s = do_step(&host, n as f64 * H, H);
         if s != fmi2Status::OK {
             break s;
@@ -164,41 +164,73 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// Lines (1-based number, code) of the non-comment code of `file` containing "Discard".
+fn discard_lines(text: &str) -> Vec<(usize, String)> {
+    code_lines(text)
+        .filter(|(_, code)| code.contains("Discard") || code.contains("fmi2Status(2)"))
+        .map(|(n, code)| (n, code.trim().to_string()))
+        .collect()
+}
+
 /// fmpy retries a step that returned fmi2Discard until fmi2GetBooleanStatus(fmi2Terminated)
-/// says true. No FMU here ever discards, so none needs to report fmi2Terminated: the sources
-/// of every FMU of the workspace (controller_fmu, test_fmus/*) must not return fmi2Discard.
-/// Should one ever have to, this test fails and says what else it must do.
+/// says true. The rule, checked on the sources: the controller FMU never returns fmi2Discard
+/// (the fuzzer checks that at run time too); a test FMU (test_fmus/*) may, but only right
+/// after setting its `terminated` flag (within the 3 lines before), and its
+/// fmi2GetBooleanStatus must report that flag.
 #[test]
-fn no_fmu_source_returns_fmi2_discard() {
+fn no_fmi2_discard_without_fmi2_terminated() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let mut dirs = vec![root.join("controller_fmu/src")];
-    if let Ok(entries) = std::fs::read_dir(root.join("test_fmus")) {
-        dirs.extend(
-            entries
-                .map(|e| e.unwrap().path().join("src"))
-                .filter(|p| p.is_dir()),
-        );
-    }
     let mut files = Vec::new();
-    for dir in &dirs {
-        rust_files(dir, &mut files);
-    }
+    rust_files(&root.join("controller_fmu/src"), &mut files);
     assert!(files.len() > 10, "found only {files:?}");
     let mut offending = Vec::new();
     for file in &files {
         let text = std::fs::read_to_string(file).unwrap();
-        for (line_no, code) in code_lines(&text) {
-            // fmi2Status::Discard, Status(2), or the C name in a string.
-            if code.contains("Discard") || code.contains("fmi2Status(2)") {
-                offending.push(format!("{}:{line_no}: {}", file.display(), code.trim()));
-            }
+        for (n, code) in discard_lines(&text) {
+            offending.push(format!("{}:{n}: {code}", file.display()));
         }
     }
     assert!(
         offending.is_empty(),
-        "fmi2Discard in an FMU: fmpy retries such a step forever unless \
-         fmi2GetBooleanStatus(fmi2Terminated) returns fmi2True; make that so and extend this \
-         test before allowing it:\n{}",
+        "fmi2Discard in the controller FMU (fmpy would retry the step forever):\n{}",
         offending.join("\n")
     );
+
+    let Ok(test_fmus) = std::fs::read_dir(root.join("test_fmus")) else {
+        return;
+    };
+    for fmu in test_fmus
+        .map(|e| e.unwrap().path().join("src"))
+        .filter(|p| p.is_dir())
+    {
+        let mut files = Vec::new();
+        rust_files(&fmu, &mut files);
+        let mut discards = 0;
+        let mut reports_terminated = false;
+        for file in &files {
+            let text = std::fs::read_to_string(file).unwrap();
+            let lines: Vec<&str> = text.lines().collect();
+            for (n, code) in discard_lines(&text) {
+                discards += 1;
+                let before = &lines[n.saturating_sub(4)..n - 1];
+                assert!(
+                    before.iter().any(|l| l.contains("terminated = true")),
+                    "{}:{n}: `{code}` without setting `terminated = true` just before",
+                    file.display()
+                );
+            }
+            if let Some(at) = text.find("fn fmi2GetBooleanStatus") {
+                let body: String = text[at..].lines().take(25).collect();
+                reports_terminated = body.contains(".terminated");
+            }
+        }
+        if discards > 0 {
+            assert!(
+                reports_terminated,
+                "{}: returns fmi2Discard but its fmi2GetBooleanStatus does not report the \
+                 terminated flag",
+                fmu.display()
+            );
+        }
+    }
 }

@@ -276,6 +276,7 @@ fn merge(into: &mut Stats, from: Stats) {
     into.sequences += 1;
     into.calls += from.calls;
     into.ok += from.ok;
+    into.warnings += from.warnings;
     into.illegal += from.illegal;
     into.refused += from.refused;
     into.steps_ok += from.steps_ok;
@@ -313,13 +314,14 @@ fn fuzz_fmi2_call_sequences() {
     });
     let s = stats.into_inner();
     println!(
-        "fmi2 fuzz (seed {seed}): {} sequences, {} calls: {} fmi2OK, {} illegal in their state, \
-         {} refused arguments; {} successful fmi2DoStep with all outputs equal to the plain \
+        "fmi2 fuzz (seed {seed}): {} sequences, {} calls: {} fmi2OK, {} fmi2Warning, {} illegal in \
+         their state, {} refused arguments; {} successful fmi2DoStep with all outputs equal to the plain \
          Controller ({} compared), {} steps into the error state (in {} sequences), {} FMU \
          states restored",
         s.sequences,
         s.calls,
         s.ok,
+        s.warnings,
         s.illegal,
         s.refused,
         s.steps_ok,

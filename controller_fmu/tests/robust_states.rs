@@ -7,6 +7,7 @@
 //! flipped, the machine-state byte replaced, bytes cut or appended) and re-signed with
 //! SHA-256 (the checksum is not a secret: any host can compute it). Properties:
 //! - fmi2DeSerializeFMUstate answers fmi2OK or fmi2Error, with a line naming the call on error;
+//!   every other call fmi2OK, fmi2Warning or fmi2Error, explained likewise;
 //! - an accepted state re-serializes into bytes that are accepted again and serialize to
 //!   themselves (one normalisation at most: bytes the format ignores may be dropped);
 //! - after fmi2SetFMUstate with it, a master's usual calls (get all outputs, the status, a
@@ -20,7 +21,7 @@ use controller_fmu::fmi2;
 use fmi::*;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use robust_support::{Host, LogLine};
+use robust_support::{output_vrs, vr, Host, LogLine};
 use sha2::{Digest, Sha256};
 use std::cell::Cell;
 
@@ -29,7 +30,7 @@ const H: f64 = 0.05;
 fn call_ok(host: &mut Host, name: &str, status: fmi2Status) -> Vec<LogLine> {
     let log = host.log();
     assert!(
-        status == fmi2Status::OK || status == fmi2Status::Error,
+        [fmi2Status::OK, fmi2Status::Warning, fmi2Status::Error].contains(&status),
         "{name} returned {status:?}: {log:?}"
     );
     for l in &log {
@@ -38,11 +39,12 @@ fn call_ok(host: &mut Host, name: &str, status: fmi2Status) -> Vec<LogLine> {
             "{name}: internal error: {log:?}"
         );
     }
-    if status == fmi2Status::Error {
+    // fmi2Error and fmi2Warning are explained by a line of that status naming the call.
+    if status != fmi2Status::OK {
         assert!(
             log.iter()
-                .any(|l| l.status == 3 && l.message.starts_with(&format!("{name}: "))),
-            "{name} failed without a line naming it: {log:?}"
+                .any(|l| l.status == status.0 && l.message.starts_with(name)),
+            "{name} returned {status:?} without a line naming it: {log:?}"
         );
     } else {
         assert!(log.iter().all(|l| l.status == 0), "{name}: {log:?}");
@@ -83,18 +85,22 @@ fn seeds() -> Vec<Vec<u8>> {
     // SAFETY: a live instance throughout; arrays of the given lengths.
     unsafe {
         let observer = [1i32];
-        fmi2::fmi2SetBoolean(host.c, &1, 1, observer.as_ptr());
+        fmi2::fmi2SetBoolean(host.c, &vr("use_observer"), 1, observer.as_ptr());
         fmi2::fmi2SetupExperiment(host.c, 0, 0.0, 0.5, 0, 0.0);
         fmi2::fmi2EnterInitializationMode(host.c);
         out.push(state_bytes(&mut host));
         fmi2::fmi2ExitInitializationMode(host.c);
         let valid = [1i32, 1];
-        fmi2::fmi2SetBoolean(host.c, [33u32, 42].as_ptr(), 2, valid.as_ptr());
+        let valid_vrs = [vr("nbr[1].valid"), vr("nbr[2].valid")];
+        fmi2::fmi2SetBoolean(host.c, valid_vrs.as_ptr(), 2, valid.as_ptr());
         for n in 0..12 {
             let t = 0.5 + n as f64 * H;
             set_reals(
                 &mut host,
-                &[18, 19, 20, 30, 31, 39, 40],
+                &[
+                    "x", "y", "course", "nbr[1].x", "nbr[1].y", "nbr[2].x", "nbr[2].y",
+                ]
+                .map(vr),
                 &[t, 0.1 * t, 0.2, 3.0 + t, -1.0, -2.0, 4.0 - t],
             );
             assert_eq!(fmi2::fmi2DoStep(host.c, t, H, 1), fmi2Status::OK);
@@ -108,14 +114,18 @@ fn seeds() -> Vec<Vec<u8>> {
     let mut host = Host::new("diverging", false);
     // SAFETY: as above.
     unsafe {
-        fmi2::fmi2SetInteger(host.c, &2, 1, &1);
-        fmi2::fmi2SetReal(host.c, &8, 1, &1e4);
+        fmi2::fmi2SetInteger(host.c, &vr("observer_integrator"), 1, &1);
+        fmi2::fmi2SetReal(host.c, &vr("K2"), 1, &1e4);
         fmi2::fmi2EnterInitializationMode(host.c);
         fmi2::fmi2ExitInitializationMode(host.c);
-        fmi2::fmi2SetBoolean(host.c, &33, 1, &1);
+        fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &1);
         let mut n = 0;
         while fmi2::fmi2DoStep(host.c, n as f64 * H, H, 1) == fmi2Status::OK {
-            set_reals(&mut host, &[30, 31], &[(n as f64).sin(), 1.0]);
+            set_reals(
+                &mut host,
+                &[vr("nbr[1].x"), vr("nbr[1].y")],
+                &[(n as f64).sin(), 1.0],
+            );
             n += 1;
             assert!(n < 10_000, "never diverged");
         }
@@ -194,9 +204,7 @@ fn serialize(host: &mut Host, state: fmi2FMUstate) -> Vec<u8> {
 
 /// A master's usual calls on an instance in an unknown state.
 fn exercise(host: &mut Host) {
-    let outputs: Vec<u32> = (24..30)
-        .chain((0..15).flat_map(|j| 34 + 9 * j..39 + 9 * j))
-        .collect();
+    let outputs = output_vrs();
     let mut values = vec![0.0; outputs.len()];
     let mut t = f64::NAN;
     // SAFETY: a live instance; arrays of the given lengths; pointers to locals.

@@ -12,7 +12,7 @@ mod robust_support;
 
 use controller_fmu::fmi2;
 use fmi::*;
-use robust_support::Host;
+use robust_support::{output_vrs, vr, Host};
 use std::sync::{Barrier, Mutex};
 
 const INSTANCES: usize = 32;
@@ -21,15 +21,9 @@ const STEPS: usize = 400;
 const H: f64 = 0.05;
 const NEIGHBOURS: usize = 4;
 
-/// VR of neighbour j's field f (0 x, 1 y, 2 course, 3 valid).
-fn nbr(j: usize, f: usize) -> u32 {
-    (30 + 9 * j + f) as u32
-}
-
-fn outputs() -> Vec<u32> {
-    (24..30)
-        .chain((0..15).flat_map(|j| 34 + 9 * j..39 + 9 * j))
-        .collect()
+/// VR of neighbour j's (0-based) field.
+fn nbr(j: usize, field: &str) -> u32 {
+    vr(&format!("nbr[{}].{field}", j + 1))
 }
 
 fn ok(host: &mut Host, what: &str, status: fmi2Status) {
@@ -51,11 +45,12 @@ fn make(i: usize) -> Host {
     let k = if config & 1 == 1 { 0.5 } else { -1.0 };
     // SAFETY: a live instance; arrays of the lengths given.
     unsafe {
-        let s = fmi2::fmi2SetInteger(c, [0u32, 2, 3].as_ptr(), 3, integers.as_ptr());
+        let vrs = ["formation", "observer_integrator", "observer_kind"].map(vr);
+        let s = fmi2::fmi2SetInteger(c, vrs.as_ptr(), 3, integers.as_ptr());
         ok(&mut host, "fmi2SetInteger", s);
-        let s = fmi2::fmi2SetBoolean(c, &1, 1, &observer);
+        let s = fmi2::fmi2SetBoolean(c, &vr("use_observer"), 1, &observer);
         ok(&mut host, "fmi2SetBoolean", s);
-        let s = fmi2::fmi2SetReal(c, &4, 1, &k);
+        let s = fmi2::fmi2SetReal(c, &vr("K"), 1, &k);
         ok(&mut host, "fmi2SetReal", s);
         let s = fmi2::fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
         ok(&mut host, "fmi2SetupExperiment", s);
@@ -71,7 +66,9 @@ fn make(i: usize) -> Host {
 fn inputs(i: usize, n: usize) -> (Vec<u32>, Vec<f64>) {
     let t = n as f64 * H;
     let (a, w) = (2.0 + i as f64 * 0.1, 0.2 + 0.01 * i as f64);
-    let mut vrs = vec![18, 19, 20, 21, 22, 23];
+    let mut vrs = ["x", "y", "course", "speed", "turn_rate", "depth"]
+        .map(vr)
+        .to_vec();
     let mut values = vec![
         a * (w * t).sin(),
         a * (1.0 - (w * t).cos()),
@@ -83,7 +80,7 @@ fn inputs(i: usize, n: usize) -> (Vec<u32>, Vec<f64>) {
     for j in 0..NEIGHBOURS {
         let (jf, fi) = (j as f64, i as f64);
         let course = 0.3 * jf - 0.1 * fi;
-        vrs.extend([nbr(j, 0), nbr(j, 1), nbr(j, 2)]);
+        vrs.extend([nbr(j, "x"), nbr(j, "y"), nbr(j, "course")]);
         values.extend([
             3.0 * jf - 4.0 + 0.8 * t * course.cos(),
             2.0 - jf + 0.01 * fi + 0.8 * t * course.sin(),
@@ -101,8 +98,8 @@ fn step(host: &mut Host, i: usize, n: usize) -> Vec<f64> {
     let valid: Vec<i32> = (0..NEIGHBOURS)
         .map(|j| !(n / 40 + j).is_multiple_of(5) as i32)
         .collect();
-    let valid_vrs: Vec<u32> = (0..NEIGHBOURS).map(|j| nbr(j, 3)).collect();
-    let out_vrs = outputs();
+    let valid_vrs: Vec<u32> = (0..NEIGHBOURS).map(|j| nbr(j, "valid")).collect();
+    let out_vrs = output_vrs();
     let mut out = vec![f64::NAN; out_vrs.len()];
     // SAFETY: a live instance, held by this thread alone; arrays of the lengths given;
     // pointers to locals; buffers of the sizes given.

@@ -136,7 +136,48 @@ fn expect(what: &str, got: fmi2Status, want: fmi2Status) -> Result<(), String> {
     }
 }
 
+/// Value references by name.
+struct Refs {
+    inputs: [u32; 7],
+    valid: [u32; 2],
+    outputs: Vec<u32>,
+    nan_target: u32,
+    use_observer: u32,
+    observer_kind: u32,
+}
+
+impl Refs {
+    fn new(table: &VariableTable) -> Self {
+        let vr = |name: &str| {
+            table
+                .by_name(name)
+                .unwrap_or_else(|| panic!("no variable {name}"))
+                .value_reference
+        };
+        let outputs = [
+            "turn_rate_cmd",
+            "steer_cmd",
+            "elevator_cmd",
+            "thrust_cmd",
+            "order_estimate",
+            "K_effective",
+        ];
+        Refs {
+            inputs: [
+                "x", "y", "course", "nbr[1].x", "nbr[1].y", "nbr[2].x", "nbr[2].y",
+            ]
+            .map(vr),
+            valid: ["nbr[1].valid", "nbr[2].valid"].map(vr),
+            outputs: outputs.into_iter().map(vr).collect(),
+            nan_target: vr("x"),
+            use_observer: vr("use_observer"),
+            observer_kind: vr("observer_kind"),
+        }
+    }
+}
+
 struct Run {
+    refs: Refs,
     callbacks: fmi2CallbackFunctions,
     guid: CString,
     calls: u64,
@@ -145,7 +186,6 @@ struct Run {
 }
 
 const H: f64 = 0.05;
-const OUTPUTS: [u32; 6] = [24, 25, 26, 27, 28, 29];
 
 impl Run {
     fn instantiate(&mut self, name: &str, guid: &CString) -> fmi2Component {
@@ -172,10 +212,11 @@ impl Run {
     /// `c` is a live instance in stepComplete.
     unsafe fn step(&mut self, c: fmi2Component, n: usize) -> Result<(), String> {
         let t = n as f64 * H;
-        let vrs = [18u32, 19, 20, 30, 31, 39, 40];
+        let r = &self.refs;
+        let (vrs, valid_vrs, outputs) = (r.inputs, r.valid, &r.outputs);
         let values = [t, 0.2 * t, 0.1, 3.0 + t, -1.0, -2.0, 4.0 - 0.5 * t];
         let valid = [1i32, 1];
-        let mut out = [0.0f64; OUTPUTS.len()];
+        let mut out = vec![0.0f64; outputs.len()];
         // SAFETY: the caller's live instance; arrays of the lengths given.
         unsafe {
             expect(
@@ -185,7 +226,7 @@ impl Run {
             )?;
             expect(
                 "fmi2SetBoolean",
-                fmi2::fmi2SetBoolean(c, [33u32, 42].as_ptr(), 2, valid.as_ptr()),
+                fmi2::fmi2SetBoolean(c, valid_vrs.as_ptr(), 2, valid.as_ptr()),
                 fmi2Status::OK,
             )?;
             expect(
@@ -195,7 +236,7 @@ impl Run {
             )?;
             expect(
                 "fmi2GetReal",
-                fmi2::fmi2GetReal(c, OUTPUTS.as_ptr(), OUTPUTS.len(), out.as_mut_ptr()),
+                fmi2::fmi2GetReal(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()),
                 fmi2Status::OK,
             )?;
         }
@@ -220,12 +261,12 @@ impl Run {
             )?;
             expect(
                 "fmi2SetBoolean(use_observer)",
-                fmi2::fmi2SetBoolean(c, &1, 1, &1),
+                fmi2::fmi2SetBoolean(c, &self.refs.use_observer, 1, &1),
                 fmi2Status::OK,
             )?;
             expect(
                 "fmi2SetInteger(observer_kind)",
-                fmi2::fmi2SetInteger(c, &3, 1, &(1 + (k % 2) as i32)),
+                fmi2::fmi2SetInteger(c, &self.refs.observer_kind, 1, &(1 + (k % 3) as i32)),
                 fmi2Status::OK,
             )?;
             expect(
@@ -245,7 +286,7 @@ impl Run {
             // A refused value and an illegal call: both log an error.
             expect(
                 "fmi2SetReal(NaN)",
-                fmi2::fmi2SetReal(c, &18, 1, &f64::NAN),
+                fmi2::fmi2SetReal(c, &self.refs.nan_target, 1, &f64::NAN),
                 fmi2Status::Error,
             )?;
             expect(
@@ -282,7 +323,7 @@ impl Run {
         // SAFETY: `c` is live until fmi2FreeInstance at the end; pointers to locals; buffers
         // of the sizes given.
         unsafe {
-            fmi2::fmi2SetBoolean(c, &1, 1, &1);
+            fmi2::fmi2SetBoolean(c, &self.refs.use_observer, 1, &1);
             fmi2::fmi2EnterInitializationMode(c);
             expect(
                 "fmi2ExitInitializationMode",
@@ -382,6 +423,7 @@ fn main() -> ExitCode {
         leak_one();
     }
     let mut counter = Counter::default();
+    let table = VariableTable::new(16).expect("the default table");
     let mut run = Run {
         callbacks: fmi2CallbackFunctions {
             logger,
@@ -390,7 +432,8 @@ fn main() -> ExitCode {
             stepFinished: None,
             componentEnvironment: &mut counter as *mut Counter as *mut c_void,
         },
-        guid: CString::new(VariableTable::new(16).unwrap().guid()).unwrap(),
+        guid: CString::new(table.guid()).unwrap(),
+        refs: Refs::new(&table),
         calls: 0,
         checksum: 0.0,
     };

@@ -1,5 +1,6 @@
 //! The kinds of argument the fuzzer passes: reals, value references, NULL arrays, time
 //! points, FMU-state handles and pointers to them, serialized bytes, bad instantiations.
+use crate::robust_model::{nbr_vr, N_PARAMS, N_VARS, OWN_BASE};
 use proptest::prelude::*;
 use proptest::sample::select;
 
@@ -63,10 +64,10 @@ impl VrArg {
             VrArg::Input(i) => {
                 // 6 own inputs, then 4 inputs per neighbour block of 9.
                 if i < 6 {
-                    18 + i
+                    OWN_BASE as u32 + i
                 } else {
-                    let k = i - 6;
-                    30 + 9 * (k / 4) + k % 4
+                    let k = (i - 6) as usize;
+                    nbr_vr(k / 4, k % 4)
                 }
             }
             VrArg::Param(p) => p,
@@ -78,10 +79,10 @@ impl VrArg {
 pub fn vr() -> impl Strategy<Value = VrArg> {
     prop_oneof![
         6 => (0..6 + 4 * 15u32).prop_map(VrArg::Input),
-        3 => (0..18u32).prop_map(VrArg::Param),
-        2 => (0..165u32).prop_map(VrArg::Any),
-        1 => (165..100_000u32).prop_map(VrArg::Unknown),
-        1 => select(&[u32::MAX, u32::MAX - 1, 1 << 31, 165][..]).prop_map(VrArg::Huge),
+        3 => (0..N_PARAMS as u32).prop_map(VrArg::Param),
+        2 => (0..N_VARS).prop_map(VrArg::Any),
+        1 => (N_VARS..100_000u32).prop_map(VrArg::Unknown),
+        1 => select(vec![u32::MAX, u32::MAX - 1, 1 << 31, N_VARS]).prop_map(VrArg::Huge),
     ]
 }
 

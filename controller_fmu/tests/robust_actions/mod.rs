@@ -6,6 +6,7 @@
 #![allow(dead_code)]
 mod args;
 
+use crate::robust_model::{nbr_vr, param_vr};
 pub use args::*;
 use proptest::prelude::*;
 use proptest::sample::select;
@@ -101,7 +102,7 @@ pub fn op() -> impl Strategy<Value = Op> {
             .prop_map(|(v, n)| Op::SetInteger(v, n)),
         2 => (prop::collection::vec((vr(), boolean()), 0..6), nulls())
             .prop_map(|(v, n)| Op::SetBoolean(v, n)),
-        2 => (prop::collection::vec(((0..15u32).prop_map(|j| VrArg::Any(33 + 9 * j)), boolean()), 1..6), Just(Nulls::None))
+        2 => (prop::collection::vec(((0..15u32).prop_map(|j| VrArg::Any(nbr_vr(j as usize, 3))), boolean()), 1..6), Just(Nulls::None))
             .prop_map(|(v, n)| Op::SetBoolean(v, n)),
         1 => (vrs(), nulls()).prop_map(|(v, n)| Op::SetString(v, n)),
     ];
@@ -151,20 +152,34 @@ pub fn action() -> impl Strategy<Value = Action> {
     ]
 }
 
-/// What a well-behaved master does to bring instance `i` to stepComplete.
+/// What a well-behaved master does to bring instance `i` to stepComplete, with a formation,
+/// an integrator, an observer kind and sometimes a gain K of its choice.
 fn init_chunk(i: usize) -> impl Strategy<Value = Vec<Action>> {
-    (prop::option::of(-5.0..5.0f64), any::<bool>()).prop_map(move |(start, observer)| {
-        let mut ops = Vec::new();
-        if let Some(start) = start {
-            ops.push(Op::Setup(RealArg::Plain(start), None));
-        }
-        ops.push(Op::EnterInit);
-        if observer {
-            ops.push(Op::SetBoolean(vec![(VrArg::Param(1), 1)], Nulls::None));
-        }
-        ops.push(Op::ExitInit);
-        ops.into_iter().map(|op| Action::On(i, op)).collect()
-    })
+    let structure = (1..3i32, 1..3i32, 1..4i32, any::<bool>());
+    let gain = prop::option::of(prop_oneof![(-3.0..3.0f64), Just(0.0)]);
+    (prop::option::of(-5.0..5.0f64), structure, gain).prop_map(
+        move |(start, (formation, integrator, kind, observer), gain)| {
+            let mut ops = Vec::new();
+            if let Some(start) = start {
+                ops.push(Op::Setup(RealArg::Plain(start), None));
+            }
+            ops.push(Op::EnterInit);
+            let vrs = ["formation", "observer_integrator", "observer_kind"].map(param_vr);
+            let integers = vrs
+                .into_iter()
+                .map(VrArg::Param)
+                .zip([formation, integrator, kind]);
+            ops.push(Op::SetInteger(integers.collect(), Nulls::None));
+            let observer = (VrArg::Param(param_vr("use_observer")), observer as i32);
+            ops.push(Op::SetBoolean(vec![observer], Nulls::None));
+            if let Some(k) = gain {
+                let k = (VrArg::Param(param_vr("K")), RealArg::Plain(k));
+                ops.push(Op::SetReal(vec![k], Nulls::None));
+            }
+            ops.push(Op::ExitInit);
+            ops.into_iter().map(|op| Action::On(i, op)).collect()
+        },
+    )
 }
 
 /// A master's co-simulation loop on instance `i`: inputs, then a step, k times.
@@ -188,7 +203,7 @@ fn run_chunk(i: usize) -> impl Strategy<Value = Vec<Action>> {
             if !valid.is_empty() {
                 let flags = valid
                     .into_iter()
-                    .map(|(j, b)| (VrArg::Any(33 + 9 * j), b))
+                    .map(|(j, b)| (VrArg::Any(nbr_vr(j as usize, 3)), b))
                     .collect();
                 actions.push(Action::On(i, Op::SetBoolean(flags, Nulls::None)));
             }

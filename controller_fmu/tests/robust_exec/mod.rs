@@ -56,8 +56,8 @@ pub fn check(
     *stats.per_call.entry(leak(call_name)).or_default() += 1;
     let context = || format!("{call_name}: expected {expect:?}, got {status:?}; log {log:?}");
     assert!(
-        status == fmi2Status::OK || status == fmi2Status::Error,
-        "only fmi2OK and fmi2Error are expected, never fmi2Discard: {}",
+        [fmi2Status::OK, fmi2Status::Warning, fmi2Status::Error].contains(&status),
+        "only fmi2OK, fmi2Warning and fmi2Error are expected, never fmi2Discard: {}",
         context()
     );
     for line in log {
@@ -69,6 +69,9 @@ pub fn check(
         );
         if line.status == fmi2Status::Error.0 {
             assert_eq!(line.category, "logStatusError", "{line:?}");
+        }
+        if line.status == fmi2Status::Warning.0 {
+            assert_eq!(line.category, "logStatusWarning", "{line:?}");
         }
         if line.status == fmi2Status::OK.0 {
             assert!(
@@ -88,6 +91,18 @@ pub fn check(
             assert_eq!(status, fmi2Status::OK, "{}", context());
             assert!(error_lines.is_empty(), "{}", context());
             stats.ok += 1;
+        }
+        Expect::Warning => {
+            assert_eq!(status, fmi2Status::Warning, "{}", context());
+            assert!(
+                error_lines
+                    .iter()
+                    .any(|l| l.status == 1 && l.message.starts_with(call_name)),
+                "{}",
+                context()
+            );
+            assert!(error_lines.iter().all(|l| l.status == 1), "{}", context());
+            stats.warnings += 1;
         }
         Expect::Illegal => {
             assert_eq!(status, fmi2Status::Error, "{}", context());
@@ -288,7 +303,7 @@ pub fn exec(slot: &mut Slot, other: &Model, op: &Op, shared: &mut Shared) {
             let status = unsafe { fmi2::fmi2DoStep(c, t, h, *no_set_prior as fmi2Boolean) };
             let expect = slot.model.do_step(t, h);
             slot.finish(Call::DoStep, status, expect, s);
-            if expect == Expect::Ok {
+            if matches!(expect, Expect::Ok | Expect::Warning) {
                 s.steps_ok += 1;
                 compare_outputs(slot, s);
             } else if slot.model.s.st == model::St::Error && status == fmi2Status::Error {

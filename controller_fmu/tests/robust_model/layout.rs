@@ -5,11 +5,31 @@ use controller_fmu::control::{Formation, ObserverIntegrator, ObserverKind, Outpu
 
 /// Neighbour slots of the default FMU (groups of 16).
 pub const M: usize = 15;
+/// The layout: the parameters, the 6 own inputs, the 6 scalar outputs, then a block of 9
+/// per neighbour.
+pub const N_PARAMS: usize = PARAMS.len();
+pub const OWN_BASE: usize = N_PARAMS;
+pub const OUT_BASE: usize = N_PARAMS + 6;
+pub const NBR_BASE: usize = N_PARAMS + 12;
 /// Value references 0 .. N_VARS exist.
-pub const N_VARS: u32 = 30 + 9 * M as u32;
+pub const N_VARS: u32 = (NBR_BASE + 9 * M) as u32;
 
-/// The parameters in value-reference order (apis.md).
-pub const PARAMS: [&str; 18] = [
+/// Value reference of field `f` (index into [`NBR`]) of neighbour j (0-based).
+pub const fn nbr_vr(j: usize, f: usize) -> u32 {
+    (NBR_BASE + 9 * j + f) as u32
+}
+
+/// Value reference of a parameter by name.
+pub fn param_vr(name: &str) -> u32 {
+    PARAMS
+        .iter()
+        .position(|p| *p == name)
+        .unwrap_or_else(|| panic!("no parameter {name}")) as u32
+}
+
+/// The parameters in value-reference order (apis.md, and the Kalman kind's two noise
+/// parameters after K2).
+pub const PARAMS: [&str; 20] = [
     "formation",
     "use_observer",
     "observer_integrator",
@@ -19,6 +39,8 @@ pub const PARAMS: [&str; 18] = [
     "omega0",
     "K1",
     "K2",
+    "ekf_position_noise",
+    "ekf_accel_noise",
     "gain_schedule",
     "schedule_slope",
     "schedule_offset",
@@ -89,11 +111,11 @@ impl Val {
 pub fn var(vr: u32) -> Option<Var> {
     let i = vr as usize;
     Some(match i {
-        0..18 => Var::Param(i),
-        18..24 => Var::Own(i - 18),
-        24..30 => Var::Out(i - 24),
+        _ if i < OWN_BASE => Var::Param(i),
+        _ if i < OUT_BASE => Var::Own(i - OWN_BASE),
+        _ if i < NBR_BASE => Var::Out(i - OUT_BASE),
         _ if vr < N_VARS => {
-            let (j, f) = ((i - 30) / 9, (i - 30) % 9);
+            let (j, f) = ((i - NBR_BASE) / 9, (i - NBR_BASE) % 9);
             if f < 4 {
                 Var::NbrIn(j, f)
             } else {
@@ -115,8 +137,11 @@ pub fn name(v: Var) -> String {
 
 pub fn ty(v: Var) -> Ty {
     match v {
-        Var::Param(0 | 2 | 3) => Ty::Integer,
-        Var::Param(1 | 9) => Ty::Boolean,
+        Var::Param(p) => match PARAMS[p] {
+            "formation" | "observer_integrator" | "observer_kind" => Ty::Integer,
+            "use_observer" | "gain_schedule" => Ty::Boolean,
+            _ => Ty::Real,
+        },
         Var::NbrIn(_, 3) => Ty::Boolean,
         _ => Ty::Real,
     }
@@ -128,60 +153,63 @@ pub fn fixed(p: usize) -> bool {
 }
 
 pub fn param_get(p: &Params, i: usize) -> Val {
-    match i {
-        0 => Val::Integer(p.formation as i32),
-        1 => Val::Boolean(p.use_observer),
-        2 => Val::Integer(p.observer_integrator as i32),
-        3 => Val::Integer(p.observer_kind as i32),
-        9 => Val::Boolean(p.gain_schedule),
+    match PARAMS[i] {
+        "formation" => Val::Integer(p.formation as i32),
+        "use_observer" => Val::Boolean(p.use_observer),
+        "observer_integrator" => Val::Integer(p.observer_integrator as i32),
+        "observer_kind" => Val::Integer(p.observer_kind as i32),
+        "gain_schedule" => Val::Boolean(p.gain_schedule),
         _ => Val::Real(*real_param(&mut p.clone(), i)),
     }
 }
 
 pub fn real_param(p: &mut Params, i: usize) -> &mut f64 {
-    match i {
-        4 => &mut p.k,
-        5 => &mut p.kp,
-        6 => &mut p.omega0,
-        7 => &mut p.k1,
-        8 => &mut p.k2,
-        10 => &mut p.schedule_slope,
-        11 => &mut p.schedule_offset,
-        12 => &mut p.depth_setpoint,
-        13 => &mut p.depth_kp,
-        14 => &mut p.depth_ki,
-        15 => &mut p.elevator_limit,
-        16 => &mut p.thrust,
-        17 => &mut p.turn_rate_limit,
-        _ => unreachable!("parameter {i} is not Real"),
+    match PARAMS[i] {
+        "K" => &mut p.k,
+        "Kp" => &mut p.kp,
+        "omega0" => &mut p.omega0,
+        "K1" => &mut p.k1,
+        "K2" => &mut p.k2,
+        "ekf_position_noise" => &mut p.ekf_position_noise,
+        "ekf_accel_noise" => &mut p.ekf_accel_noise,
+        "schedule_slope" => &mut p.schedule_slope,
+        "schedule_offset" => &mut p.schedule_offset,
+        "depth_setpoint" => &mut p.depth_setpoint,
+        "depth_kp" => &mut p.depth_kp,
+        "depth_ki" => &mut p.depth_ki,
+        "elevator_limit" => &mut p.elevator_limit,
+        "thrust" => &mut p.thrust,
+        "turn_rate_limit" => &mut p.turn_rate_limit,
+        other => unreachable!("parameter {other} is not Real"),
     }
 }
 
 pub fn param_set(p: &mut Params, i: usize, v: Val) -> Result<(), ()> {
-    match (i, v) {
-        (0, Val::Integer(c)) => {
+    match (PARAMS[i], v) {
+        ("formation", Val::Integer(c)) => {
             p.formation = match c {
                 1 => Formation::Parallel,
                 2 => Formation::Circular,
                 _ => return Err(()),
             }
         }
-        (2, Val::Integer(c)) => {
+        ("observer_integrator", Val::Integer(c)) => {
             p.observer_integrator = match c {
                 1 => ObserverIntegrator::Euler,
                 2 => ObserverIntegrator::Exact,
                 _ => return Err(()),
             }
         }
-        (3, Val::Integer(c)) => {
+        ("observer_kind", Val::Integer(c)) => {
             p.observer_kind = match c {
                 1 => ObserverKind::Thesis,
                 2 => ObserverKind::OwnTurnFeedForward,
+                3 => ObserverKind::Ekf,
                 _ => return Err(()),
             }
         }
-        (1, Val::Boolean(b)) => p.use_observer = b,
-        (9, Val::Boolean(b)) => p.gain_schedule = b,
+        ("use_observer", Val::Boolean(b)) => p.use_observer = b,
+        ("gain_schedule", Val::Boolean(b)) => p.gain_schedule = b,
         (_, Val::Real(x)) => *real_param(p, i) = x,
         _ => unreachable!("types checked by the caller"),
     }

@@ -23,6 +23,9 @@ use std::collections::HashMap;
 pub enum Expect {
     /// fmi2OK and no warning or error in the log.
     Ok,
+    /// fmi2Warning, a warning line naming the call for each of `Params::warnings` that is
+    /// new, and no error (a doubtful parameter combination, FMI 2.0: the call succeeded).
+    Warning,
     /// fmi2Error and "<call>: illegal call sequence" in the log.
     Illegal,
     /// fmi2Error and an error line "<call>: ..." in the log, not the illegal-sequence one.
@@ -187,6 +190,9 @@ impl Model {
                 self.s.controller = Some(c);
                 self.s.time = self.s.start_time;
                 self.s.st = St::Step;
+                if !self.s.params.warnings().is_empty() {
+                    return Expect::Warning;
+                }
             }
             Call::Terminate => self.s.st = St::Terminated,
             Call::Reset => self.s = Snap::start(),
@@ -247,7 +253,11 @@ impl Model {
             .controller
             .as_mut()
             .expect("stepComplete has a controller");
+        // A tunable change reaches the controller now; a warning it brings is reported.
+        let mut new_warning = false;
         if controller.params() != &s.params {
+            let before = controller.params().warnings();
+            new_warning = s.params.warnings().iter().any(|w| !before.contains(w));
             controller
                 .set_params(s.params.clone())
                 .expect("valid params");
@@ -263,7 +273,11 @@ impl Model {
         }
         s.outputs = Some(outputs);
         s.time = t + h;
-        Expect::Ok
+        if new_warning {
+            Expect::Warning
+        } else {
+            Expect::Ok
+        }
     }
 
     pub fn live(&self, address: usize) -> Option<&Snap> {
@@ -295,6 +309,7 @@ pub struct Stats {
     pub sequences: u64,
     pub calls: u64,
     pub ok: u64,
+    pub warnings: u64,
     pub illegal: u64,
     pub refused: u64,
     pub steps_ok: u64,

@@ -131,9 +131,33 @@ impl Sink {
     }
 }
 
+/// The variable table of the default FMU (groups of 16), made once.
+pub fn table() -> &'static fmi2::VariableTable {
+    static TABLE: OnceLock<fmi2::VariableTable> = OnceLock::new();
+    TABLE.get_or_init(|| fmi2::VariableTable::new(16).unwrap())
+}
+
+/// The value reference of a variable of the default FMU, by name.
+pub fn vr(name: &str) -> u32 {
+    table()
+        .by_name(name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .value_reference
+}
+
+/// The value references of all outputs of the default FMU, in table order.
+pub fn output_vrs() -> Vec<u32> {
+    use controller_fmu::fmi2::variables::Causality;
+    let outputs = table()
+        .variables()
+        .iter()
+        .filter(|v| v.causality() == Causality::Output);
+    outputs.map(|v| v.value_reference).collect()
+}
+
 /// The GUID of the default FMU (groups of 16).
 pub fn guid() -> String {
-    fmi2::VariableTable::new(16).unwrap().guid().to_string()
+    table().guid().to_string()
 }
 
 /// fmi2Instantiate's arguments, each of which may be NULL.
