@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use super::file::{self, PlantKind};
 use super::{
     default_fmu_path, params, ControllerConfig, InitialCondition, MocapSettings, ParticleOrder,
-    PlantConfig, Rates, Scenario, ScenarioError, SourceMap, VirtualSpec,
+    PlantConfig, Rates, Scenario, ScenarioError, SourceMap, ThesisFigure, VirtualSpec,
 };
 
 pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenario, ScenarioError> {
@@ -62,6 +62,10 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
     for (i, v) in raw.virtual_vehicles.iter().enumerate() {
         virtual_vehicles.push(VirtualSpec::from_section(v, &format!("virtual[{i}]"), map)?);
     }
+    let thesis = match raw.thesis {
+        None => None,
+        Some(t) => Some(check_thesis(t, map)?),
+    };
     Ok(Scenario {
         name: raw.name,
         description: raw.description,
@@ -74,6 +78,25 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
         rates,
         mocap,
         virtual_vehicles,
+        thesis,
+    })
+}
+
+/// `[thesis]`: `figure` and `claim` must say something.
+fn check_thesis(t: file::ThesisSection, map: &SourceMap) -> Result<ThesisFigure, ScenarioError> {
+    if t.figure.trim().is_empty() {
+        return Err(map.error_at("thesis.figure", "must name the figure, e.g. \"4.2\""));
+    }
+    if t.claim.trim().is_empty() {
+        return Err(map.error_at(
+            "thesis.claim",
+            "must state what the thesis claims the figure shows",
+        ));
+    }
+    Ok(ThesisFigure {
+        figure: t.figure.trim().to_owned(),
+        claim: t.claim.trim().to_owned(),
+        notes: t.notes.trim().to_owned(),
     })
 }
 

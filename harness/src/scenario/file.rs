@@ -30,6 +30,22 @@ pub struct ScenarioFile {
     pub mocap: Option<MocapSection>,
     #[serde(default, rename = "virtual")]
     pub virtual_vehicles: Vec<VirtualSection>,
+    /// `[thesis]`: which figure of the thesis the scenario reproduces.
+    pub thesis: Option<ThesisSection>,
+}
+
+/// `[thesis]`: the figure a scenario reproduces, what the thesis claims there, and where our
+/// model disagrees. Read by `harness report`; it does not change the run.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThesisSection {
+    /// The figure's number, e.g. `"4.2"`.
+    pub figure: String,
+    /// The thesis's claim, quoted or paraphrased with its section.
+    pub claim: String,
+    /// Where our model disagrees with the thesis, and why (empty: nowhere known).
+    #[serde(default)]
+    pub notes: String,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]

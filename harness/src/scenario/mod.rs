@@ -4,7 +4,8 @@
 //! A scenario names the plant (`"submarine"` or `"particle"`), the vehicles and how they
 //! start (an explicit list, or random in a box from a seed), the controller (backend, FMU,
 //! parameters by FMU variable name with per-vehicle overrides, latency), the rates, the
-//! motion-capture model, virtual vehicles and the duration. `models/scenarios/default.toml`
+//! motion-capture model, virtual vehicles and the duration, and optionally (`[thesis]`) the
+//! figure of the thesis it reproduces. `models/scenarios/default.toml`
 //! is a commented example of every section.
 //!
 //! Every mistake (an unknown key, a wrong type, a negative count, a rate that does not divide
@@ -45,6 +46,20 @@ pub struct Scenario {
     pub mocap: Option<MocapSettings>,
     /// Scripted vehicles, seen by the others as neighbours after the controlled ones.
     pub virtual_vehicles: Vec<VirtualSpec>,
+    /// The thesis figure the scenario reproduces (`[thesis]`), if any.
+    pub thesis: Option<ThesisFigure>,
+}
+
+/// `[thesis]`: the figure of the thesis a scenario reproduces. Documentation for readers and
+/// for `harness report`; it does not change the run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ThesisFigure {
+    /// The figure's number as the thesis prints it, e.g. `"4.2"`.
+    pub figure: String,
+    /// What the thesis claims the figure shows, quoted or paraphrased, with the section.
+    pub claim: String,
+    /// Where our model disagrees with the thesis, and why; empty when nowhere known.
+    pub notes: String,
 }
 
 /// Which plant flies the vehicles.
