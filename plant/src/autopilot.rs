@@ -43,7 +43,8 @@ pub struct YawRateAutopilot {
 }
 
 impl YawRateAutopilot {
-    /// The autopilot for a vehicle, with the default gains and period.
+    /// The autopilot for a vehicle, with the gains of its file's `[autopilot]` section (the
+    /// defaults when it has none) and the default period.
     pub fn new(params: &VehicleParams) -> Self {
         let sign = if params.fin_position[0] < 0.0 {
             -1.0
@@ -51,8 +52,8 @@ impl YawRateAutopilot {
             1.0
         };
         YawRateAutopilot {
-            gain: DEFAULT_GAIN,
-            integral_gain: DEFAULT_INTEGRAL_GAIN,
+            gain: params.autopilot.gain,
+            integral_gain: params.autopilot.integral_gain,
             period: DEFAULT_PERIOD,
             sign,
             limit: params.fin_input_limit(),

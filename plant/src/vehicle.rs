@@ -1,7 +1,7 @@
 //! The vehicle parameter set: Table 4.1 of the thesis plus every constant (4.1) leaves open.
 //!
 //! A vehicle file (`models/albacore.toml`) has the sections `[table_4_1]` (the thesis's table,
-//! verbatim), `[hydrodynamics]`, `[rotational_damping]` and `[actuators]`. Unknown keys, wrong
+//! verbatim), `[hydrodynamics]`, `[rotational_damping]`, `[actuators]` and, optionally, `[autopilot]`. Unknown keys, wrong
 //! types and impossible values are errors that name the file, the line and the key.
 
 mod raw;
@@ -48,6 +48,28 @@ pub struct VehicleParams {
     pub rotational_damping: RotationalDamping,
     /// Fin deflection limit and actuator dynamics.
     pub actuators: ActuatorParams,
+    /// Gains of the onboard yaw-rate autopilot (figure 5.4), optional section `[autopilot]`.
+    pub autopilot: AutopilotParams,
+}
+
+/// Gains of the onboard yaw-rate loop of figure 5.4, see [`crate::autopilot`]:
+/// `rudder = sat(sign (gain e + integral_gain * integral of e))`, e = commanded - gyro yaw rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutopilotParams {
+    /// Proportional gain (rudder units per rad/s), positive.
+    pub gain: f64,
+    /// Integral gain (rudder units per rad); 0 is the thesis's proportional loop.
+    pub integral_gain: f64,
+}
+
+impl Default for AutopilotParams {
+    /// [`crate::autopilot::DEFAULT_GAIN`] and [`crate::autopilot::DEFAULT_INTEGRAL_GAIN`].
+    fn default() -> Self {
+        AutopilotParams {
+            gain: crate::autopilot::DEFAULT_GAIN,
+            integral_gain: crate::autopilot::DEFAULT_INTEGRAL_GAIN,
+        }
+    }
 }
 
 /// Rotational damping moment about each body axis i (roll, pitch, yaw):

@@ -134,3 +134,26 @@ fn malformed_toml_names_the_line() {
     println!("{e}");
     assert_eq!(e.line(), line_of("length"));
 }
+
+#[test]
+fn autopilot_section_sets_the_gains_and_is_checked() {
+    use plant::autopilot::{YawRateAutopilot, DEFAULT_GAIN, DEFAULT_INTEGRAL_GAIN};
+    let p = VehicleParams::albacore();
+    assert_eq!(
+        (p.autopilot.gain, p.autopilot.integral_gain),
+        (DEFAULT_GAIN, DEFAULT_INTEGRAL_GAIN)
+    );
+    // The thesis's proportional loop (figure 5.4) from the file.
+    let text = albacore_text().replacen("integral_gain = 2.0", "integral_gain = 0.0", 1);
+    let thesis = VehicleParams::from_toml_str(&text, "p_only.toml").unwrap();
+    let ap = YawRateAutopilot::new(&thesis);
+    assert_eq!((ap.gain, ap.integral_gain), (0.8, 0.0));
+    // Without the section: the defaults.
+    let cut = albacore_text();
+    let cut = &cut[..cut.find("[autopilot]").unwrap()];
+    let without = VehicleParams::from_toml_str(cut, "no_autopilot.toml").unwrap();
+    assert_eq!(without.autopilot, p.autopilot);
+    // A negative gain is refused, naming the key and its line.
+    let e = parse_edited("gain = 0.8 ", "gain = -0.8 ");
+    assert_names(&e, line_of("gain = 0.8 "), "autopilot.gain");
+}

@@ -1,7 +1,10 @@
 //! The vehicle file as written (every value with its place in the text), and its validation
 //! into [`VehicleParams`].
 
-use super::{ActuatorDynamics, ActuatorParams, ParamsError, RotationalDamping, VehicleParams};
+use super::{
+    ActuatorDynamics, ActuatorParams, AutopilotParams, ParamsError, RotationalDamping,
+    VehicleParams,
+};
 use serde::Deserialize;
 use serde_spanned::Spanned;
 use std::ops::Range;
@@ -16,6 +19,15 @@ struct RawFile {
     hydrodynamics: RawHydro,
     rotational_damping: RawDamping,
     actuators: RawActuators,
+    #[serde(default)]
+    autopilot: Option<RawAutopilot>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAutopilot {
+    gain: S<f64>,
+    integral_gain: S<f64>,
 }
 
 #[derive(Deserialize)]
@@ -325,6 +337,14 @@ impl Checker<'_> {
                 rudder: self.dynamics(&a.rudder, "actuators.rudder")?,
                 elevator: self.dynamics(&a.elevator, "actuators.elevator")?,
                 thrust: self.dynamics(&a.thrust, "actuators.thrust")?,
+            },
+            autopilot: match &raw.autopilot {
+                Some(ap) => AutopilotParams {
+                    gain: self.positive(&ap.gain, "autopilot.gain")?,
+                    integral_gain: self
+                        .non_negative(&ap.integral_gain, "autopilot.integral_gain")?,
+                },
+                None => AutopilotParams::default(),
             },
         };
         Ok(params)
