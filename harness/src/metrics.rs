@@ -10,10 +10,16 @@
 //! - Estimate errors as in figure 3.4: per pair (k, j) the distance between the observer's
 //!   (x, y) and the true relative position in B_k, and between its (s, v) and the true
 //!   path-frame velocity.
+//! - Window metrics over the first and last quarter of the run ([`windows`]): oscillation of
+//!   the turn rates and range of |p_theta| (figure 4.4), mean turn rate and speed (figure
+//!   4.3: s_k omega0), the spread early and late (figures 4.6, 5.10), and the offset of a
+//!   boat's circle from its virtual leader's (figure 5.8).
 
 use serde::Serialize;
 
 use crate::run::record::{Relative, Sample, TrueState};
+
+pub mod windows;
 
 /// Threshold of `time_to_order_0_99_s`.
 pub const ORDER_THRESHOLD: f64 = 0.99;
@@ -62,6 +68,35 @@ pub struct MetricsSummary {
     pub estimate_error_final: Option<f64>,
     /// Observer: the largest position-estimate error over all pairs at the last sample, m.
     pub position_estimate_error_final_m: Option<f64>,
+    /// Submarine: the largest |depth - setpoint| over the controlled vehicles and the second
+    /// half of the run, m.
+    pub depth_error_max_m: Option<f64>,
+    /// Mean true turn rate of the controlled vehicles over the last quarter, rad/s (s_k
+    /// omega0 on the circle, 0 in parallel).
+    pub turn_rate_mean_last_quarter_rad_s: Option<f64>,
+    /// Mean horizontal speed of the controlled vehicles over the last quarter, m/s.
+    pub speed_mean_last_quarter_m_s: Option<f64>,
+    /// Oscillation: RMS of each controlled vehicle's turn rate about its own mean over the
+    /// last quarter, pooled, rad/s ([`windows::pooled_oscillation`]); 0 when every boat
+    /// flies straight or circles steadily.
+    pub turn_rate_oscillation_last_quarter_rad_s: Option<f64>,
+    /// max - min of |p_theta| over the last quarter.
+    pub order_parameter_range_last_quarter: Option<f64>,
+    /// Circular: mean centre spread over the first quarter, m.
+    pub center_spread_first_quarter_m: Option<f64>,
+    /// Circular: mean centre spread over the last quarter, m.
+    pub center_spread_last_quarter_m: Option<f64>,
+    /// Circular: mean distance of the controlled vehicles from the mean centre over the
+    /// last quarter, m.
+    pub radius_mean_last_quarter_m: Option<f64>,
+    /// Circular with virtual vehicles: mean over the last quarter of the distance between
+    /// each controlled vehicle's circle centre and the virtual vehicles' mean centre, m
+    /// ([`windows::virtual_circle_offsets`]).
+    pub virtual_center_offset_m: Option<f64>,
+    /// Circular with virtual vehicles: mean over the last quarter of the controlled
+    /// vehicles' distance from the virtual vehicles' centre minus the virtual circle's
+    /// radius, m (positive outside).
+    pub virtual_radius_offset_m: Option<f64>,
     /// Submarine: contacts between vehicles so far.
     pub collisions: Option<u64>,
     /// Submarine in the tank: contacts with the wall or floor so far.
@@ -155,6 +190,12 @@ pub struct Recorder {
     pub pairs: Vec<(usize, usize)>,
     pub position_error: Vec<Vec<f64>>,
     pub velocity_error: Vec<Vec<f64>>,
+    /// Per controlled vehicle: true turn rate, rad/s, and horizontal speed, m/s.
+    pub turn_rate: Vec<Vec<f64>>,
+    pub speed: Vec<Vec<f64>>,
+    /// Circular with virtual vehicles: the centre and radius offsets of
+    /// [`windows::virtual_circle_offsets`] at each sample.
+    pub virtual_offsets: Vec<(f64, f64)>,
 }
 
 impl Recorder {
@@ -191,12 +232,32 @@ impl Recorder {
                 .collect();
             let (spread, mean) = center_spread(&centers);
             self.center_spread.push(spread);
+            let split = |want_virtual: bool| -> Vec<([f64; 2], [f64; 2])> {
+                sample
+                    .rows
+                    .iter()
+                    .zip(&centers)
+                    .filter(|(r, _)| r.is_virtual == want_virtual)
+                    .map(|(r, c)| ([r.truth.x, r.truth.y], *c))
+                    .collect()
+            };
+            if let Some(offsets) = windows::virtual_circle_offsets(&split(false), &split(true)) {
+                self.virtual_offsets.push(offsets);
+            }
             self.radius.push(
                 controlled
                     .iter()
                     .map(|r| (r.truth.x - mean[0]).hypot(r.truth.y - mean[1]))
                     .collect(),
             );
+        }
+        if self.turn_rate.len() < controlled.len() {
+            self.turn_rate.resize(controlled.len(), Vec::new());
+            self.speed.resize(controlled.len(), Vec::new());
+        }
+        for (k, r) in controlled.iter().enumerate() {
+            self.turn_rate[k].push(r.truth.turn_rate);
+            self.speed[k].push(r.truth.speed);
         }
         if config.depth_setpoint.is_some() {
             if self.depth.len() < controlled.len() {
@@ -248,6 +309,13 @@ impl Recorder {
         let half = self.time[n - 1] / 2.0;
         let second_half: Vec<usize> = (0..n).filter(|&i| self.time[i] >= half).collect();
         m.order_parameter_final = Some(self.order[n - 1]);
+        let late = windows::last_quarter(&self.time);
+        let early = windows::first_quarter(&self.time);
+        m.turn_rate_mean_last_quarter_rad_s = windows::pooled_mean(&self.turn_rate, &late);
+        m.speed_mean_last_quarter_m_s = windows::pooled_mean(&self.speed, &late);
+        m.turn_rate_oscillation_last_quarter_rad_s =
+            windows::pooled_oscillation(&self.turn_rate, &late);
+        m.order_parameter_range_last_quarter = windows::window_range(&self.order, &late);
         match config.formation {
             FormationKind::Parallel => {
                 m.time_to_order_0_99_s =
@@ -262,6 +330,19 @@ impl Recorder {
                     .flat_map(|&i| self.radius[i].iter().copied())
                     .collect();
                 m.radius_mean_m = mean(&radii);
+                m.center_spread_first_quarter_m = windows::window_mean(&self.center_spread, &early);
+                m.center_spread_last_quarter_m = windows::window_mean(&self.center_spread, &late);
+                let late_radii: Vec<f64> = late
+                    .iter()
+                    .flat_map(|&i| self.radius[i].iter().copied())
+                    .collect();
+                m.radius_mean_last_quarter_m = mean(&late_radii);
+                if self.virtual_offsets.len() == n {
+                    let (centre, radius): (Vec<f64>, Vec<f64>) =
+                        self.virtual_offsets.iter().copied().unzip();
+                    m.virtual_center_offset_m = windows::window_mean(&centre, &late);
+                    m.virtual_radius_offset_m = windows::window_mean(&radius, &late);
+                }
             }
         }
         if let Some(setpoints) = &config.depth_setpoint {
@@ -273,6 +354,8 @@ impl Recorder {
                 .collect();
             m.depth_error_rms_m =
                 mean(&errors.iter().map(|e| e * e).collect::<Vec<_>>()).map(f64::sqrt);
+            m.depth_error_max_m =
+                windows::pooled_max_abs_error(&self.depth, setpoints, &second_half);
         }
         if !self.pairs.is_empty() {
             let last = |series: &[Vec<f64>]| {
