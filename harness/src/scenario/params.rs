@@ -30,6 +30,8 @@ pub const PARAMETERS: &[(&str, ParamType)] = &[
     ("omega0", ParamType::Real),
     ("K1", ParamType::Real),
     ("K2", ParamType::Real),
+    ("ekf_position_noise", ParamType::Real),
+    ("ekf_accel_noise", ParamType::Real),
     ("gain_schedule", ParamType::Boolean),
     ("schedule_slope", ParamType::Real),
     ("schedule_offset", ParamType::Real),
@@ -109,9 +111,10 @@ pub fn apply(params: &mut Params, name: &str, value: ParamValue) -> Result<(), S
             params.observer_kind = match v {
                 1 => ObserverKind::Thesis,
                 2 => ObserverKind::OwnTurnFeedForward,
+                3 => ObserverKind::Ekf,
                 _ => {
                     return Err(format!(
-                        "observer_kind = {v}: expected 1 (thesis) or 2 (own-turn feed-forward)"
+                        "observer_kind = {v}: expected 1 (thesis), 2 (own-turn feed-forward) or 3 (Kalman filter)"
                     ))
                 }
             }
@@ -123,6 +126,8 @@ pub fn apply(params: &mut Params, name: &str, value: ParamValue) -> Result<(), S
         ("omega0", Real(v)) => params.omega0 = v,
         ("K1", Real(v)) => params.k1 = v,
         ("K2", Real(v)) => params.k2 = v,
+        ("ekf_position_noise", Real(v)) => params.ekf_position_noise = v,
+        ("ekf_accel_noise", Real(v)) => params.ekf_accel_noise = v,
         ("schedule_slope", Real(v)) => params.schedule_slope = v,
         ("schedule_offset", Real(v)) => params.schedule_offset = v,
         ("depth_setpoint", Real(v)) => params.depth_setpoint = v,
