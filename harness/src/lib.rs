@@ -4,6 +4,7 @@
 //! - [`simulate`]: `harness simulate`, one FMU the way fmpy's `simulate_fmu` does it;
 //! - [`info`]: `harness info`, what an FMU declares;
 //! - [`run`]: `harness run`, closed-loop scenarios ([`scenario`], [`metrics`], [`output`]);
+//! - [`sweep`]: `harness sweep`, Monte-Carlo and gain sweeps, one CSV row per run;
 //! - [`crash`]: the handler that reports an FMU crashing the process as that FMU's error.
 pub mod crash;
 pub mod fmu;
@@ -13,3 +14,4 @@ pub mod output;
 pub mod run;
 pub mod scenario;
 pub mod simulate;
+pub mod sweep;

@@ -23,6 +23,8 @@ enum Command {
     Simulate(harness::simulate::SimulateArgs),
     /// Fly a closed-loop scenario (default: five submarines, observer-based parallel formation).
     Run(harness::run::cli::RunArgs),
+    /// Monte-Carlo and gain sweeps: one CSV row of metrics per run.
+    Sweep(harness::sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
         Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
+        Command::Sweep(args) => harness::sweep::execute(args).map_err(anyhow::Error::msg),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -20,3 +20,4 @@ mod submarine;
 pub use backend::{ControlCommand, ControllerBank, Plant};
 pub use closed_loop::{fly, LoopError, Schedule};
 pub use execute::{default_out_dir, run_with, vehicle_params, RunError, RunReport};
+pub use fmu_bank::FmuBank;

@@ -1,0 +1,135 @@
+//! Sweep definition files (`models/sweeps/*.toml`): a named sweep that `harness sweep
+//! --definition FILE` runs and `harness report` renders as a section.
+//!
+//! ```toml
+//! name = "estimators"                 # the section and the CSV's name
+//! title = "Estimator comparison"
+//! description = "..."
+//! scenario = "models/sweeps/scenarios/estimators_parallel_sub.toml"
+//! seeds = "1..4"                      # the default size (as --seeds)
+//! full_seeds = "1..21"                # with --full
+//! compare = "observer_kind"           # the setting compared side by side in the report
+//! [labels]                            # optional names of the compared values
+//! "1" = "(3.9), the thesis"
+//! [[axis]]                            # one axis per table, first varies slowest;
+//! box_size = [4.0, 8.0]               # several keys in one table are set together
+//! [[axis]]
+//! "mocap.position_noise_std" = [0.0, 0.01]
+//! ekf_position_noise = [0.001, 0.01]
+//! ```
+//! Paths are relative to the current directory (the project root), like scenario files.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::plan::{parse_seeds, Axis, Plan};
+use super::settings::SetValue;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DefinitionFile {
+    name: String,
+    #[serde(default)]
+    title: String,
+    #[serde(default)]
+    description: String,
+    scenario: String,
+    seeds: String,
+    full_seeds: Option<String>,
+    compare: Option<String>,
+    #[serde(default)]
+    labels: BTreeMap<String, String>,
+    #[serde(default, rename = "axis")]
+    axes: Vec<toml::Table>,
+}
+
+/// A checked sweep definition.
+#[derive(Clone, Debug)]
+pub struct Definition {
+    pub file: PathBuf,
+    pub name: String,
+    pub title: String,
+    pub description: String,
+    pub scenario: PathBuf,
+    pub seeds: Vec<u64>,
+    pub full_seeds: Vec<u64>,
+    /// The setting whose values the report compares side by side.
+    pub compare: Option<String>,
+    /// Display names of the compared values, by value text.
+    pub labels: BTreeMap<String, String>,
+    pub axes: Vec<Axis>,
+}
+
+impl Definition {
+    /// Read and check `path`; errors name the file and the key.
+    pub fn from_file(path: &Path) -> Result<Self, String> {
+        let at = |m: String| format!("{}: {m}", path.display());
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| at(format!("cannot read the sweep definition: {e}")))?;
+        let raw: DefinitionFile = toml::from_str(&text).map_err(|e| at(e.to_string()))?;
+        if raw.name.is_empty()
+            || !raw
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-'))
+        {
+            return Err(at(format!(
+                "key `name`: `{}` is not a usable file name: use letters, digits, `_`, `-`",
+                raw.name
+            )));
+        }
+        let seeds = parse_seeds(&raw.seeds).map_err(|e| at(format!("key `seeds`: {e}")))?;
+        let full_seeds = match &raw.full_seeds {
+            Some(s) => parse_seeds(s).map_err(|e| at(format!("key `full_seeds`: {e}")))?,
+            None => seeds.clone(),
+        };
+        let mut axes = Vec::new();
+        for (i, table) in raw.axes.iter().enumerate() {
+            let mut names = Vec::new();
+            let mut columns = Vec::new();
+            for (name, values) in table {
+                let toml::Value::Array(values) = values else {
+                    return Err(at(format!(
+                        "key `axis[{i}].{name}`: expected a list of values"
+                    )));
+                };
+                names.push(name.clone());
+                columns.push(values.iter().cloned().map(SetValue::from_value).collect());
+            }
+            axes.push(Axis::zipped(names, columns).map_err(|e| at(format!("axis[{i}]: {e}")))?);
+        }
+        if let Some(c) = &raw.compare {
+            if !axes.iter().any(|a| a.names.contains(c)) {
+                return Err(at(format!(
+                    "key `compare`: `{c}` is not the name of any axis"
+                )));
+            }
+        }
+        Ok(Self {
+            file: path.to_path_buf(),
+            name: raw.name,
+            title: raw.title,
+            description: raw.description,
+            scenario: PathBuf::from(raw.scenario),
+            seeds,
+            full_seeds,
+            compare: raw.compare,
+            labels: raw.labels,
+            axes,
+        })
+    }
+
+    /// The plan with the default or the full seeds.
+    pub fn plan(&self, full: bool) -> Result<Plan, String> {
+        let seeds = if full { &self.full_seeds } else { &self.seeds };
+        Plan::new(&self.scenario, self.axes.clone(), seeds.clone())
+            .map_err(|e| format!("{}: {e}", self.file.display()))
+    }
+
+    /// The label of a compared value.
+    pub fn label<'a>(&'a self, value: &'a str) -> &'a str {
+        self.labels.get(value).map_or(value, String::as_str)
+    }
+}
