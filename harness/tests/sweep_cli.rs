@@ -64,7 +64,9 @@ fn one_row_per_run_in_run_order() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + 6, "{csv}");
     assert!(lines[0].starts_with("run,seed,K,duration,order_parameter_final,time_to_order_0_99_s,"));
-    assert!(lines[0].ends_with(",order_min_last_half,order_max_last_half,error"));
+    assert!(lines[0].ends_with(
+        ",order_min_last_half,order_max_last_half,velocity_error_mean_last_half,position_error_mean_last_half,error"
+    ));
     let expected = [
         ("0", "1", "-1"),
         ("1", "2", "-1"),

@@ -13,6 +13,7 @@
 //! "1" = "(3.9), the thesis"
 //! [[axis]]                            # one axis per table, first varies slowest;
 //! box_size = [4.0, 8.0]               # several keys in one table are set together
+//!                                     # (their columns in alphabetical order)
 //! [[axis]]
 //! "mocap.position_noise_std" = [0.0, 0.01]
 //! ekf_position_noise = [0.001, 0.01]

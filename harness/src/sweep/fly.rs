@@ -19,16 +19,28 @@ pub struct FlyOptions {
     pub fmu: Option<PathBuf>,
 }
 
-/// What one run gave: the metrics of `summary.json`, the sweep's own order-parameter range
-/// over the second half, and the error if it stopped early (metrics then cover the samples
-/// so far).
+/// What one run gave: the metrics of `summary.json`, the sweep's own figures over the second
+/// half, and the error if it stopped early (metrics then cover the samples so far).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Flight {
     pub metrics: MetricsSummary,
-    /// min and max of |p_theta| over the samples at t >= duration / 2: a run that settled has
-    /// both above 0.99; one that oscillates swings between them.
-    pub order_last_half: Option<(f64, f64)>,
+    pub last_half: LastHalf,
     pub error: Option<String>,
+}
+
+/// Figures over the samples at t >= (last sample time) / 2, beyond `summary.json`: they tell
+/// a run that settled from one that oscillates, and average the estimate errors instead of
+/// taking one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LastHalf {
+    /// min and max of |p_theta|: a settled run has both above 0.99; an oscillating one
+    /// swings between them.
+    pub order_min: Option<f64>,
+    pub order_max: Option<f64>,
+    /// Mean over the observing pairs and the samples of the velocity-estimate error, m/s.
+    pub velocity_error_mean: Option<f64>,
+    /// The same for the position-estimate error, m.
+    pub position_error_mean: Option<f64>,
 }
 
 impl Flight {
@@ -81,7 +93,7 @@ pub fn fly_in_memory(scenario: &Scenario, options: &FlyOptions) -> Flight {
     let (collisions, walls) = plant.contacts();
     Flight {
         metrics: recorder.summary(collisions, walls),
-        order_last_half: order_last_half(&recorder),
+        last_half: last_half(&recorder),
         error: result
             .err()
             .map(|e| format!("run stopped at simulated t = {} s: {}", e.time, e.message)),
@@ -137,16 +149,26 @@ fn metrics_config(scenario: &Scenario, params: &[Params]) -> MetricsConfig {
     }
 }
 
-fn order_last_half(recorder: &Recorder) -> Option<(f64, f64)> {
-    let end = *recorder.time.last()?;
-    recorder
-        .time
-        .iter()
-        .zip(&recorder.order)
-        .filter(|(&t, _)| t >= end / 2.0)
-        .map(|(_, &p)| p)
-        .fold(None, |acc, p| match acc {
-            None => Some((p, p)),
-            Some((lo, hi)) => Some((f64::min(lo, p), f64::max(hi, p))),
-        })
+fn last_half(recorder: &Recorder) -> LastHalf {
+    let Some(&end) = recorder.time.last() else {
+        return LastHalf::default();
+    };
+    let late: Vec<usize> = (0..recorder.time.len())
+        .filter(|&i| recorder.time[i] >= end / 2.0)
+        .collect();
+    let order = late.iter().map(|&i| recorder.order[i]);
+    let mean_error = |series: &[Vec<f64>]| {
+        let values: Vec<f64> = series
+            .iter()
+            .flat_map(|s| late.iter().filter_map(|&i| s.get(i).copied()))
+            .filter(|v| v.is_finite())
+            .collect();
+        (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+    };
+    LastHalf {
+        order_min: order.clone().reduce(f64::min),
+        order_max: order.reduce(f64::max),
+        velocity_error_mean: mean_error(&recorder.velocity_error),
+        position_error_mean: mean_error(&recorder.position_error),
+    }
 }

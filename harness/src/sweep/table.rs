@@ -2,9 +2,11 @@
 //!
 //! Columns: `run` (the run index), `seed`, one column per setting (the value as given), then
 //! every metric of `summary.json` in its order (empty where one does not apply), then the
-//! sweep's own `order_min_last_half` and `order_max_last_half` (the range of |p_theta| over
-//! the second half of the run), then `error` (empty when the run finished). No wall-clock
-//! time: the same sweep gives the same bytes.
+//! sweep's own figures over the second half of the run ([`super::fly::LastHalf`]):
+//! `order_min_last_half` and `order_max_last_half` (the range of |p_theta|),
+//! `velocity_error_mean_last_half` and `position_error_mean_last_half` (estimate errors
+//! averaged over the observing pairs and the samples), then `error` (empty when the run
+//! finished). No wall-clock time: the same sweep gives the same bytes.
 
 use std::io::Write;
 
@@ -82,7 +84,16 @@ impl<W: Write> TableWriter<W> {
                     .iter()
                     .map(str::to_owned),
             );
-            names.extend(["order_min_last_half", "order_max_last_half", "error"].map(String::from));
+            names.extend(
+                [
+                    "order_min_last_half",
+                    "order_max_last_half",
+                    "velocity_error_mean_last_half",
+                    "position_error_mean_last_half",
+                    "error",
+                ]
+                .map(String::from),
+            );
             csv.write_record(&names)?;
             csv.flush()?;
         }
@@ -98,14 +109,15 @@ impl<W: Write> TableWriter<W> {
                 .iter()
                 .map(str::to_owned),
         );
-        let (lo, hi) = row
-            .flight
-            .order_last_half
-            .map_or((String::new(), String::new()), |(lo, hi)| {
-                (lo.to_string(), hi.to_string())
-            });
-        fields.push(lo);
-        fields.push(hi);
+        let late = &row.flight.last_half;
+        for value in [
+            late.order_min,
+            late.order_max,
+            late.velocity_error_mean,
+            late.position_error_mean,
+        ] {
+            fields.push(value.map_or(String::new(), |v| v.to_string()));
+        }
         fields.push(row.flight.error.clone().unwrap_or_default());
         self.csv.write_record(&fields)?;
         self.csv.flush()
