@@ -25,6 +25,8 @@ enum Command {
     Run(harness::run::cli::RunArgs),
     /// Monte-Carlo and gain sweeps: one CSV row of metrics per run.
     Sweep(harness::sweep::SweepArgs),
+    /// Fly every scenario and the sweeps, and write DIR/index.html beside the thesis's claims.
+    Report(harness::report::ReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => harness::simulate::run(args),
         Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
         Command::Sweep(args) => harness::sweep::execute(args).map_err(anyhow::Error::msg),
+        Command::Report(args) => harness::report::execute(args).map_err(anyhow::Error::msg),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
