@@ -89,6 +89,8 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 
 /// `(name, value)` of the settings that define a group.
 type Setting = Vec<(String, String)>;
+/// The rows of one group by compared value.
+type ByValue<'a> = Vec<(String, Vec<&'a Row>)>;
 
 /// Group `rows` by every setting but `compare`, in run order.
 pub fn group(rows: &[Row], compare: &str) -> Vec<Group> {
@@ -100,7 +102,7 @@ pub fn group(rows: &[Row], compare: &str) -> Vec<Group> {
             .cloned()
             .collect()
     };
-    let mut members: Vec<(Setting, Vec<(String, Vec<&Row>)>)> = Vec::new();
+    let mut members: Vec<(Setting, ByValue)> = Vec::new();
     for row in rows {
         let k = key(row);
         let value = row.setting(compare).unwrap_or("").to_owned();
