@@ -195,7 +195,10 @@ pub fn for_figure(figure: &str, m: &MetricsSummary, c: &Context) -> Vec<Check> {
         "5.8" | "5.10" | "5.12" => vec![small_offset(m, c)],
         _ => return Vec::new(),
     };
-    if c.submarine {
+    // Issue 5 asks depth within 5 cm of the chapter 4 submarine figures; the tank runs of
+    // chapter 5 are judged on alignment and offset only (their short crossings start with the
+    // depth loop's transient).
+    if c.submarine && figure.starts_with("4.") {
         checks.push(depth(m));
     }
     checks
@@ -260,6 +263,7 @@ mod tests {
     #[test]
     fn missing_metrics_give_no_verdict_and_unknown_figures_no_checks() {
         let checks = for_figure("2.2", &MetricsSummary::default(), &context());
+        assert_eq!(checks.len(), 1, "the depth check is for chapter 4 only");
         assert_eq!(verdict(&checks), None);
         assert!(for_figure("9.9", &MetricsSummary::default(), &context()).is_empty());
     }

@@ -15,7 +15,8 @@ use crate::sweep::table::Row;
 pub struct Cell {
     pub value: String,
     pub runs: usize,
-    /// Runs whose |p_theta| settled above 0.99 and stayed there.
+    /// Runs whose |p_theta| settled above 0.99 and stayed there for at least the last
+    /// quarter of the run ([`converged`]).
     pub converged: usize,
     /// Median settling time of the converged runs, s.
     pub median_time_s: Option<f64>,
@@ -60,6 +61,15 @@ impl Group {
                     .total_cmp(&b.position_error.unwrap_or(f64::INFINITY))
             })
     }
+}
+
+/// Settled above 0.99 by three quarters of the run: a run that merely re-enters the band
+/// near its end (the weaving of figure 4.4) has not converged.
+pub fn converged(row: &Row) -> Option<f64> {
+    row.flight
+        .metrics
+        .time_to_order_0_99_s
+        .filter(|&t| t <= 0.75 * row.flight.duration_s)
 }
 
 fn oscillating(row: &Row) -> bool {
@@ -127,16 +137,8 @@ pub fn group(rows: &[Row], compare: &str) -> Vec<Group> {
                 Cell {
                     value,
                     runs: rows.len(),
-                    converged: finished
-                        .iter()
-                        .filter(|r| r.flight.metrics.time_to_order_0_99_s.is_some())
-                        .count(),
-                    median_time_s: median(
-                        finished
-                            .iter()
-                            .filter_map(|r| r.flight.metrics.time_to_order_0_99_s)
-                            .collect(),
-                    ),
+                    converged: finished.iter().filter(|r| converged(r).is_some()).count(),
+                    median_time_s: median(finished.iter().filter_map(|r| converged(r)).collect()),
                     velocity_error: mean(
                         finished
                             .iter()
@@ -198,7 +200,7 @@ pub fn render(
     let groups = group(rows, compare);
     let _ = writeln!(
         h,
-        "<p>Per setting and {}: runs converged (|p_theta| settled above 0.99 and stayed), median time to settle over those, mean estimate errors over the second half (velocity m/s, position m, over all observing pairs), runs whose turn rates keep oscillating (RMS above {OSCILLATING} rad/s over the last quarter, figure 4.4's criterion). <b>Bold</b>: fastest to converge (most runs, then shortest median) and smallest position error.</p>",
+        "<p>Per setting and {}: runs converged (|p_theta| settled above 0.99 and stayed there for at least the last quarter of the run), median time to settle over those, mean estimate errors over the second half (velocity m/s, position m, over all observing pairs), runs whose turn rates keep oscillating (RMS above {OSCILLATING} rad/s over the last quarter, figure 4.4's criterion). <b>Bold</b>: fastest to converge (most runs, then shortest median) and smallest position error.</p>",
         escape(compare)
     );
     h.push_str("<table>\n<tr>");
@@ -344,7 +346,10 @@ mod tests {
     use crate::sweep::plan::RunSpec;
 
     fn row(index: usize, b: &str, kind: &str, time: Option<f64>, pos: f64) -> Row {
-        let mut flight = Flight::default();
+        let mut flight = Flight {
+            duration_s: 40.0,
+            ..Flight::default()
+        };
         flight.metrics.time_to_order_0_99_s = time;
         flight.last_half = LastHalf {
             position_error_mean: Some(pos),
@@ -369,6 +374,8 @@ mod tests {
             row(2, "4", "2", Some(6.0), 0.02),
             row(3, "4", "2", Some(8.0), 0.04),
             row(4, "8", "1", Some(3.0), 0.5),
+            // Settled only in the last quarter (after 30 s of 40): not converged.
+            row(6, "8", "2", Some(35.0), 0.01),
             row(5, "8", "2", None, 0.01),
         ];
         let groups = group(&rows, "kind");
@@ -382,6 +389,10 @@ mod tests {
         assert_eq!(g.fastest().unwrap().value, "2");
         assert_eq!(g.best_estimate().unwrap().value, "2");
         // Box 8: kind 1 is the only one that converged; kind 2 estimates best.
+        assert_eq!(
+            (groups[1].cells[1].runs, groups[1].cells[1].converged),
+            (2, 0)
+        );
         assert_eq!(groups[1].fastest().unwrap().value, "1");
         assert_eq!(groups[1].best_estimate().unwrap().value, "2");
     }

@@ -23,6 +23,8 @@ pub struct FlyOptions {
 /// half, and the error if it stopped early (metrics then cover the samples so far).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Flight {
+    /// The scenario's duration, s (0 when it could not be built).
+    pub duration_s: f64,
     pub metrics: MetricsSummary,
     pub last_half: LastHalf,
     pub error: Option<String>,
@@ -92,6 +94,7 @@ pub fn fly_in_memory(scenario: &Scenario, options: &FlyOptions) -> Flight {
     );
     let (collisions, walls) = plant.contacts();
     Flight {
+        duration_s: scenario.duration,
         metrics: recorder.summary(collisions, walls),
         last_half: last_half(&recorder),
         error: result
