@@ -333,3 +333,88 @@ fn a_definition_sets_tied_values_together() {
         "{e}"
     );
 }
+
+/// The last-half figures recomputed from the timeseries that --keep-runs writes: |p_theta|
+/// from the true courses (2.7) and the position-estimate error from the estimate and true
+/// relative position columns.
+#[test]
+fn last_half_figures_match_the_kept_timeseries() {
+    let dir = tempfile::tempdir().unwrap();
+    let keep = dir.path().join("runs");
+    let csv = ok(&harness(&[
+        "sweep",
+        "models/scenarios/fig3_3_parallel_observer_particle.toml",
+        "--seeds",
+        "4",
+        "--set",
+        "duration=6",
+        "--quiet",
+        "--keep-runs",
+        keep.to_str().unwrap(),
+    ]));
+    let lines: Vec<&str> = csv.lines().collect();
+    let get = |name: &str| field(lines[0], lines[1], name).parse::<f64>().unwrap();
+
+    let series = std::fs::read_to_string(keep.join("run_00000/timeseries.csv")).unwrap();
+    let mut rows = series.lines();
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (time, course) = (col("time"), col("course"));
+    let mut by_time: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    for line in rows {
+        let cells: Vec<&str> = line.split(',').collect();
+        let t: f64 = cells[time].parse().unwrap();
+        if by_time.last().is_none_or(|(last, _, _)| *last != t) {
+            by_time.push((t, Vec::new(), Vec::new()));
+        }
+        let entry = by_time.last_mut().unwrap();
+        entry.1.push(cells[course].parse().unwrap());
+        for j in 1.. {
+            let Some(ex) = header.iter().position(|h| *h == format!("nbr{j}_est_x")) else {
+                break;
+            };
+            if cells[ex].is_empty() {
+                continue;
+            }
+            let v = |name: String| cells[col(&name)].parse::<f64>().unwrap();
+            let (ex, ey) = (v(format!("nbr{j}_est_x")), v(format!("nbr{j}_est_y")));
+            let (x, y) = (v(format!("nbr{j}_x")), v(format!("nbr{j}_y")));
+            entry.2.push((ex - x).hypot(ey - y));
+        }
+    }
+    let end = by_time.last().unwrap().0;
+    assert!((end - 6.0).abs() < 1e-12);
+    let late: Vec<_> = by_time.iter().filter(|(t, _, _)| *t >= end / 2.0).collect();
+    let order: Vec<f64> = late
+        .iter()
+        .map(|(_, c, _)| {
+            let n = c.len() as f64;
+            (c.iter().map(|a| a.cos()).sum::<f64>() / n)
+                .hypot(c.iter().map(|a| a.sin()).sum::<f64>() / n)
+        })
+        .collect();
+    let lo = order.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = order.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let errors: Vec<f64> = late
+        .iter()
+        .flat_map(|(_, _, e)| e.iter().copied())
+        .collect();
+    assert_eq!(
+        errors.len(),
+        late.len() * 5 * 4,
+        "every pair at every late sample"
+    );
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    for (name, expected) in [
+        ("order_min_last_half", lo),
+        ("order_max_last_half", hi),
+        ("position_error_mean_last_half", mean),
+    ] {
+        let got = get(name);
+        assert!(
+            (got - expected).abs() <= 1e-12 * expected.abs().max(1e-3),
+            "{name}: {got} vs {expected}"
+        );
+    }
+    assert!(lo < hi && hi <= 1.0 + 1e-12);
+}
