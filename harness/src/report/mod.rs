@@ -96,7 +96,8 @@ pub fn glob_match(pattern: &str, text: &str) -> bool {
     go(&p, &t)
 }
 
-/// The `.toml` files of `dir` whose name or stem matches `pattern`, sorted by name.
+/// The `.toml` files of `dir` whose name or stem matches `pattern`, in natural order of their
+/// names (numbers compared as numbers, so `fig5_7` comes before `fig5_10`).
 pub fn list(dir: &Path, pattern: &str) -> Result<Vec<PathBuf>, String> {
     let read = std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
     let mut files: Vec<PathBuf> = read
@@ -111,8 +112,30 @@ pub fn list(dir: &Path, pattern: &str) -> Result<Vec<PathBuf>, String> {
                 .any(|n| glob_match(pattern, &n))
         })
         .collect();
-    files.sort();
+    files.sort_by_cached_key(|p| natural_key(&p.to_string_lossy()));
     Ok(files)
+}
+
+/// A sort key that orders runs of digits by their value and everything else as text.
+fn natural_key(name: &str) -> Vec<(String, u64)> {
+    let mut key = Vec::new();
+    let mut text = String::new();
+    let mut chars = name.chars().peekable();
+    while let Some(&c) = chars.peek() {
+        if c.is_ascii_digit() {
+            let mut number = 0u64;
+            while let Some(d) = chars.peek().and_then(|c| c.to_digit(10)) {
+                number = number.saturating_mul(10).saturating_add(u64::from(d));
+                chars.next();
+            }
+            key.push((std::mem::take(&mut text), number));
+        } else {
+            text.push(c);
+            chars.next();
+        }
+    }
+    key.push((text, 0));
+    key
 }
 
 /// The plots a run wrote in `dir`, in reading order, relative to the report directory.
@@ -398,5 +421,27 @@ mod tests {
         assert!(glob_match("fig?_2*", "fig2_2_parallel_particle"));
         assert!(!glob_match("fig", "fig2"));
         assert!(glob_match("*.toml", "a.toml"));
+    }
+
+    #[test]
+    fn figures_sort_in_natural_order() {
+        let mut names = vec![
+            "fig5_10_two_sub_circular",
+            "fig5_7_virtual_parallel",
+            "fig4_2_parallel_sub",
+            "default",
+            "fig5_9_two_sub_parallel",
+        ];
+        names.sort_by_cached_key(|n| natural_key(n));
+        assert_eq!(
+            names,
+            [
+                "default",
+                "fig4_2_parallel_sub",
+                "fig5_7_virtual_parallel",
+                "fig5_9_two_sub_parallel",
+                "fig5_10_two_sub_circular",
+            ]
+        );
     }
 }
