@@ -18,6 +18,8 @@ enum Command {
     Info(harness::info::InfoArgs),
     /// Simulate one co-simulation FMU the way fmpy's simulate_fmu does and write CSV.
     Simulate(harness::simulate::SimulateArgs),
+    /// Measure how fast the plant, the FMU and the master run, and write BENCHMARKS.md figures.
+    Bench(harness::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -25,6 +27,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
+        Command::Bench(args) => harness::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,339 @@
+//! `harness bench`: how fast everything runs on this machine, as figures to compare.
+//!
+//! Sections (each figure a median over repeated runs, with min and max):
+//! - [`plant`]: the rapier fleet's cost per vehicle-step against an RK4 floor ([`rk4`]);
+//! - [`fmu_step`]: one `fmi2DoStep` of the controller FMU through the importer;
+//! - [`fmpy`]: `harness simulate` against fmpy's `simulate_fmu`, outputs checked identical.
+//!
+//! The figures print as tables; `--markdown FILE` also writes them, with the machine, into
+//! FILE (between the markers [`BEGIN_MARKER`] and [`END_MARKER`] when FILE already has them,
+//! so that the text around the figures stays). Timings live here, never in asserting tests.
+
+pub mod fmpy;
+pub mod fmu_step;
+pub mod machine;
+pub mod plant;
+pub mod rk4;
+pub mod stats;
+pub mod table;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+
+pub use machine::Machine;
+pub use table::Table;
+
+/// The line before the generated figures in a Markdown file.
+pub const BEGIN_MARKER: &str = "<!-- harness bench: figures begin -->";
+/// The line after them.
+pub const END_MARKER: &str = "<!-- harness bench: figures end -->";
+
+/// The sections, in the order they run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Section {
+    /// Cost per vehicle-step of the rapier fleet against the RK4 floor.
+    Plant,
+    /// Cost of one fmi2DoStep of the controller FMU.
+    Fmu,
+    /// harness simulate against fmpy's simulate_fmu.
+    Fmpy,
+}
+
+impl Section {
+    /// Every section.
+    pub const ALL: [Section; 3] = [Section::Plant, Section::Fmu, Section::Fmpy];
+}
+
+/// Arguments of `harness bench`.
+#[derive(Debug, Default, clap::Args)]
+pub struct BenchArgs {
+    /// Samples per figure (median, min and max over them) [default: 5; 1 with --quick].
+    #[arg(long, value_name = "N")]
+    pub repeat: Option<usize>,
+    /// A smoke run: tiny sizes, one sample. Its figures mean little.
+    #[arg(long)]
+    pub quick: bool,
+    /// Also write the figures and the machine as Markdown into FILE.
+    #[arg(long, value_name = "FILE")]
+    pub markdown: Option<PathBuf>,
+    /// Run only this section (repeatable) [default: all].
+    #[arg(long = "section", value_enum, value_name = "NAME")]
+    pub sections: Vec<Section>,
+    /// The controller FMU (15 neighbour slots or more)
+    /// [default: <target dir>/fmu/FormationController.fmu].
+    #[arg(long, value_name = "FMU")]
+    pub fmu: Option<PathBuf>,
+    /// The Feedthrough test FMU [default: <target dir>/fmu/Feedthrough.fmu].
+    #[arg(long, value_name = "FMU")]
+    pub feedthrough: Option<PathBuf>,
+    /// The Python that has fmpy [default: $FMPY_PYTHON, else .venv/bin/python of the
+    /// current directory or a parent].
+    #[arg(long, value_name = "PYTHON")]
+    pub python: Option<PathBuf>,
+}
+
+/// How much each section does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sizes {
+    /// Samples per figure.
+    pub repeat: usize,
+    /// Physics steps per plant sample.
+    pub plant_steps: usize,
+    /// Control periods per FMU sample.
+    pub fmu_steps: usize,
+    /// Communication steps of the simulate-against-fmpy runs.
+    pub simulate_steps: usize,
+}
+
+impl Sizes {
+    /// The full run.
+    pub const FULL: Sizes = Sizes {
+        repeat: 5,
+        plant_steps: 20_000,
+        fmu_steps: 20_000,
+        simulate_steps: 100_000,
+    };
+    /// The smoke run.
+    pub const QUICK: Sizes = Sizes {
+        repeat: 1,
+        plant_steps: 200,
+        fmu_steps: 100,
+        simulate_steps: 1_000,
+    };
+
+    fn from_args(args: &BenchArgs) -> Result<Sizes, String> {
+        let mut sizes = if args.quick {
+            Sizes::QUICK
+        } else {
+            Sizes::FULL
+        };
+        if let Some(n) = args.repeat {
+            if n == 0 {
+                return Err("--repeat must be at least 1".into());
+            }
+            sizes.repeat = n;
+        }
+        Ok(sizes)
+    }
+}
+
+/// `$CARGO_TARGET_DIR` when set, else `target`: where the pack binaries put `fmu/`.
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .filter(|d| !d.is_empty())
+        .map_or_else(|| PathBuf::from("target"), PathBuf::from)
+}
+
+/// An FMU the sections need: it must exist, or the message says how to make it.
+fn require_fmu(given: Option<&Path>, default_name: &str, how: &str) -> Result<PathBuf, String> {
+    let path = given.map_or_else(
+        || target_dir().join("fmu").join(default_name),
+        Path::to_path_buf,
+    );
+    if path.is_file() {
+        Ok(path)
+    } else if given.is_some() {
+        Err(format!("{}: no such FMU", path.display()))
+    } else {
+        Err(format!(
+            "{} is missing: make it with `{how}` (or pass its path)",
+            path.display()
+        ))
+    }
+}
+
+/// Everything a bench run found: the machine and one table per section.
+#[derive(Clone, Debug)]
+pub struct BenchReport {
+    pub machine: Machine,
+    pub command: String,
+    pub tables: Vec<Table>,
+}
+
+impl BenchReport {
+    /// The Markdown of the figures: the machine, the command, one subsection per table.
+    pub fn to_markdown(&self) -> String {
+        let m = &self.machine;
+        let mut out = format!(
+            "Measured {} on {} ({} logical CPUs), {}, {}, with `{}`.\n\n",
+            m.date, m.cpu, m.cores, m.os, m.rustc, self.command
+        );
+        for t in &self.tables {
+            out.push_str(&t.to_markdown());
+        }
+        out
+    }
+}
+
+/// Put `figures` into the Markdown file `path`: between the markers when it has them,
+/// otherwise as the whole file (with the markers, for the next time).
+pub fn write_markdown(path: &Path, figures: &str) -> Result<(), String> {
+    let block = format!("{BEGIN_MARKER}\n{figures}{END_MARKER}\n");
+    let text = match std::fs::read_to_string(path) {
+        Ok(old) => match (old.find(BEGIN_MARKER), old.find(END_MARKER)) {
+            (Some(b), Some(e)) if b < e => {
+                let after = &old[e + END_MARKER.len()..];
+                format!(
+                    "{}{block}{}",
+                    &old[..b],
+                    after.strip_prefix('\n').unwrap_or(after)
+                )
+            }
+            _ => format!("# Benchmarks\n\n{block}"),
+        },
+        Err(_) => format!("# Benchmarks\n\n{block}"),
+    };
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Run `harness bench`: print each section's table as it finishes; fail when a section
+/// failed (then no Markdown is written).
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let sizes = Sizes::from_args(args).map_err(anyhow::Error::msg)?;
+    let sections: Vec<Section> = if args.sections.is_empty() {
+        Section::ALL.to_vec()
+    } else {
+        Section::ALL
+            .into_iter()
+            .filter(|s| args.sections.contains(s))
+            .collect()
+    };
+    let needs = |s: Section| sections.contains(&s);
+    let controller = if needs(Section::Fmu) || needs(Section::Fmpy) {
+        Some(
+            require_fmu(
+                args.fmu.as_deref(),
+                "FormationController.fmu",
+                "cargo run --release -p controller_fmu --bin pack",
+            )
+            .map_err(anyhow::Error::msg)?,
+        )
+    } else {
+        None
+    };
+    let feedthrough = if needs(Section::Fmpy) {
+        Some(
+            require_fmu(
+                args.feedthrough.as_deref(),
+                "Feedthrough.fmu",
+                "cargo run --release -p feedthrough_fmu --bin pack_feedthrough",
+            )
+            .map_err(anyhow::Error::msg)?,
+        )
+    } else {
+        None
+    };
+    let machine = Machine::detect();
+    println!(
+        "harness bench{}: {} ({} logical CPUs), {}, {}, {}",
+        if args.quick { " --quick" } else { "" },
+        machine.cpu,
+        machine.cores,
+        machine.os,
+        machine.rustc,
+        machine.date
+    );
+    println!(
+        "figures: median [min, max] over {} sample(s)\n",
+        sizes.repeat
+    );
+    let mut tables = Vec::new();
+    let mut failures = Vec::new();
+    for section in sections {
+        let result = match section {
+            Section::Plant => plant::section(&sizes),
+            Section::Fmu => fmu_step::section(controller.as_deref().expect("checked"), &sizes),
+            Section::Fmpy => {
+                let python = fmpy::find_python(args.python.as_deref());
+                fmpy::section(
+                    controller.as_deref().expect("checked"),
+                    feedthrough.as_deref().expect("checked"),
+                    python.as_deref(),
+                    &sizes,
+                )
+            }
+        };
+        match result {
+            Ok(table) => {
+                println!("{}", table.to_text());
+                tables.push(table);
+            }
+            Err(e) => {
+                println!("== {section:?}: FAILED\n  {e}\n");
+                failures.push(format!("{section:?}: {e}"));
+            }
+        }
+        let _ = std::io::stdout().flush();
+    }
+    if !failures.is_empty() {
+        anyhow::bail!(
+            "{} section(s) failed{}:\n{}",
+            failures.len(),
+            if args.markdown.is_some() {
+                ", no Markdown written"
+            } else {
+                ""
+            },
+            failures.join("\n")
+        );
+    }
+    if let Some(path) = &args.markdown {
+        let report = BenchReport {
+            machine,
+            command: command_line(args),
+            tables,
+        };
+        write_markdown(path, &report.to_markdown()).map_err(anyhow::Error::msg)?;
+        println!("figures written to {}", path.display());
+    }
+    Ok(())
+}
+
+/// The command that reproduces these figures (paths as given).
+fn command_line(args: &BenchArgs) -> String {
+    let mut parts = vec!["cargo run --release -p harness -- bench".to_owned()];
+    if args.quick {
+        parts.push("--quick".into());
+    }
+    if let Some(n) = args.repeat {
+        parts.push(format!("--repeat {n}"));
+    }
+    for s in &args.sections {
+        parts.push(format!(
+            "--section {}",
+            s.to_possible_value()
+                .map_or(String::new(), |v| v.get_name().to_owned())
+        ));
+    }
+    if let Some(p) = &args.markdown {
+        parts.push(format!("--markdown {}", p.display()));
+    }
+    parts.join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn markdown_replaces_only_between_markers() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("B.md");
+        write_markdown(&path, "first\n").unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text,
+            format!("# Benchmarks\n\n{BEGIN_MARKER}\nfirst\n{END_MARKER}\n")
+        );
+        let edited =
+            format!("# Mine\nintro\n{BEGIN_MARKER}\nold\n{END_MARKER}\n## Analysis\nkept\n");
+        std::fs::write(&path, edited).unwrap();
+        write_markdown(&path, "new\n").unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            format!("# Mine\nintro\n{BEGIN_MARKER}\nnew\n{END_MARKER}\n## Analysis\nkept\n")
+        );
+    }
+}
