@@ -100,7 +100,60 @@ struct Vehicle {
     handle: RigidBodyHandle,
     actuators: Actuators,
     command: ActuatorCommand,
-    last_good: VehicleState,
+    /// The body's motion after the last step that passed the checks; turned into a
+    /// [`VehicleState`] only when a fault needs it (the conversion costs more than the checks).
+    last_good: Motion,
+}
+
+/// A rigid body's motion as rapier holds it: inertial position, velocity, attitude and
+/// angular velocity.
+#[derive(Debug, Clone, Copy)]
+struct Motion {
+    position: DVec3,
+    velocity: DVec3,
+    attitude: DQuat,
+    angvel: DVec3,
+}
+
+impl Motion {
+    fn of(rb: &RigidBody) -> Motion {
+        Motion {
+            position: rb.translation(),
+            velocity: rb.linvel(),
+            attitude: *rb.rotation(),
+            angvel: rb.angvel(),
+        }
+    }
+
+    fn state(&self) -> VehicleState {
+        VehicleState::from_motion(self.position, self.velocity, self.attitude, self.angvel)
+    }
+
+    /// Why this motion is not believable, if it is not.
+    fn runaway(&self, limits: &RunawayLimits) -> Option<String> {
+        let finite = self.position.is_finite()
+            && self.velocity.is_finite()
+            && self.attitude.is_finite()
+            && self.angvel.is_finite();
+        if !finite {
+            return Some("state became non-finite (NaN or infinite)".to_string());
+        }
+        let speed = self.velocity.length();
+        if speed > limits.max_speed {
+            return Some(format!(
+                "speed {speed:.3} m/s exceeds the runaway limit {} m/s",
+                limits.max_speed
+            ));
+        }
+        let rate = (self.attitude.inverse() * self.angvel).length();
+        if rate > limits.max_rate {
+            return Some(format!(
+                "angular rate {rate:.3} rad/s exceeds the runaway limit {} rad/s",
+                limits.max_rate
+            ));
+        }
+        None
+    }
 }
 
 /// N submarines in one rapier world, addressed by index.
@@ -207,53 +260,36 @@ impl Fleet {
             None => self.world.step(),
         }
         self.steps += 1;
-        let quarantined: Vec<RigidBodyHandle> = self.world.quarantine().bodies().to_vec();
-        for k in 0..self.vehicles.len() {
-            let state = self.state(k);
-            let handle = self.vehicles[k].handle;
-            let problem = if quarantined.contains(&handle) {
+        let quarantined = self.world.quarantine().bodies();
+        let mut problem = None;
+        for (k, v) in self.vehicles.iter_mut().enumerate() {
+            let motion = Motion::of(&self.world.bodies[v.handle]);
+            let why = if quarantined.contains(&v.handle) {
                 Some("rapier quarantined the body: its state became non-finite".to_string())
             } else {
-                self.runaway(&state)
+                motion.runaway(&self.limits)
             };
-            if let Some(message) = problem {
-                return Err(self.record_fault(k, time, message));
+            if let Some(message) = why {
+                problem = Some((k, message));
+                break;
             }
-            self.vehicles[k].last_good = state;
+            v.last_good = motion;
         }
-        Ok(())
+        match problem {
+            Some((k, message)) => Err(self.record_fault(k, time, message)),
+            None => Ok(()),
+        }
     }
 
     fn record_fault(&mut self, vehicle: usize, time: f64, message: String) -> PlantFault {
         let fault = PlantFault {
             vehicle,
             time,
-            last_good: self.vehicles[vehicle].last_good,
+            last_good: self.vehicles[vehicle].last_good.state(),
             message,
         };
         self.fault = Some(fault.clone());
         fault
-    }
-
-    fn runaway(&self, s: &VehicleState) -> Option<String> {
-        if !s.is_finite() {
-            return Some("state became non-finite (NaN or infinite)".to_string());
-        }
-        let speed = DVec3::from_array(s.velocity).length();
-        if speed > self.limits.max_speed {
-            return Some(format!(
-                "speed {speed:.3} m/s exceeds the runaway limit {} m/s",
-                self.limits.max_speed
-            ));
-        }
-        let rate = DVec3::from_array(s.body_rates).length();
-        if rate > self.limits.max_rate {
-            return Some(format!(
-                "angular rate {rate:.3} rad/s exceeds the runaway limit {} rad/s",
-                self.limits.max_rate
-            ));
-        }
-        None
     }
 
     /// Computes vehicle `k`'s wrench at the predicted mid-step state and hands it to rapier.

@@ -1,9 +1,9 @@
 //! Building a [`Fleet`]: vehicles, their initial states, the tank.
 
-use super::{Fleet, RunawayLimits, Vehicle};
+use super::{Fleet, Motion, RunawayLimits, Vehicle};
 use crate::actuators::Actuators;
 use crate::forces::ActuatorPositions;
-use crate::state::{attitude_from_euler, VehicleState};
+use crate::state::attitude_from_euler;
 use crate::submarine::{ActuatorCommand, DEFAULT_PHYSICS_DT};
 use crate::tank::{Tank, TankSpec};
 use crate::vehicle::VehicleParams;
@@ -165,18 +165,17 @@ impl FleetBuilder {
             if let Some(t) = &mut tank {
                 t.add_vehicle(&mut world, handle, &params, k);
             }
-            let state = VehicleState::from_motion(
-                position,
-                attitude * velocity_body,
-                attitude,
-                attitude * rates_body,
-            );
             vehicles.push(Vehicle {
                 params,
                 handle,
                 actuators: Actuators::new(ActuatorPositions::default()),
                 command: ActuatorCommand::default(),
-                last_good: state,
+                last_good: Motion {
+                    position,
+                    velocity: attitude * velocity_body,
+                    attitude,
+                    angvel: attitude * rates_body,
+                },
             });
         }
         Ok(Fleet {
