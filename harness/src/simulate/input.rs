@@ -160,12 +160,10 @@ impl Input {
     }
 
     /// fmpy's `Input.nextEvent`: the first event after `time` that is not close to it.
+    /// fmpy scans the events from the start at every step; the events are sorted, so a
+    /// binary search finds the first one after `time` and only the close ones are skipped.
     pub fn next_event(&self, time: f64) -> f64 {
-        self.events
-            .iter()
-            .copied()
-            .find(|&t| t > time && !isclose(t, time))
-            .unwrap_or(f64::INFINITY)
+        next_event_in(&self.events, time)
     }
 
     /// fmpy's `Input.apply(time, after_event=...)`: continuous groups first, then the others.
@@ -234,6 +232,16 @@ fn convert(column: &[f64], ty: VariableType, name: &str, time: &[f64]) -> Result
             })
             .collect(),
     }
+}
+
+/// The first of the sorted `events` after `time` and not close to it (infinity if none).
+fn next_event_in(events: &[f64], time: f64) -> f64 {
+    let after = events.partition_point(|&t| t <= time);
+    events[after..]
+        .iter()
+        .copied()
+        .find(|&t| !isclose(t, time))
+        .unwrap_or(f64::INFINITY)
 }
 
 /// fmpy's `Input.findEvents`: repeated times, and the times where the column of any
@@ -320,6 +328,46 @@ mod tests {
         );
         assert_eq!(locate(&T, 0.0, true, true), Pick::Row(0));
         assert_eq!(locate(&[3.0], 7.0, true, true), Pick::Row(0));
+    }
+
+    #[test]
+    fn next_event_is_fmpys_scan() {
+        // fmpy: for t in t_events: if t > time and not isclose(t, time): return t
+        let scan = |events: &[f64], time: f64| {
+            events
+                .iter()
+                .copied()
+                .find(|&t| t > time && !isclose(t, time))
+                .unwrap_or(f64::INFINITY)
+        };
+        let events = [
+            0.0,
+            0.5,
+            1.0,
+            1.0 + 1e-10,
+            1.0 + 2e-9,
+            2.0,
+            1e6,
+            f64::INFINITY,
+        ];
+        for time in [
+            -1.0,
+            0.0,
+            0.25,
+            0.5,
+            0.5 - 1e-12,
+            1.0,
+            1.0 + 1e-10,
+            1.0 + 3e-9,
+            1.5,
+            2.0,
+            3.0,
+            1e6,
+            2e6,
+        ] {
+            assert_eq!(next_event_in(&events, time), scan(&events, time), "{time}");
+        }
+        assert_eq!(next_event_in(&[f64::INFINITY], 5.0), f64::INFINITY);
     }
 
     #[test]
