@@ -1,5 +1,8 @@
 //! `harness`: the command line. Only the clap definition and the dispatch live here; each
 //! subcommand is a module of the library.
+//!
+//! Exit status: 0 success, 1 an error (named on stderr), 2 a command line mistake, 3 an FMU
+//! crashed the process ([`harness::crash`]).
 
 use std::process::ExitCode;
 
@@ -18,15 +21,19 @@ enum Command {
     Info(harness::info::InfoArgs),
     /// Simulate one co-simulation FMU the way fmpy's simulate_fmu does and write CSV.
     Simulate(harness::simulate::SimulateArgs),
+    /// Fly a closed-loop scenario (default: five submarines, observer-based parallel formation).
+    Run(harness::run::cli::RunArgs),
     /// Measure how fast the plant, the FMU and the master run, and write BENCHMARKS.md figures.
     Bench(harness::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
+    harness::crash::install();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
+        Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
         Command::Bench(args) => harness::bench::run(args),
     };
     match result {

@@ -132,10 +132,11 @@ impl<'a, 'input> Parser<'a, 'input> {
                 variables[i].derivative = Some(self.index(node, index, variables.len())?);
             }
         }
+        super::aliases::check(&variables)?;
 
         let structure = child("ModelStructure")
             .ok_or_else(|| self.err(root, "there is no <ModelStructure> element"))?;
-        let unknowns = |name: &str| -> Result<Vec<usize>, String> {
+        let unknowns = |name: &str| -> Result<Vec<(Node, usize)>, String> {
             let Some(list) = structure.children().find(|n| n.has_tag_name(name)) else {
                 return Ok(Vec::new());
             };
@@ -145,13 +146,51 @@ impl<'a, 'input> Parser<'a, 'input> {
                     let index = self
                         .unsigned(n, "index")?
                         .ok_or_else(|| self.err(n, "the attribute index is missing"))?;
-                    self.index(n, index, variables.len())
+                    let index = self.index(n, index, variables.len())?;
+                    self.dependencies(n, variables.len())?;
+                    Ok((n, index))
                 })
-                .collect()
+                .collect::<Result<Vec<_>, String>>()
         };
         let outputs = unknowns("Outputs")?;
+        for (node, index) in &outputs {
+            let v = &variables[*index];
+            if v.causality != Causality::Output {
+                return Err(self.err(
+                    *node,
+                    format!(
+                        "Outputs lists index {} (variable {:?} on line {}), which is not an output (causality=\"{}\")",
+                        index + 1,
+                        v.name,
+                        v.line,
+                        v.causality
+                    ),
+                ));
+            }
+        }
         let derivatives = unknowns("Derivatives")?;
+        for (node, index) in &derivatives {
+            let v = &variables[*index];
+            if v.derivative.is_none() {
+                return Err(self.err(
+                    *node,
+                    format!(
+                        "Derivatives lists index {} (variable {:?} on line {}), which has no derivative attribute",
+                        index + 1,
+                        v.name,
+                        v.line
+                    ),
+                ));
+            }
+        }
         let initial_unknowns = unknowns("InitialUnknowns")?;
+        let indices =
+            |list: Vec<(Node, usize)>| -> Vec<usize> { list.into_iter().map(|(_, i)| i).collect() };
+        let (outputs, derivatives, initial_unknowns) = (
+            indices(outputs),
+            indices(derivatives),
+            indices(initial_unknowns),
+        );
 
         Ok(ModelDescription {
             fmi_version: fmi_version.to_owned(),
@@ -175,6 +214,24 @@ impl<'a, 'input> Parser<'a, 'input> {
             initial_unknowns,
             by_name,
         })
+    }
+
+    /// Check the `dependencies` of an Unknown: 1-based indices of existing ScalarVariables.
+    fn dependencies(&self, node: Node, count: usize) -> Result<(), String> {
+        let Some(text) = node.attribute("dependencies") else {
+            return Ok(());
+        };
+        for token in text.split_whitespace() {
+            let index = token.parse::<u32>().map_err(|_| {
+                self.err(
+                    node,
+                    format!("dependencies {text:?}: {token:?} is not an unsigned integer"),
+                )
+            })?;
+            self.index(node, index, count)
+                .map_err(|e| format!("{e} (in dependencies {text:?})"))?;
+        }
+        Ok(())
     }
 
     /// A 1-based index of a ScalarVariable as a 0-based one.

@@ -1,0 +1,168 @@
+//! Closed-loop scenarios: the TOML format of `models/scenarios/*.toml`, its checks, and the
+//! resolved [`Scenario`] that `harness run` flies.
+//!
+//! A scenario names the plant (`"submarine"` or `"particle"`), the vehicles and how they
+//! start (an explicit list, or random in a box from a seed), the controller (backend, FMU,
+//! parameters by FMU variable name with per-vehicle overrides, latency), the rates, the
+//! motion-capture model, virtual vehicles and the duration. `models/scenarios/default.toml`
+//! is a commented example of every section.
+//!
+//! Every mistake (an unknown key, a wrong type, a negative count, a rate that does not divide
+//! the physics rate, ...) is a [`ScenarioError`] naming the file, the line and the key.
+
+mod check;
+mod file;
+pub mod params;
+mod source;
+mod virtual_path;
+
+use std::path::{Path, PathBuf};
+
+pub use file::{Backend, PlantKind};
+pub use params::{ParamType, ParamValue};
+pub use source::{ScenarioError, SourceMap};
+pub use virtual_path::{VirtualSpec, VirtualState};
+
+/// The default controller FMU, relative to the cargo target directory.
+pub const DEFAULT_FMU: &str = "fmu/FormationController.fmu";
+
+/// A checked scenario, ready to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    /// The file it was read from.
+    pub source: PathBuf,
+    pub plant: PlantConfig,
+    /// Simulated time, s (a whole number of physics steps).
+    pub duration: f64,
+    pub seed: u64,
+    /// One initial condition per controlled vehicle.
+    pub initial: Vec<InitialCondition>,
+    pub controller: ControllerConfig,
+    pub rates: Rates,
+    /// The motion-capture model (submarine plant); `None`: ideal measurements.
+    pub mocap: Option<MocapSettings>,
+    /// Scripted vehicles, seen by the others as neighbours after the controlled ones.
+    pub virtual_vehicles: Vec<VirtualSpec>,
+}
+
+/// Which plant flies the vehicles.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlantConfig {
+    /// The particle models of chapter 2 at constant `speed`, m/s.
+    Particle { order: ParticleOrder, speed: f64 },
+    /// The rapier3d submarine of chapter 4 with parameters from `vehicle`.
+    Submarine { vehicle: PathBuf, tank: bool },
+}
+
+/// Steering order of the particle model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParticleOrder {
+    /// (2.1): the controller's `turn_rate_cmd` is the turn rate.
+    First,
+    /// (2.5): the controller's `steer_cmd` is the turn acceleration.
+    Second,
+}
+
+/// Where one vehicle starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitialCondition {
+    pub x: f64,
+    pub y: f64,
+    /// Course (and yaw: no initial sideslip), rad.
+    pub course: f64,
+    /// Turn rate, rad/s.
+    pub turn_rate: f64,
+    /// Depth, m; `None`: the vehicle's `depth_setpoint`.
+    pub depth: Option<f64>,
+    /// Forward speed, m/s (submarine); `None`: 0.
+    pub speed: Option<f64>,
+}
+
+/// The controller side of a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerConfig {
+    pub backend: Backend,
+    /// The controller FMU (used by the `fmu` backend).
+    pub fmu: PathBuf,
+    /// Extra command delay in whole control periods.
+    pub latency: u32,
+    /// Per vehicle: the parameter assignments, in the order they apply (scenario-wide, then
+    /// the overrides). Parameters not named keep the controller's defaults (the FMU's start
+    /// values, which equal [`controller_fmu::control::Params::default`]).
+    pub parameters: Vec<Vec<(String, ParamValue)>>,
+}
+
+/// The rates of the loop, Hz. The physics rate is the base clock of the integer tick counter;
+/// every other rate divides it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rates {
+    pub physics_hz: u32,
+    pub autopilot_hz: u32,
+    pub control_hz: u32,
+    pub mocap_hz: u32,
+    pub log_hz: u32,
+}
+
+impl Rates {
+    /// Base ticks per period of `rate_hz` (exact: every rate divides the physics rate).
+    pub fn ticks(&self, rate_hz: u32) -> u64 {
+        u64::from(self.physics_hz / rate_hz)
+    }
+    /// The time of base tick `tick`, s: one multiplication, never an accumulated sum.
+    pub fn time(&self, tick: u64) -> f64 {
+        tick as f64 / f64::from(self.physics_hz)
+    }
+}
+
+/// The motion-capture model: noise, tracking loss, and derived (differenced) velocities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MocapSettings {
+    pub position_noise_std: f64,
+    pub attitude_noise_std: f64,
+    pub dropout_probability: f64,
+    pub dropout_mean_duration: f64,
+    pub derived: bool,
+}
+
+impl Scenario {
+    /// Read and check the scenario in `path`.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: path.to_path_buf(),
+            line: None,
+            column: None,
+            key: None,
+            message: format!("cannot read the scenario: {e}"),
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Check the scenario text `text`, read from `origin` (named in errors).
+    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
+        let map = SourceMap::parse(origin, text)?;
+        let raw: file::ScenarioFile =
+            toml::from_str(text).map_err(|e| map.deserialize_error(&e))?;
+        check::resolve(raw, &map)
+    }
+
+    /// Number of controlled vehicles.
+    pub fn vehicles(&self) -> usize {
+        self.initial.len()
+    }
+
+    /// Total number of base ticks in the run.
+    pub fn total_ticks(&self) -> u64 {
+        (self.duration * f64::from(self.rates.physics_hz)).round() as u64
+    }
+}
+
+/// The default FMU path: `$CARGO_TARGET_DIR/fmu/FormationController.fmu` when that variable
+/// is set, else `target/fmu/FormationController.fmu`.
+pub fn default_fmu_path() -> PathBuf {
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("target"));
+    target.join(DEFAULT_FMU)
+}
