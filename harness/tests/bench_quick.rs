@@ -41,7 +41,10 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
         "# Ours\n<!-- harness bench: figures begin -->\nold\n<!-- harness bench: figures end -->\n## Kept\n",
     )
     .unwrap();
+    // From the project root, where the scenario and the vehicle file it names are.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .current_dir(&root)
         .args(["bench", "--quick", "--fmu"])
         .arg(&controller)
         .arg("--feedthrough")
@@ -57,6 +60,8 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
         String::from_utf8_lossy(&output.stderr)
     );
     let titles = [
+        "== Closed loop: five submarines",
+        "== Scaling: wall time per simulated second",
         "== Plant: cost per vehicle per physics step",
         "== FMU: one fmi2DoStep of the controller",
         "== Master against fmpy",
@@ -64,11 +69,29 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
     for title in titles {
         assert!(stdout.contains(title), "{title:?} missing from:\n{stdout}");
     }
-    // Every row of the plant and FMU tables is there (6 each).
-    let rows = |start: &str| stdout.lines().filter(|l| l.starts_with(start)).count();
-    assert_eq!(rows("rapier Fleet"), 5, "{stdout}");
-    assert_eq!(rows("RK4 floor"), 1, "{stdout}");
-    assert_eq!(rows("4           ") + rows("15          "), 6, "{stdout}");
+    // Every row of every table is there: rows start with these words, per section.
+    let section = |title: &str| -> Vec<&str> {
+        let start = stdout.find(title).expect("the title was found");
+        let rest = &stdout[start + title.len()..];
+        let end = rest.find("\n== ").unwrap_or(rest.len());
+        rest[..end].lines().collect()
+    };
+    let rows = |title: &str, first: &[&str]| {
+        section(title)
+            .iter()
+            .filter(|l| first.contains(&l.split_whitespace().next().unwrap_or("")))
+            .count()
+    };
+    assert_eq!(rows(titles[0], &["FMU", "native"]), 2, "{stdout}");
+    assert_eq!(rows(titles[1], &["2", "4"]), 2, "{stdout}");
+    assert!(stdout.contains("fitted growth"), "{stdout}");
+    assert_eq!(rows(titles[2], &["rapier"]), 5, "{stdout}");
+    let floor_rows = section(titles[2])
+        .iter()
+        .filter(|l| l.starts_with("RK4 floor, same force model"))
+        .count();
+    assert_eq!(floor_rows, 1, "{stdout}");
+    assert_eq!(rows(titles[3], &["4", "15"]), 6, "{stdout}");
     // fmpy either ran (both FMUs, identical CSVs) or the section says why not.
     let fmpy_ran = stdout.matches("identical CSV").count() == 2;
     assert!(fmpy_ran || stdout.contains("SKIPPED"), "{stdout}");

@@ -1,6 +1,8 @@
 //! `harness bench`: how fast everything runs on this machine, as figures to compare.
 //!
 //! Sections (each figure a median over repeated runs, with min and max):
+//! - [`closed_loop`]: five submarines for 200 s through `harness run`'s engine, FMU and
+//!   native controllers; and the scaling with the group size N;
 //! - [`plant`]: the rapier fleet's cost per vehicle-step against an RK4 floor ([`rk4`]);
 //! - [`fmu_step`]: one `fmi2DoStep` of the controller FMU through the importer;
 //! - [`fmpy`]: `harness simulate` against fmpy's `simulate_fmu`, outputs checked identical.
@@ -9,6 +11,7 @@
 //! FILE (between the markers [`BEGIN_MARKER`] and [`END_MARKER`] when FILE already has them,
 //! so that the text around the figures stays). Timings live here, never in asserting tests.
 
+pub mod closed_loop;
 pub mod fmpy;
 pub mod fmu_step;
 pub mod machine;
@@ -33,6 +36,10 @@ pub const END_MARKER: &str = "<!-- harness bench: figures end -->";
 /// The sections, in the order they run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Section {
+    /// Five submarines, 200 s, FMU and native controllers.
+    ClosedLoop,
+    /// Wall time per simulated second for N = 2 to 64 vehicles.
+    Scaling,
     /// Cost per vehicle-step of the rapier fleet against the RK4 floor.
     Plant,
     /// Cost of one fmi2DoStep of the controller FMU.
@@ -43,7 +50,13 @@ pub enum Section {
 
 impl Section {
     /// Every section.
-    pub const ALL: [Section; 3] = [Section::Plant, Section::Fmu, Section::Fmpy];
+    pub const ALL: [Section; 5] = [
+        Section::ClosedLoop,
+        Section::Scaling,
+        Section::Plant,
+        Section::Fmu,
+        Section::Fmpy,
+    ];
 }
 
 /// Arguments of `harness bench`.
@@ -65,6 +78,14 @@ pub struct BenchArgs {
     /// [default: <target dir>/fmu/FormationController.fmu].
     #[arg(long, value_name = "FMU")]
     pub fmu: Option<PathBuf>,
+    /// The controller FMU for the scaling's largest group, 63 neighbour slots or more
+    /// [default: <target dir>/fmu/FormationController64.fmu, packed with
+    /// `pack --max-vehicles 64` when missing or older than --fmu].
+    #[arg(long = "fmu-64", value_name = "FMU")]
+    pub fmu_64: Option<PathBuf>,
+    /// The closed-loop scenario [default: models/scenarios/fig4_2_parallel_sub.toml].
+    #[arg(long, value_name = "TOML")]
+    pub scenario: Option<PathBuf>,
     /// The Feedthrough test FMU [default: <target dir>/fmu/Feedthrough.fmu].
     #[arg(long, value_name = "FMU")]
     pub feedthrough: Option<PathBuf>,
@@ -85,6 +106,12 @@ pub struct Sizes {
     pub fmu_steps: usize,
     /// Communication steps of the simulate-against-fmpy runs.
     pub simulate_steps: usize,
+    /// Simulated seconds of the five-submarine runs.
+    pub closed_loop_duration: f64,
+    /// Simulated seconds per run of the scaling series.
+    pub scaling_duration: f64,
+    /// The group sizes of the scaling series.
+    pub group_sizes: &'static [usize],
 }
 
 impl Sizes {
@@ -94,6 +121,9 @@ impl Sizes {
         plant_steps: 20_000,
         fmu_steps: 20_000,
         simulate_steps: 100_000,
+        closed_loop_duration: 200.0,
+        scaling_duration: 20.0,
+        group_sizes: &closed_loop::GROUP_SIZES,
     };
     /// The smoke run.
     pub const QUICK: Sizes = Sizes {
@@ -101,6 +131,9 @@ impl Sizes {
         plant_steps: 200,
         fmu_steps: 100,
         simulate_steps: 1_000,
+        closed_loop_duration: 2.0,
+        scaling_duration: 0.5,
+        group_sizes: &[2, 4],
     };
 
     fn from_args(args: &BenchArgs) -> Result<Sizes, String> {
@@ -201,7 +234,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             .collect()
     };
     let needs = |s: Section| sections.contains(&s);
-    let controller = if needs(Section::Fmu) || needs(Section::Fmpy) {
+    let controller = if sections.iter().any(|s| *s != Section::Plant) {
         Some(
             require_fmu(
                 args.fmu.as_deref(),
@@ -225,6 +258,15 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     } else {
         None
     };
+    let scenario = if needs(Section::ClosedLoop) || needs(Section::Scaling) {
+        let path = args
+            .scenario
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(closed_loop::SCENARIO));
+        Some(closed_loop::load_scenario(&path).map_err(anyhow::Error::msg)?)
+    } else {
+        None
+    };
     let machine = Machine::detect();
     println!(
         "harness bench{}: {} ({} logical CPUs), {}, {}, {}",
@@ -243,6 +285,32 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut failures = Vec::new();
     for section in sections {
         let result = match section {
+            Section::ClosedLoop => closed_loop::section(
+                scenario.as_ref().expect("loaded"),
+                controller.as_deref().expect("checked"),
+                &sizes,
+            ),
+            Section::Scaling => {
+                let largest = sizes.group_sizes.iter().copied().max().unwrap_or(1);
+                let default_fmu = controller.as_deref().expect("checked");
+                let large = match &args.fmu_64 {
+                    Some(p) if p.is_file() => Ok(p.clone()),
+                    Some(p) => Err(format!("{}: no such FMU", p.display())),
+                    None if closed_loop::slots_of(default_fmu).unwrap_or(0) + 1 >= largest => {
+                        Ok(default_fmu.to_path_buf())
+                    }
+                    None => closed_loop::large_fmu(
+                        default_fmu,
+                        &target_dir()
+                            .join("fmu")
+                            .join(format!("FormationController{largest}.fmu")),
+                        largest,
+                    ),
+                };
+                large.and_then(|fmu| {
+                    closed_loop::scaling_section(scenario.as_ref().expect("loaded"), &fmu, &sizes)
+                })
+            }
             Section::Plant => plant::section(&sizes),
             Section::Fmu => fmu_step::section(controller.as_deref().expect("checked"), &sizes),
             Section::Fmpy => {
