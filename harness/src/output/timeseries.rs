@@ -17,6 +17,7 @@
 //!   last): `nbr{j}_vehicle`, the estimates `nbr{j}_est_x`, `_est_y`, `_est_s`, `_est_v`,
 //!   `_est_rel_course` and the truth in B_k `nbr{j}_x`, `_y`, `_s`, `_v`, `_rel_course`.
 
+use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -33,7 +34,8 @@ pub struct TimeseriesWriter {
 fn cell(out: &mut String, value: Option<f64>) {
     out.push(',');
     if let Some(v) = value {
-        out.push_str(&format!("{v:?}"));
+        // Formatted in place: a `format!` per cell allocated a String per number.
+        let _ = write!(out, "{v:?}");
     }
 }
 
@@ -84,11 +86,7 @@ impl TimeseriesWriter {
         let mut line = String::with_capacity(256 + 128 * self.neighbour_slots);
         for (k, row) in sample.rows.iter().enumerate() {
             line.clear();
-            line.push_str(&format!(
-                "{:?},{k},{}",
-                sample.time,
-                u8::from(row.is_virtual)
-            ));
+            let _ = write!(line, "{:?},{k},{}", sample.time, u8::from(row.is_virtual));
             let t = &row.truth;
             for v in [
                 t.x,
@@ -138,7 +136,7 @@ impl TimeseriesWriter {
             for j in 0..self.neighbour_slots {
                 match row.neighbours.get(j) {
                     Some(n) => {
-                        line.push_str(&format!(",{}", n.vehicle));
+                        let _ = write!(line, ",{}", n.vehicle);
                         let rel = |r: Option<&Relative>| -> [Option<f64>; 5] {
                             match r {
                                 Some(r) => [
