@@ -29,6 +29,9 @@ pub struct SubmarinePlant {
     /// plant reports the Euler yaw rate, which differs from the course rate while the
     /// sideslip changes). Zero before the first step.
     course_rate: Vec<f64>,
+    /// Per boat: the course after the last physics step (only `step` moves the fleet), the
+    /// left end of the next difference.
+    course: Vec<f64>,
     dt: f64,
 }
 
@@ -65,6 +68,7 @@ impl SubmarinePlant {
                 ))
             })?;
         let n = scenario.vehicles();
+        let course = fleet.states().iter().map(|s| s.course).collect();
         let mocap = scenario.mocap.map(|m| {
             MotionCapture::new(
                 MocapConfig {
@@ -91,6 +95,7 @@ impl SubmarinePlant {
             held: vec![ControlCommand::default(); n],
             rudder: vec![0.0; n],
             course_rate: vec![0.0; n],
+            course,
             dt: 1.0 / f64::from(scenario.rates.physics_hz),
         })
     }
@@ -175,12 +180,11 @@ impl Plant for SubmarinePlant {
     }
 
     fn step(&mut self) -> Result<(), String> {
-        let before: Vec<f64> = (0..self.vehicles())
-            .map(|k| self.fleet.state(k).course)
-            .collect();
         self.fleet.step().map_err(|f| f.to_string())?;
-        for (k, course) in before.into_iter().enumerate() {
-            self.course_rate[k] = wrap_angle(self.fleet.state(k).course - course) / self.dt;
+        for k in 0..self.fleet.len() {
+            let course = self.fleet.state(k).course;
+            self.course_rate[k] = wrap_angle(course - self.course[k]) / self.dt;
+            self.course[k] = course;
         }
         Ok(())
     }
