@@ -16,7 +16,7 @@ use std::time::Instant;
 use crate::run::setup::{run_scenario, RunOptions};
 use crate::scenario::{Backend, InitialCondition, ParamValue, Scenario};
 
-use super::stats::{fit_power_law, samples, seconds_since, significant, Spread};
+use super::stats::{fit_power_law, seconds_since, significant, Spread};
 use super::table::Table;
 use super::Sizes;
 
@@ -59,20 +59,40 @@ fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> Result<(f64, f64), 
     Ok((report.summary.wall_time_s, whole))
 }
 
-/// Loop and whole-run seconds of `repeat` runs (after a warm-up run).
-fn measure(
+/// Loop and whole-run seconds of one backend's runs.
+struct Timings {
+    loops: Vec<f64>,
+    whole: Vec<f64>,
+}
+
+/// `repeat` runs with the FMU and `repeat` natively, alternating (after one warm-up run of
+/// each), so that a change of the machine's load hits both alike.
+fn measure_both(
     scenario: &Scenario,
-    backend: Backend,
     fmu: &Path,
     repeat: usize,
-) -> Result<(Spread, Spread), String> {
-    let mut whole = Vec::new();
-    let loops = samples(repeat, || {
-        let (l, w) = fly(scenario, backend, fmu)?;
-        whole.push(w);
-        Ok::<f64, String>(l)
-    })?;
-    Ok((Spread::of(&loops), Spread::of(&whole[1..])))
+) -> Result<(Timings, Timings), String> {
+    let mut fmu_runs = Timings {
+        loops: Vec::new(),
+        whole: Vec::new(),
+    };
+    let mut native_runs = Timings {
+        loops: Vec::new(),
+        whole: Vec::new(),
+    };
+    fly(scenario, Backend::Fmu, fmu)?;
+    fly(scenario, Backend::Native, fmu)?;
+    for _ in 0..repeat.max(1) {
+        for (backend, runs) in [
+            (Backend::Fmu, &mut fmu_runs),
+            (Backend::Native, &mut native_runs),
+        ] {
+            let (l, w) = fly(scenario, backend, fmu)?;
+            runs.loops.push(l);
+            runs.whole.push(w);
+        }
+    }
+    Ok((fmu_runs, native_runs))
 }
 
 /// The five-submarine section.
@@ -90,8 +110,9 @@ pub fn section(base: &Scenario, fmu: &Path, sizes: &Sizes) -> Result<Table, Stri
         ],
     );
     let mut medians = Vec::new();
-    for (backend, label) in [(Backend::Fmu, "FMU"), (Backend::Native, "native")] {
-        let (loop_s, whole) = measure(&scenario, backend, fmu, sizes.repeat)?;
+    let (fmu_runs, native_runs) = measure_both(&scenario, fmu, sizes.repeat)?;
+    for (runs, label) in [(fmu_runs, "FMU"), (native_runs, "native")] {
+        let (loop_s, whole) = (Spread::of(&runs.loops), Spread::of(&runs.whole));
         medians.push(loop_s.median);
         table.row(vec![
             label.to_owned(),
@@ -116,7 +137,7 @@ pub fn section(base: &Scenario, fmu: &Path, sizes: &Sizes) -> Result<Table, Stri
         100.0 * (medians[0] / medians[1] - 1.0),
         medians[0] / medians[1]
     ));
-    table.note("loop: the scheduler as `harness run` times it, timeseries.csv included; whole run: also loading and instantiating the FMU and drawing the plots");
+    table.note("runs alternate between FMU and native; loop: the scheduler as `harness run` times it, timeseries.csv included; whole run: also loading and instantiating the FMU and drawing the plots");
     Ok(table)
 }
 
@@ -225,8 +246,8 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Resu
     let mut native_points = Vec::new();
     for &n in sizes.group_sizes {
         let scenario = group_of(base, n, duration);
-        let (fmu_loop, _) = measure(&scenario, Backend::Fmu, large_fmu, sizes.repeat)?;
-        let (native_loop, _) = measure(&scenario, Backend::Native, large_fmu, sizes.repeat)?;
+        let (fmu_runs, native_runs) = measure_both(&scenario, large_fmu, sizes.repeat)?;
+        let (fmu_loop, native_loop) = (Spread::of(&fmu_runs.loops), Spread::of(&native_runs.loops));
         let per_s = |s: Spread| s.scaled(1e3 / duration);
         fmu_points.push((n as f64, fmu_loop.median / duration));
         native_points.push((n as f64, native_loop.median / duration));
@@ -250,7 +271,7 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Resu
         exponent(&native_points, 8.0),
     ));
     table.note(format!(
-        "{duration} s simulated per run at the default rates; fig4_2_parallel_sub's parameters with the observer (3.9) on (exact discretisation); vehicles on a 3 m grid; FMU {} for every N; target: N = 64 at least 50x real time",
+        "{duration} s simulated per run at the default rates, FMU and native runs alternating; fig4_2_parallel_sub's parameters with the observer (3.9) on (exact discretisation); vehicles on a 3 m grid; FMU {} for every N; target: N = 64 at least 50x real time",
         large_fmu.display()
     ));
     Ok(table)

@@ -15,6 +15,9 @@ pub struct Machine {
     pub rustc: String,
     /// UTC date and time of the run, ISO 8601.
     pub date: String,
+    /// The 1, 5 and 15 minute load averages of /proc/loadavg when the run started: on a
+    /// shared machine, wall times grow with it.
+    pub load: String,
 }
 
 impl Machine {
@@ -37,8 +40,18 @@ impl Machine {
             os,
             rustc: command_line("rustc", &["--version"]).unwrap_or_else(|| "unknown".into()),
             date: utc_now(),
+            load: load_average(),
         }
     }
+}
+
+/// The first three fields of /proc/loadavg, or "unknown".
+pub fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|t| t.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .filter(|t| !t.is_empty())
+        .unwrap_or_else(|| "unknown".into())
 }
 
 /// The first `model name` of a /proc/cpuinfo text.

@@ -190,8 +190,8 @@ impl BenchReport {
     pub fn to_markdown(&self) -> String {
         let m = &self.machine;
         let mut out = format!(
-            "Measured {} on {} ({} logical CPUs), {}, {}, with `{}`.\n\n",
-            m.date, m.cpu, m.cores, m.os, m.rustc, self.command
+            "Measured {} on {} ({} logical CPUs), {}, {}, load average {} at the start (at the end: {}), with `{}`.\n\n",
+            m.date, m.cpu, m.cores, m.os, m.rustc, m.load, machine::load_average(), self.command
         );
         for t in &self.tables {
             out.push_str(&t.to_markdown());
@@ -269,13 +269,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     };
     let machine = Machine::detect();
     println!(
-        "harness bench{}: {} ({} logical CPUs), {}, {}, {}",
+        "harness bench{}: {} ({} logical CPUs), {}, {}, {}, load average {}",
         if args.quick { " --quick" } else { "" },
         machine.cpu,
         machine.cores,
         machine.os,
         machine.rustc,
-        machine.date
+        machine.date,
+        machine.load
     );
     println!(
         "figures: median [min, max] over {} sample(s)\n",
