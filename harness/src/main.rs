@@ -23,6 +23,10 @@ enum Command {
     Simulate(harness::simulate::SimulateArgs),
     /// Fly a closed-loop scenario (default: five submarines, observer-based parallel formation).
     Run(harness::run::cli::RunArgs),
+    /// Monte-Carlo and gain sweeps: one CSV row of metrics per run.
+    Sweep(harness::sweep::SweepArgs),
+    /// Fly every scenario and the sweeps, and write DIR/index.html beside the thesis's claims.
+    Report(harness::report::ReportArgs),
     /// Measure how fast the plant, the FMU and the master run, and write BENCHMARKS.md figures.
     Bench(harness::bench::BenchArgs),
 }
@@ -34,6 +38,8 @@ fn main() -> ExitCode {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
         Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
+        Command::Sweep(args) => harness::sweep::execute(args).map_err(anyhow::Error::msg),
+        Command::Report(args) => harness::report::execute(args).map_err(anyhow::Error::msg),
         Command::Bench(args) => harness::bench::run(args),
     };
     match result {
