@@ -7,6 +7,7 @@
 //! - [`report`]: `harness report`, every scenario and sweep into one HTML page;
 //! - [`sweep`]: `harness sweep`, Monte-Carlo and gain sweeps, one CSV row per run;
 //! - [`crash`]: the handler that reports an FMU crashing the process as that FMU's error.
+pub mod bench;
 pub mod crash;
 pub mod fmu;
 pub mod info;

@@ -27,6 +27,8 @@ enum Command {
     Sweep(harness::sweep::SweepArgs),
     /// Fly every scenario and the sweeps, and write DIR/index.html beside the thesis's claims.
     Report(harness::report::ReportArgs),
+    /// Measure how fast the plant, the FMU and the master run, and write BENCHMARKS.md figures.
+    Bench(harness::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
         Command::Sweep(args) => harness::sweep::execute(args).map_err(anyhow::Error::msg),
         Command::Report(args) => harness::report::execute(args).map_err(anyhow::Error::msg),
+        Command::Bench(args) => harness::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
