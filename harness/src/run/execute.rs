@@ -103,19 +103,7 @@ pub fn run_with(
     let mut writer = TimeseriesWriter::create(&csv_path, slots)
         .map_err(|e| RunError::setup(format!("cannot write {}: {e}", csv_path.display())))?;
     let mut recorder = Recorder::new(metrics_config(scenario, params));
-    let schedule = Schedule {
-        rates: scenario.rates,
-        total_ticks: scenario.total_ticks(),
-        latency: scenario.controller.latency,
-        neutral: params
-            .iter()
-            .map(|p| ControlCommand {
-                thrust_cmd: p.thrust,
-                ..ControlCommand::default()
-            })
-            .collect(),
-        virtual_vehicles: scenario.virtual_vehicles.clone(),
-    };
+    let schedule = schedule(scenario, params);
 
     let started = Instant::now();
     let bar = Progress::new(schedule.total_ticks, show_progress);
@@ -223,7 +211,29 @@ pub fn run_with(
     })
 }
 
-fn metrics_config(scenario: &Scenario, params: &[Params]) -> MetricsConfig {
+/// The loop's schedule for `scenario`: its rates, length and latency, and every vehicle's
+/// neutral command (its trim thrust) until the first delayed command arrives. `harness run`
+/// and the sweep's in-memory runs both fly this.
+pub(crate) fn schedule(scenario: &Scenario, params: &[Params]) -> Schedule {
+    Schedule {
+        rates: scenario.rates,
+        total_ticks: scenario.total_ticks(),
+        latency: scenario.controller.latency,
+        neutral: params
+            .iter()
+            .map(|p| ControlCommand {
+                thrust_cmd: p.thrust,
+                ..ControlCommand::default()
+            })
+            .collect(),
+        virtual_vehicles: scenario.virtual_vehicles.clone(),
+    }
+}
+
+/// What the metrics need to know of the run: the formation, every row's omega0 (virtual
+/// vehicles take the first vehicle's), which vehicles observe, and the depth setpoints of a
+/// submarine run. `harness run` and the sweep's in-memory runs both record with this.
+pub(crate) fn metrics_config(scenario: &Scenario, params: &[Params]) -> MetricsConfig {
     let first = &params[0];
     let rows = scenario.vehicles() + scenario.virtual_vehicles.len();
     MetricsConfig {

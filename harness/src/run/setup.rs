@@ -35,17 +35,10 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunRepo
         .fmu
         .clone()
         .unwrap_or_else(|| scenario.controller.fmu.clone());
-    let mut controllers: Box<dyn ControllerBank> = match backend {
-        Backend::Native => Box::new(
-            NativeBank::new(params.clone(), neighbour_slots(scenario)).map_err(RunError::setup)?,
-        ),
-        Backend::Fmu => {
-            if options.build_missing_fmu {
-                ensure_default_fmu(&fmu_path)?;
-            }
-            Box::new(super::fmu_bank::FmuBank::new(&fmu_path, scenario)?)
-        }
-    };
+    if backend == Backend::Fmu && options.build_missing_fmu {
+        ensure_default_fmu(&fmu_path)?;
+    }
+    let mut controllers = build_controllers(scenario, &params, backend, &fmu_path)?;
     let mut plant = build_plant(scenario, &params)?;
     let out_dir = options
         .out_dir
@@ -66,6 +59,21 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunRepo
 /// Neighbour slots each vehicle needs: the other controlled vehicles and the virtual ones.
 pub fn neighbour_slots(scenario: &Scenario) -> usize {
     scenario.vehicles() - 1 + scenario.virtual_vehicles.len()
+}
+
+/// The controllers of every vehicle: linked in (`Native`) or the FMU at `fmu` (`Fmu`).
+pub fn build_controllers(
+    scenario: &Scenario,
+    params: &[Params],
+    backend: Backend,
+    fmu: &Path,
+) -> Result<Box<dyn ControllerBank>, RunError> {
+    Ok(match backend {
+        Backend::Native => Box::new(
+            NativeBank::new(params.to_vec(), neighbour_slots(scenario)).map_err(RunError::setup)?,
+        ),
+        Backend::Fmu => Box::new(super::fmu_bank::FmuBank::new(fmu, scenario)?),
+    })
 }
 
 /// The plant the scenario names.

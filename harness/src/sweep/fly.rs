@@ -3,12 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use controller_fmu::control::{Formation, Params};
-
-use crate::metrics::{FormationKind, MetricsConfig, MetricsSummary, Recorder};
-use crate::run::setup::{build_plant, neighbour_slots, run_scenario, RunOptions};
-use crate::run::{fly, vehicle_params, ControlCommand, ControllerBank, FmuBank, Schedule};
-use crate::scenario::{Backend, PlantConfig, Scenario};
+use crate::metrics::{MetricsSummary, Recorder};
+use crate::run::execute::{metrics_config, schedule};
+use crate::run::setup::{build_controllers, build_plant, run_scenario, RunOptions};
+use crate::run::{fly, vehicle_params};
+use crate::scenario::{Backend, Scenario};
 
 /// How the runs of a sweep are flown.
 #[derive(Clone, Debug, Default)]
@@ -61,20 +60,10 @@ pub fn fly_in_memory(scenario: &Scenario, options: &FlyOptions) -> Flight {
         Err(e) => return Flight::failed(e.to_string()),
     };
     let backend = options.backend.unwrap_or(scenario.controller.backend);
-    let mut controllers: Box<dyn ControllerBank> = match backend {
-        Backend::Native => {
-            match crate::run::native::NativeBank::new(params.clone(), neighbour_slots(scenario)) {
-                Ok(b) => Box::new(b),
-                Err(e) => return Flight::failed(e),
-            }
-        }
-        Backend::Fmu => {
-            let path = options.fmu.as_deref().unwrap_or(&scenario.controller.fmu);
-            match FmuBank::new(path, scenario) {
-                Ok(b) => Box::new(b),
-                Err(e) => return Flight::failed(e.to_string()),
-            }
-        }
+    let fmu = options.fmu.as_deref().unwrap_or(&scenario.controller.fmu);
+    let mut controllers = match build_controllers(scenario, &params, backend, fmu) {
+        Ok(c) => c,
+        Err(e) => return Flight::failed(e.to_string()),
     };
     let mut plant = match build_plant(scenario, &params) {
         Ok(p) => p,
@@ -114,42 +103,6 @@ pub fn keep_run(scenario: &Scenario, options: &FlyOptions, dir: &Path) -> Option
         build_missing_fmu: false,
     };
     run_scenario(scenario, &run).err().map(|e| e.to_string())
-}
-
-/// The schedule `harness run` builds (`run::execute::run_with`).
-fn schedule(scenario: &Scenario, params: &[Params]) -> Schedule {
-    Schedule {
-        rates: scenario.rates,
-        total_ticks: scenario.total_ticks(),
-        latency: scenario.controller.latency,
-        neutral: params
-            .iter()
-            .map(|p| ControlCommand {
-                thrust_cmd: p.thrust,
-                ..ControlCommand::default()
-            })
-            .collect(),
-        virtual_vehicles: scenario.virtual_vehicles.clone(),
-    }
-}
-
-/// The metrics configuration `harness run` uses (`run::execute`); the test
-/// `sweep_cli::a_sweep_row_has_the_metrics_of_harness_run` holds the two together.
-fn metrics_config(scenario: &Scenario, params: &[Params]) -> MetricsConfig {
-    let first = &params[0];
-    let rows = scenario.vehicles() + scenario.virtual_vehicles.len();
-    MetricsConfig {
-        formation: match first.formation {
-            Formation::Parallel => FormationKind::Parallel,
-            Formation::Circular => FormationKind::Circular,
-        },
-        omega0: (0..rows)
-            .map(|k| params.get(k).unwrap_or(first).omega0)
-            .collect(),
-        use_observer: params.iter().map(|p| p.use_observer).collect(),
-        depth_setpoint: matches!(scenario.plant, PlantConfig::Submarine { .. })
-            .then(|| params.iter().map(|p| p.depth_setpoint).collect()),
-    }
 }
 
 fn last_half(recorder: &Recorder) -> LastHalf {
