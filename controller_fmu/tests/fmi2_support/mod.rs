@@ -1,146 +1,17 @@
-//! Shared by the fmi2_*.rs tests: an in-process importer of the exported functions (called
-//! through the rlib) with a real variadic logger.
-//!
-//! The FMI logger is a C variadic function, which stable Rust cannot define. A ten-line C
-//! shim is compiled with the system C compiler at test time and loaded with libloading; it
-//! formats each message with vsnprintf, as a C importer would, and records whether the
-//! FMU called it with the format "%s".
+//! Shared by the fmi2_*.rs tests: the in-process host of host_support (the exported
+//! functions called through the rlib, with a real variadic logger) as [`Fmu`], with a method
+//! per FMI call.
 #![allow(dead_code)]
-use controller_fmu::fmi2::{self, VariableTable};
+#[path = "../host_support/mod.rs"]
+mod host_support;
+pub use host_support::*;
+
+use controller_fmu::fmi2;
 use fmi::*;
-use std::ffi::{c_char, c_void, CStr, CString};
-use std::path::PathBuf;
-use std::process::Command;
-use std::sync::OnceLock;
-
-const SHIM_C: &str = r#"
-#include <stdarg.h>
-#include <stdio.h>
-#include <string.h>
-typedef struct { size_t len; char buf[1 << 16]; } sink_t;
-void shim_logger(void *env, const char *instance, int status, const char *category,
-                 const char *format, ...) {
-    sink_t *sink = (sink_t *)env;
-    char text[8192];
-    va_list ap;
-    if (!sink) return;
-    va_start(ap, format);
-    vsnprintf(text, sizeof text, format, ap);
-    va_end(ap);
-    int n = snprintf(sink->buf + sink->len, sizeof sink->buf - sink->len,
-                     "%d\x1f%s\x1f%s\x1f%s\x1f%s\x1e", status, instance ? instance : "(null)",
-                     category ? category : "(null)",
-                     strcmp(format, "%s") == 0 ? "fmt-ok" : "fmt-BAD", text);
-    if (n > 0 && (size_t)n < sizeof sink->buf - sink->len) sink->len += (size_t)n;
-}
-"#;
-
-type LoggerFn = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
-
-fn shim_logger() -> LoggerFn {
-    static SHIM: OnceLock<(libloading::Library, LoggerFn)> = OnceLock::new();
-    SHIM.get_or_init(|| {
-        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
-        let tag = format!("{}_{:?}", std::process::id(), std::thread::current().id())
-            .replace(|c: char| !c.is_ascii_alphanumeric(), "_");
-        let source = dir.join(format!("fmi2_log_shim_{tag}.c"));
-        let library = dir.join(format!("fmi2_log_shim_{tag}.so"));
-        std::fs::write(&source, SHIM_C).expect("write the logger shim source");
-        let status = Command::new("cc")
-            .args(["-shared", "-fPIC", "-O1", "-o"])
-            .arg(&library)
-            .arg(&source)
-            .status()
-            .expect("the logger shim needs a C compiler `cc`");
-        assert!(status.success(), "cc failed on the logger shim");
-        // SAFETY: our own shim, with no initialisers.
-        let lib = unsafe { libloading::Library::new(&library) }.expect("load the logger shim");
-        // SAFETY: the symbol has exactly the fmi2CallbackLogger signature.
-        let f = unsafe { *lib.get::<LoggerFn>(b"shim_logger").expect("shim_logger") };
-        (lib, f)
-    })
-    .1
-}
-
-#[repr(C)]
-pub struct Sink {
-    len: usize,
-    buf: [u8; 1 << 16],
-}
-
-/// One message the FMU logged.
-#[derive(Clone, Debug)]
-pub struct LogLine {
-    pub status: i32,
-    pub instance: String,
-    pub category: String,
-    /// True when the FMU passed "%s" as the format.
-    pub format_ok: bool,
-    pub message: String,
-}
-
-impl Sink {
-    fn new() -> Box<Sink> {
-        Box::new(Sink {
-            len: 0,
-            buf: [0; 1 << 16],
-        })
-    }
-
-    fn take(&mut self) -> Vec<LogLine> {
-        let text = String::from_utf8_lossy(&self.buf[..self.len]).into_owned();
-        self.len = 0;
-        text.split('\u{1e}')
-            .filter(|r| !r.is_empty())
-            .map(|record| {
-                let f: Vec<&str> = record.split('\u{1f}').collect();
-                LogLine {
-                    status: f[0].parse().unwrap(),
-                    instance: f[1].into(),
-                    category: f[2].into(),
-                    format_ok: f[3] == "fmt-ok",
-                    message: f[4].into(),
-                }
-            })
-            .collect()
-    }
-}
-
-/// The callbacks struct with the shim logger writing into `sink`.
-pub fn callbacks(sink: &mut Sink) -> fmi2CallbackFunctions {
-    fmi2CallbackFunctions {
-        logger: Some(shim_logger()),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: sink as *mut Sink as *mut c_void,
-    }
-}
-
-/// The default FMU's table (groups of 16).
-pub fn table() -> VariableTable {
-    VariableTable::new(16).unwrap()
-}
-
-pub fn vr(name: &str) -> u32 {
-    table()
-        .by_name(name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-        .value_reference
-}
+use std::ffi::{c_char, CStr, CString};
 
 /// An instance of the FMU, freed on drop.
-pub struct Fmu {
-    pub c: fmi2Component,
-    sink: Box<Sink>,
-}
+pub type Fmu = Host;
 
 /// What fmi2Instantiate returned: the instance or the log of its refusal.
 pub fn instantiate_with(
@@ -150,28 +21,17 @@ pub fn instantiate_with(
     resource_location: Option<&str>,
     logging_on: bool,
 ) -> Result<Fmu, Vec<LogLine>> {
-    let mut sink = Sink::new();
-    let cb = callbacks(&mut sink);
     let name = CString::new(name).unwrap();
     let guid = CString::new(guid).unwrap();
     let location = resource_location.map(|l| CString::new(l).unwrap());
-    // SAFETY: valid strings and callbacks; the sink outlives the instance (moved into Fmu).
-    let c = unsafe {
-        fmi2::fmi2Instantiate(
-            name.as_ptr(),
-            fmu_type,
-            guid.as_ptr(),
-            location.as_ref().map_or(std::ptr::null(), |l| l.as_ptr()),
-            &cb,
-            fmi2False,
-            logging_on as fmi2Boolean,
-        )
-    };
-    if c.is_null() {
-        Err(sink.take())
-    } else {
-        Ok(Fmu { c, sink })
-    }
+    instantiate(&InstantiateArgs {
+        name: Some(&name),
+        fmu_type,
+        guid: Some(&guid),
+        resource_location: location.as_deref(),
+        callbacks: true,
+        logging_on,
+    })
 }
 
 impl Fmu {
@@ -185,10 +45,6 @@ impl Fmu {
             false,
         )
         .expect("instantiate")
-    }
-
-    pub fn log(&mut self) -> Vec<LogLine> {
-        self.sink.take()
     }
 
     /// The messages since the last call, one string each.
@@ -344,13 +200,6 @@ impl Fmu {
         } else {
             Err(s)
         }
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        // SAFETY: live instance, freed once.
-        unsafe { fmi2::fmi2FreeInstance(self.c) };
     }
 }
 
