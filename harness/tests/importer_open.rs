@@ -3,72 +3,29 @@
 
 mod importer_support;
 
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use harness::fmu::{Causality, Fmu, FmuError, Initial, Value, Variability, VariableType};
-use importer_support::{feedthrough_fmu, pack_variant, scratch};
+use importer_support::{feedthrough_fmu, open_err, pack_variant, scratch};
 
-/// Copy the entries of `src` into a new archive `name`, letting `edit` drop (None) or
-/// replace the bytes of each entry, then add `extra` entries.
+/// Copy the entries of the Feedthrough FMU into a new archive `name`, letting `edit` drop
+/// (None) or replace the bytes of each entry, then add `extra` entries.
 fn rezip(
     name: &str,
     edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>,
     extra: &[(&str, &[u8])],
 ) -> PathBuf {
-    let out = scratch().join(name);
-    let mut src = zip::ZipArchive::new(std::fs::File::open(feedthrough_fmu()).unwrap()).unwrap();
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&out).unwrap());
-    let opts = zip::write::SimpleFileOptions::default();
-    for i in 0..src.len() {
-        let mut entry = src.by_index(i).unwrap();
-        let entry_name = entry.name().to_owned();
-        if entry.is_dir() {
-            zip.add_directory(entry_name, opts).unwrap();
-            continue;
-        }
-        let mut bytes = Vec::new();
-        entry.read_to_end(&mut bytes).unwrap();
-        if let Some(bytes) = edit(&entry_name, bytes) {
-            zip.start_file(entry_name, opts).unwrap();
-            zip.write_all(&bytes).unwrap();
-        }
-    }
-    for (entry_name, bytes) in extra {
-        zip.start_file(*entry_name, opts).unwrap();
-        zip.write_all(bytes).unwrap();
-    }
-    zip.finish().unwrap();
-    out
+    importer_support::rezip(
+        feedthrough_fmu(),
+        &scratch().join(name),
+        |entry, bytes| edit(entry, bytes).map(|bytes| (entry.to_owned(), bytes)),
+        extra,
+    )
 }
 
 /// A variant whose modelDescription.xml is `f(original)`.
 fn with_model_description(name: &str, f: impl Fn(&str) -> String) -> PathBuf {
-    rezip(
-        name,
-        |entry, bytes| {
-            if entry == "modelDescription.xml" {
-                Some(f(std::str::from_utf8(&bytes).unwrap()).into_bytes())
-            } else {
-                Some(bytes)
-            }
-        },
-        &[],
-    )
-}
-
-fn open_err(path: &Path) -> String {
-    match Fmu::open(path) {
-        Ok(_) => panic!("{} opened", path.display()),
-        Err(e) => {
-            let text = e.to_string();
-            assert!(
-                text.contains(&path.display().to_string()),
-                "the error does not name the file: {text}"
-            );
-            text
-        }
-    }
+    importer_support::with_model_description(feedthrough_fmu(), &scratch().join(name), f)
 }
 
 #[test]

@@ -5,8 +5,8 @@ mod importer_support;
 mod robust_support;
 
 use harness::fmu::Fmu;
-use importer_support::{feedthrough_fmu, scratch};
-use robust_support::{fixtures, open_err, with_model_description};
+use importer_support::{feedthrough_fmu, open_err, scratch, with_model_description};
+use robust_support::fixtures;
 
 #[test]
 fn an_empty_file_is_named_empty() {
@@ -219,7 +219,7 @@ fn xml_that_is_not_utf8_says_where() {
 
 #[test]
 fn a_utf8_byte_order_mark_is_accepted() {
-    let path = robust_support::with_model_description_bytes(
+    let path = importer_support::with_model_description_bytes(
         feedthrough_fmu(),
         &scratch().join("bom.fmu"),
         |xml| [&[0xEF, 0xBB, 0xBF][..], xml.as_bytes()].concat(),

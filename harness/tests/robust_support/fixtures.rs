@@ -3,11 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{
-    all_fmi2_symbols_c, compile_c, library_of, rezip, with_library, with_model_description,
-    with_model_description_bytes,
+use super::{all_fmi2_symbols_c, compile_c, library_of, with_library};
+use crate::importer_support::{
+    feedthrough_fmu, pack_variant, rezip, with_model_description, with_model_description_bytes,
 };
-use crate::importer_support::{feedthrough_fmu, pack_variant};
 
 /// One broken FMU.
 pub struct Broken {

@@ -6,69 +6,11 @@
 pub mod fixtures;
 
 use std::collections::BTreeSet;
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use harness::fmu::Fmu;
-
-/// Copy the entries of the FMU `src` into a new archive at `out`, letting `edit` drop (None)
-/// or replace each entry as (name, bytes), then add `extra` entries.
-pub fn rezip(
-    src: &Path,
-    out: &Path,
-    edit: impl Fn(&str, Vec<u8>) -> Option<(String, Vec<u8>)>,
-    extra: &[(&str, &[u8])],
-) -> PathBuf {
-    let mut zip_in = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
-    let mut zip_out = zip::ZipWriter::new(std::fs::File::create(out).unwrap());
-    let opts = zip::write::SimpleFileOptions::default();
-    for i in 0..zip_in.len() {
-        let mut entry = zip_in.by_index(i).unwrap();
-        let name = entry.name().to_owned();
-        if entry.is_dir() {
-            zip_out.add_directory(name, opts).unwrap();
-            continue;
-        }
-        let mut bytes = Vec::new();
-        entry.read_to_end(&mut bytes).unwrap();
-        if let Some((name, bytes)) = edit(&name, bytes) {
-            zip_out.start_file(name, opts).unwrap();
-            zip_out.write_all(&bytes).unwrap();
-        }
-    }
-    for (name, bytes) in extra {
-        zip_out.start_file(*name, opts).unwrap();
-        zip_out.write_all(bytes).unwrap();
-    }
-    zip_out.finish().unwrap();
-    out.to_owned()
-}
-
-/// A copy of `src` at `out` whose modelDescription.xml bytes are `f(original text)`.
-pub fn with_model_description_bytes(
-    src: &Path,
-    out: &Path,
-    f: impl Fn(&str) -> Vec<u8>,
-) -> PathBuf {
-    rezip(
-        src,
-        out,
-        |name, bytes| {
-            if name == "modelDescription.xml" {
-                Some((name.into(), f(std::str::from_utf8(&bytes).unwrap())))
-            } else {
-                Some((name.into(), bytes))
-            }
-        },
-        &[],
-    )
-}
-
-/// A copy of `src` at `out` whose modelDescription.xml is `f(original)`.
-pub fn with_model_description(src: &Path, out: &Path, f: impl Fn(&str) -> String) -> PathBuf {
-    with_model_description_bytes(src, out, |xml| f(xml).into_bytes())
-}
+use crate::importer_support::rezip;
 
 /// A copy of `src` at `out` with `library` as its binary (named `name` under binaries/linux64).
 pub fn with_library(src: &Path, out: &Path, name: &str, library: &[u8]) -> PathBuf {
@@ -123,21 +65,6 @@ pub fn all_fmi2_symbols_c() -> String {
     fmi::co_simulation_symbols()
         .map(|name| format!("int {name}(void) {{ return 3; }}\n"))
         .collect()
-}
-
-/// The error of opening `path`, checked to name the file.
-pub fn open_err(path: &Path) -> String {
-    match Fmu::open(path) {
-        Ok(_) => panic!("{} opened", path.display()),
-        Err(e) => {
-            let text = e.to_string();
-            assert!(
-                text.contains(&path.display().to_string()),
-                "the error does not name the file: {text}"
-            );
-            text
-        }
-    }
 }
 
 /// A directory tree to run the harness in: `work/` (the working directory), `tmp/` (its
