@@ -3,15 +3,11 @@
 //! definition. The page names every scenario, quotes its claim, links its plots, shows the
 //! errors; the command exits non-zero.
 
-use std::path::{Path, PathBuf};
+mod support;
+
 use std::process::Command;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use support::workspace;
 
 /// The shipped figure 2.2 scenario, shortened to `duration` s and renamed, with its
 /// `[thesis]` claim replaced by `claim`.

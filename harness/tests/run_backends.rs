@@ -2,18 +2,15 @@
 //! gives the same bytes of timeseries.csv. Needs the packed controller FMU (built here when
 //! it is missing).
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use harness::run::setup::{run_scenario, RunOptions};
 use harness::scenario::{Backend, Scenario};
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use support::workspace;
 
 /// The packed FMU where `pack` puts it, built when missing.
 pub fn controller_fmu() -> PathBuf {

@@ -1,14 +1,10 @@
 //! `harness run` as a user calls it: exit status, messages, output directory.
 
-use std::path::{Path, PathBuf};
+mod support;
+
 use std::process::Command;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use support::workspace;
 
 fn harness() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_harness"));

@@ -1,15 +1,11 @@
 //! `harness run` with no scenario: five submarines, observer-based parallel formation through
 //! the controller FMU (packed on demand). Release mode: `cargo test --release`.
 
-use std::path::{Path, PathBuf};
+mod support;
+
 use std::process::Command;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use support::workspace;
 
 #[test]
 fn the_default_scenario_runs_and_reports() {

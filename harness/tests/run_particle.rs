@@ -2,50 +2,15 @@
 //! scratch (its own RK4 of (2.5), its own schedule), and the formations of chapters 2 and 3
 //! emerge. Long runs: `cargo test --release`.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 
 use controller_fmu::control::{Controller, Inputs, NeighbourInputs, OwnInputs};
-use harness::run::setup::{run_scenario, RunOptions};
 use harness::run::vehicle_params;
-use harness::scenario::{Backend, Scenario};
+use harness::scenario::Scenario;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
-fn run(scenario: &Scenario, dir: &Path) -> serde_json::Value {
-    let options = RunOptions {
-        out_dir: Some(dir.to_path_buf()),
-        backend: Some(Backend::Native),
-        ..RunOptions::default()
-    };
-    run_scenario(scenario, &options).unwrap_or_else(|e| panic!("{e}"));
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
-
-/// (time, vehicle) -> the named columns.
-fn read_columns(path: &Path, names: &[&str]) -> Vec<(f64, usize, Vec<f64>)> {
-    let mut reader = csv::Reader::from_path(path).unwrap();
-    let header = reader.headers().unwrap().clone();
-    let index: Vec<usize> = names
-        .iter()
-        .map(|n| header.iter().position(|h| h == *n).unwrap())
-        .collect();
-    reader
-        .records()
-        .map(|r| {
-            let r = r.unwrap();
-            (
-                r[0].parse().unwrap(),
-                r[1].parse().unwrap(),
-                index.iter().map(|&i| r[i].parse().unwrap()).collect(),
-            )
-        })
-        .collect()
-}
+use support::{number, rows, run_native, workspace};
 
 const LOOP_SCENARIO: &str = r#"
 name = "independent_master"
@@ -109,10 +74,11 @@ fn particle_loop_equals_an_independent_master() {
     let scenario =
         Scenario::from_toml_str(LOOP_SCENARIO, Path::new("independent_master.toml")).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    run(&scenario, dir.path());
-    let harness_rows = read_columns(
+    run_native(&scenario, dir.path());
+    let harness_rows = rows(
         &dir.path().join("timeseries.csv"),
         &["x", "y", "course", "turn_rate", "steer_cmd"],
+        number,
     );
 
     // The master, from the documented schedule: 100 Hz ticks, control every 5, log every 10,
@@ -190,7 +156,7 @@ fn particle_loop_equals_an_independent_master() {
 }
 
 fn order_from_csv(path: &Path) -> f64 {
-    let rows = read_columns(path, &["course"]);
+    let rows = rows(path, &["course"], number);
     let last_time = rows.last().unwrap().0;
     let (c, s, n) = rows
         .iter()
@@ -211,7 +177,7 @@ fn parallel_particles_align_with_and_without_the_observer() {
             Scenario::from_file(&workspace().join(format!("models/scenarios/{name}.toml")))
                 .unwrap();
         let dir = tempfile::tempdir().unwrap();
-        let summary = run(&scenario, dir.path());
+        let summary = run_native(&scenario, dir.path());
         assert_eq!(
             (
                 summary["plant"].as_str(),
@@ -244,7 +210,7 @@ fn circular_particles_share_one_circle_of_radius_one_over_omega0() {
             Scenario::from_file(&workspace().join(format!("models/scenarios/{name}.toml")))
                 .unwrap();
         let dir = tempfile::tempdir().unwrap();
-        let summary = run(&scenario, dir.path());
+        let summary = run_native(&scenario, dir.path());
         let m = &summary["metrics"];
         let spread = m["center_spread_final_m"].as_f64().unwrap();
         assert!(spread < 0.05, "{name}: centre spread {spread} m");
@@ -254,7 +220,7 @@ fn circular_particles_share_one_circle_of_radius_one_over_omega0() {
             "{name}: radius {radius} m"
         );
         // The turn rates settle at s omega0 = 0.25 rad/s.
-        let rows = read_columns(&dir.path().join("timeseries.csv"), &["turn_rate"]);
+        let rows = rows(&dir.path().join("timeseries.csv"), &["turn_rate"], number);
         let last = rows.last().unwrap().0;
         for r in rows.iter().filter(|r| r.0 == last) {
             assert!((r.2[0] - 0.25).abs() < 0.01, "{name}: turn rate {}", r.2[0]);

@@ -1,17 +1,14 @@
 //! Scenario files: the shipped ones load; every mistake names file, line and key.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 
 use harness::scenario::{
     Backend, ParamValue, ParticleOrder, PlantConfig, Scenario, ScenarioError, VirtualSpec,
 };
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use support::workspace;
 
 const PARTICLE: &str = r#"
 name = "p"

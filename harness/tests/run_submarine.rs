@@ -2,45 +2,19 @@
 //! and depth hold, a virtual vehicle leading one boat (section 5.3.1), and the motion capture
 //! with noise and tracking loss in the loop. Release mode: `cargo test --release`.
 
-use std::path::{Path, PathBuf};
+mod support;
 
-use harness::run::setup::{run_scenario, RunOptions};
-use harness::scenario::{Backend, Scenario};
+use std::path::Path;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use harness::scenario::Scenario;
 
-fn run(scenario: &Scenario, dir: &Path) -> serde_json::Value {
-    let options = RunOptions {
-        out_dir: Some(dir.to_path_buf()),
-        backend: Some(Backend::Native),
-        ..RunOptions::default()
-    };
-    run_scenario(scenario, &options).unwrap_or_else(|e| panic!("{e}"));
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
+use support::{number_or_nan, rows, run_native, workspace};
 
 /// Rows of the named columns (empty cells as NaN).
 fn columns(path: &Path, names: &[&str]) -> Vec<Vec<f64>> {
-    let mut reader = csv::Reader::from_path(path).unwrap();
-    let header = reader.headers().unwrap().clone();
-    let index: Vec<usize> = names
-        .iter()
-        .map(|n| header.iter().position(|h| h == *n).unwrap())
-        .collect();
-    reader
-        .records()
-        .map(|r| {
-            let r = r.unwrap();
-            index
-                .iter()
-                .map(|&i| r[i].parse().unwrap_or(f64::NAN))
-                .collect()
-        })
+    rows(path, names, number_or_nan)
+        .into_iter()
+        .map(|(_, _, values)| values)
         .collect()
 }
 
@@ -58,7 +32,7 @@ fn default_scenario_aligns_and_holds_depth_natively() {
         other => other,
     };
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&scenario, dir.path());
+    let s = run_native(&scenario, dir.path());
     let m = &s["metrics"];
     assert!(m["order_parameter_final"].as_f64().unwrap() > 0.99, "{m}");
     assert_eq!(m["collisions"], 0);
@@ -115,7 +89,7 @@ fn a_submarine_follows_a_virtual_vehicle_through_noisy_motion_capture() {
     );
     let scenario = Scenario::from_toml_str(&text, Path::new("virtual_parallel.toml")).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&scenario, dir.path());
+    let s = run_native(&scenario, dir.path());
     assert_eq!(s["virtual_vehicles"], 1);
     let rows = columns(
         &dir.path().join("timeseries.csv"),

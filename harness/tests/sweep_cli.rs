@@ -2,17 +2,13 @@
 //! concatenate into the single-run table, --set errors, failing runs, definition files; and
 //! a row's metrics against `harness run` on the same scenario written out by hand.
 
-use std::path::{Path, PathBuf};
+mod support;
+
 use std::process::{Command, Output};
 
-const SCENARIO: &str = "models/scenarios/fig2_2_parallel_particle.toml";
+use support::workspace;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+const SCENARIO: &str = "models/scenarios/fig2_2_parallel_particle.toml";
 
 fn harness(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_harness"))

@@ -1,16 +1,13 @@
 //! The `[thesis]` table of a scenario: every shipped `fig*` scenario names its figure (the
 //! number in its file name), the claim and its notes; mistakes in the table name their key.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 
 use harness::scenario::{Scenario, ScenarioError};
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use support::workspace;
 
 const MINIMAL: &str = r#"
 name = "t"

@@ -3,18 +3,16 @@
 
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use harness::metrics::MetricsSummary;
 use harness::run::setup::{run_scenario, RunOptions};
 use harness::scenario::{Backend, Scenario};
 
-pub fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+#[path = "../support/mod.rs"]
+mod support;
+pub use support::workspace;
+use support::{number_or_nan, rows};
 
 /// One finished run: its metrics and the directory holding its output.
 pub struct Flown {
@@ -71,26 +69,7 @@ pub fn get(value: Option<f64>, what: &str) -> f64 {
     value.unwrap_or_else(|| panic!("{what} is null"))
 }
 
-/// Rows of timeseries.csv as (time, vehicle, the named columns).
+/// Rows of timeseries.csv as (time, vehicle, the named columns), empty cells as NaN.
 pub fn columns(dir: &Path, names: &[&str]) -> Vec<(f64, usize, Vec<f64>)> {
-    let mut reader = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
-    let header = reader.headers().unwrap().clone();
-    let index: Vec<usize> = names
-        .iter()
-        .map(|n| header.iter().position(|h| h == *n).unwrap())
-        .collect();
-    reader
-        .records()
-        .map(|r| {
-            let r = r.unwrap();
-            (
-                r[0].parse().unwrap(),
-                r[1].parse().unwrap(),
-                index
-                    .iter()
-                    .map(|&i| r[i].parse().unwrap_or(f64::NAN))
-                    .collect(),
-            )
-        })
-        .collect()
+    rows(&dir.join("timeseries.csv"), names, number_or_nan)
 }
