@@ -258,6 +258,10 @@ impl Instance {
                 if let Value::Real(x) = candidate.get(v.slot) {
                     if !x.is_finite() {
                         self.state = MachineState::Error;
+                        // The diverged observer state is never stepped again (the error state
+                        // allows no fmi2DoStep); drop it, so that an FMU state taken now holds
+                        // only finite numbers and fmi2DeSerializeFMUstate reads it back.
+                        controller.reset();
                         return Err(format!(
                             "output {} = {x} at t = {t}: the controller diverged (the Euler \
                              observer is unstable for large K2 h); the instance is now in the \
