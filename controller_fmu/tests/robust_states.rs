@@ -226,6 +226,18 @@ fn exercise(host: &mut Host) {
     }
 }
 
+/// Every state the FMU serializes, in every machine state (the error state after a
+/// divergence included), it reads back, and re-serializes to the same bytes.
+#[test]
+fn every_serialized_state_reads_back() {
+    for (k, bytes) in seeds().iter().enumerate() {
+        let mut host = Host::new("reader", false);
+        let state = deserialize(&mut host, bytes)
+            .unwrap_or_else(|| panic!("seed {k}: the FMU refused its own serialized state"));
+        assert_eq!(&serialize(&mut host, state), bytes, "seed {k}");
+    }
+}
+
 #[test]
 fn tampered_states_are_refused_or_livable() {
     let cases: u32 = std::env::var("FMU_FUZZ_CASES")

@@ -268,6 +268,8 @@ impl Model {
         };
         let outputs = controller.step(t, &inputs);
         if flatten(&outputs).iter().any(|x| !x.is_finite()) {
+            // The FMU drops the diverged observer state (it is never stepped again).
+            controller.reset();
             s.st = St::Error;
             return Expect::Refused;
         }
