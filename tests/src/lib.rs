@@ -1,1 +1,0 @@
-//! Shared helpers of the cross-crate tests in `tests/rust/`.
