@@ -349,28 +349,7 @@ fn noisy_positions_lower_velocity_error_and_consistent_nees() {
 /// large (about K1 omega^2 R / K2 = 0.16 m/s at 25 m, as in control_feed_forward.rs).
 #[test]
 fn turning_observer_has_no_distance_dependent_lag() {
-    let observer = Track {
-        x0: 0.0,
-        y0: 0.0,
-        course0: 0.0,
-        speed: 1.0,
-        turn_rate: 0.25,
-    };
-    let near = Track {
-        x0: 1.0,
-        y0: 4.0,
-        course0: -0.3,
-        speed: 0.2,
-        turn_rate: 0.0,
-    };
-    let far = Track {
-        x0: 25.0,
-        y0: 4.0,
-        course0: 0.3,
-        speed: 0.2,
-        turn_rate: 0.0,
-    };
-    let nbrs = [near, far];
+    let (observer, nbrs) = turning_observer_scene();
     let thesis = run_observer(
         observer_params(ObserverKind::Thesis, ObserverIntegrator::Exact, 100.0),
         observer,

@@ -12,28 +12,7 @@ use controller_fmu::control::{Controller, Inputs, ObserverIntegrator, ObserverKi
 /// neighbours move on straight lines, one passing near, one 25 m away.
 #[test]
 fn thesis_observer_lags_with_distance_and_feed_forward_removes_it() {
-    let observer = Track {
-        x0: 0.0,
-        y0: 0.0,
-        course0: 0.0,
-        speed: 1.0,
-        turn_rate: 0.25,
-    };
-    let near = Track {
-        x0: 1.0,
-        y0: 4.0,
-        course0: -0.3,
-        speed: 0.2,
-        turn_rate: 0.0,
-    };
-    let far = Track {
-        x0: 25.0,
-        y0: 4.0,
-        course0: 0.3,
-        speed: 0.2,
-        turn_rate: 0.0,
-    };
-    let nbrs = [near, far];
+    let (observer, nbrs) = turning_observer_scene();
     let (h, t_end, settle) = (0.05, 30.0, 15.0);
     let thesis = run_observer(
         observer_params(ObserverKind::Thesis, ObserverIntegrator::Exact, 100.0),

@@ -110,6 +110,34 @@ pub struct Track {
     pub turn_rate: f64,
 }
 
+/// The scene of the distance-lag tests (DESIGN.md, section 4.3.2): the observer circles at
+/// 0.25 rad/s at unit speed (radius 4 m); two neighbours move on straight lines at 0.2 m/s, one
+/// passing near (about 4 m), one about 25 m away.
+pub fn turning_observer_scene() -> (Track, [Track; 2]) {
+    let observer = Track {
+        x0: 0.0,
+        y0: 0.0,
+        course0: 0.0,
+        speed: 1.0,
+        turn_rate: 0.25,
+    };
+    let near = Track {
+        x0: 1.0,
+        y0: 4.0,
+        course0: -0.3,
+        speed: 0.2,
+        turn_rate: 0.0,
+    };
+    let far = Track {
+        x0: 25.0,
+        y0: 4.0,
+        course0: 0.3,
+        speed: 0.2,
+        turn_rate: 0.0,
+    };
+    (observer, [near, far])
+}
+
 impl Track {
     pub fn course(&self, t: f64) -> f64 {
         self.course0 + self.turn_rate * t
