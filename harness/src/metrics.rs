@@ -101,6 +101,9 @@ pub struct MetricsSummary {
     pub collisions: Option<u64>,
     /// Submarine in the tank: contacts with the wall or floor so far.
     pub wall_contacts: Option<u64>,
+    /// Submarine with `[radio]`: per vehicle, the control periods with the command link
+    /// down (section 5.1); null without `[radio]`.
+    pub radio_loss_periods: Option<Vec<u64>>,
 }
 
 /// The true relative state of j seen from k in k's path frame B_k.

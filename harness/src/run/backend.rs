@@ -26,6 +26,16 @@ pub trait Plant {
     fn actuators(&self, _k: usize) -> Option<Actuators> {
         None
     }
+    /// The commands vehicle `k` acts on now, where they can differ from the ones handed to
+    /// [`Plant::command`] (the submarine's radio link); `None`: those.
+    fn acting_command(&self, _k: usize) -> Option<ControlCommand> {
+        None
+    }
+    /// Per vehicle, the control periods with the command link down, where the plant has a
+    /// radio (`[radio]`).
+    fn radio_loss_periods(&self) -> Option<Vec<u64>> {
+        None
+    }
     /// (vehicle-vehicle, vehicle-wall) contacts so far, where the plant has bodies.
     fn contacts(&self) -> (Option<u64>, Option<u64>) {
         (None, None)

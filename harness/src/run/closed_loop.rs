@@ -15,7 +15,7 @@
 //!    to the plant and held; on an autopilot tick the onboard yaw-rate loops update their
 //!    rudders from the held turn-rate commands and the gyros;
 //! 4. **log**: on a log tick, a [`Sample`] of the true states, measurements, commands in
-//!    force, actuators, estimates and true relative quantities;
+//!    force (the ones the vehicle acts on: [`Plant::acting_command`]), actuators, estimates and true relative quantities;
 //! 5. **plant**: one physics step over [t, t + 1/physics_hz).
 //!
 //! The last tick (t = duration) measures and logs but neither steps the controllers nor the
@@ -253,7 +253,7 @@ fn make_sample(
                 }
             })
             .collect();
-        let cmd = in_force[k];
+        let cmd = plant.acting_command(k).unwrap_or(in_force[k]);
         rows.push(VehicleRow {
             is_virtual: false,
             truth: truths[k],

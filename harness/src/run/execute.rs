@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::backend::{ControlCommand, ControllerBank, Plant};
 use super::closed_loop::{fly, Schedule};
-use crate::metrics::{FormationKind, MetricsConfig, Recorder};
+use crate::metrics::{FormationKind, MetricsConfig, MetricsSummary, Recorder};
 use crate::output::summary::Rates as SummaryRates;
 use crate::output::{plots, RunFailure, Summary, TimeseriesWriter};
 use crate::scenario::{params, ParticleOrder, PlantConfig, Scenario};
@@ -174,7 +174,10 @@ pub fn run_with(
         } else {
             f64::INFINITY
         },
-        metrics: recorder.summary(collisions, walls),
+        metrics: MetricsSummary {
+            radio_loss_periods: plant.radio_loss_periods(),
+            ..recorder.summary(collisions, walls)
+        },
         error: failure,
     };
     let summary_path = out_dir.join("summary.json");

@@ -13,6 +13,7 @@ pub mod execute;
 mod fmu_bank;
 pub mod native;
 mod particle;
+mod radio;
 pub mod record;
 pub mod setup;
 mod submarine;

@@ -2,6 +2,14 @@
 //! autopilot per boat (50 Hz, section 5.1: turn-rate command in, rudder out) and the motion
 //! capture of section 5.2. The controller's thrust and elevator commands go straight to the
 //! actuators; its turn-rate command goes to the autopilot.
+//!
+//! With a `[radio]` table the commands travel over the radio link of section 5.1
+//! ([`RadioLink`]). In a control period with the link down the boat receives nothing: the
+//! motor's failsafe sets the thrust to 0, the autopilot is updated with `None` and so holds
+//! the last turn-rate command it received (figure 5.4), and the elevator stays at the last
+//! received command. The thesis says only that the motor stops; holding the elevator is our
+//! choice (the servo keeps its last pulse width). The logged commands are the ones the boat
+//! acts on.
 
 use controller_fmu::control::Params;
 use plant::autopilot::YawRateAutopilot;
@@ -12,6 +20,7 @@ use plant::vehicle::VehicleParams;
 
 use super::backend::{ControlCommand, Plant};
 use super::execute::RunError;
+use super::radio::RadioLink;
 use super::record::{Actuators, Measured, TrueState};
 use crate::metrics::wrap_angle;
 use crate::scenario::{PlantConfig, Scenario};
@@ -22,7 +31,9 @@ pub struct SubmarinePlant {
     autopilots: Vec<YawRateAutopilot>,
     /// `None`: ideal measurements (the true states).
     mocap: Option<MotionCapture>,
-    /// Per boat: the controller's last commands and the autopilot's rudder.
+    /// `None`: no `[radio]`, every command arrives.
+    radio: Option<RadioLink>,
+    /// Per boat: the last commands received over the radio and the autopilot's rudder.
     held: Vec<ControlCommand>,
     rudder: Vec<f64>,
     /// Per boat: d course / dt by the backward difference over the last physics step (the
@@ -92,6 +103,7 @@ impl SubmarinePlant {
                 })
                 .collect(),
             mocap,
+            radio: scenario.radio.map(|r| RadioLink::new(r, n, scenario.seed)),
             held: vec![ControlCommand::default(); n],
             rudder: vec![0.0; n],
             course_rate: vec![0.0; n],
@@ -100,8 +112,23 @@ impl SubmarinePlant {
         })
     }
 
+    /// Whether vehicle `k`'s radio link is up this control period.
+    fn link_up(&self, k: usize) -> bool {
+        self.radio.as_ref().is_none_or(|r| r.is_up(k))
+    }
+
+    /// The commands vehicle `k` acts on: the last received ones, with the thrust at 0 while
+    /// the link is down (failsafe).
+    fn acting(&self, k: usize) -> ControlCommand {
+        let mut c = self.held[k];
+        if !self.link_up(k) {
+            c.thrust_cmd = 0.0;
+        }
+        c
+    }
+
     fn send(&mut self, k: usize) {
-        let c = self.held[k];
+        let c = self.acting(k);
         self.fleet.set_command(
             k,
             ActuatorCommand {
@@ -166,17 +193,29 @@ impl Plant for SubmarinePlant {
     }
 
     fn command(&mut self, k: usize, c: &ControlCommand) {
-        self.held[k] = *c;
+        let depth = self.fleet.state(k).depth;
+        let received = self.radio.as_mut().is_none_or(|r| r.period(k, depth));
+        if received {
+            self.held[k] = *c;
+        }
         self.send(k);
     }
 
     fn autopilot(&mut self) {
         for k in 0..self.vehicles() {
             let gyro_yaw_rate = self.fleet.state(k).body_rates[2];
-            self.rudder[k] =
-                self.autopilots[k].update(Some(self.held[k].turn_rate_cmd), gyro_yaw_rate);
+            let turn_rate_cmd = self.link_up(k).then_some(self.held[k].turn_rate_cmd);
+            self.rudder[k] = self.autopilots[k].update(turn_rate_cmd, gyro_yaw_rate);
             self.send(k);
         }
+    }
+
+    fn acting_command(&self, k: usize) -> Option<ControlCommand> {
+        Some(self.acting(k))
+    }
+
+    fn radio_loss_periods(&self) -> Option<Vec<u64>> {
+        self.radio.as_ref().map(|r| r.loss_periods().to_vec())
     }
 
     fn step(&mut self) -> Result<(), String> {

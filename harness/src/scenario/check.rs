@@ -8,7 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use super::file::{self, PlantKind};
 use super::{
     default_fmu_path, params, ControllerConfig, InitialCondition, MocapSettings, ParticleOrder,
-    PlantConfig, Rates, Scenario, ScenarioError, SourceMap, ThesisFigure, VirtualSpec,
+    PlantConfig, RadioSettings, Rates, Scenario, ScenarioError, SourceMap, ThesisFigure,
+    VirtualSpec,
 };
 
 pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenario, ScenarioError> {
@@ -52,6 +53,16 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
             "the particle plant is measured exactly; [mocap] applies to plant = \"submarine\"",
         ));
     }
+    if particle && raw.radio.is_some() {
+        return Err(map.error_at(
+            "radio",
+            "the particle plant has no radio link; [radio] applies to plant = \"submarine\"",
+        ));
+    }
+    let radio = match &raw.radio {
+        None => None,
+        Some(r) => Some(check_radio(r, map)?),
+    };
     let initial = check_vehicles(&raw.vehicles, raw.seed, particle, map)?;
     let controller = check_controller(&raw.controller, initial.len(), map)?;
     let mocap = match &raw.mocap {
@@ -77,6 +88,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
         controller,
         rates,
         mocap,
+        radio,
         virtual_vehicles,
         thesis,
     })
@@ -420,5 +432,29 @@ fn check_mocap(m: &file::MocapSection, map: &SourceMap) -> Result<MocapSettings,
         dropout_probability: m.dropout_probability,
         dropout_mean_duration: m.dropout_mean_duration,
         derived: m.derived,
+    })
+}
+
+fn check_radio(r: &file::RadioSection, map: &SourceMap) -> Result<RadioSettings, ScenarioError> {
+    if let Some(depth) = r.max_depth {
+        if !(depth.is_finite() && depth >= 0.0) {
+            return Err(map.error_at(
+                "radio.max_depth",
+                format!("must be a depth in m, finite and >= 0, got {depth}"),
+            ));
+        }
+    }
+    if !(0.0..=1.0).contains(&r.dropout_probability) {
+        return Err(map.error_at(
+            "radio.dropout_probability",
+            format!(
+                "must be a probability in [0, 1], got {}",
+                r.dropout_probability
+            ),
+        ));
+    }
+    Ok(RadioSettings {
+        max_depth: r.max_depth,
+        dropout_probability: r.dropout_probability,
     })
 }

@@ -28,6 +28,8 @@ pub struct ScenarioFile {
     #[serde(default)]
     pub rates: RatesSection,
     pub mocap: Option<MocapSection>,
+    /// `[radio]`: the command radio link of section 5.1 (submarine plant).
+    pub radio: Option<RadioSection>,
     #[serde(default, rename = "virtual")]
     pub virtual_vehicles: Vec<VirtualSection>,
     /// `[thesis]`: which figure of the thesis the scenario reproduces.
@@ -232,6 +234,18 @@ pub struct MocapSection {
     /// instead of ideal values.
     #[serde(default)]
     pub derived: bool,
+}
+
+/// `[radio]`: the 72 MHz command link of section 5.1, lost below a depth and, optionally,
+/// at random.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadioSection {
+    /// Depth beyond which the link is lost, m; absent: no limit.
+    pub max_depth: Option<f64>,
+    /// Probability per control period that a vehicle's link is lost for that period.
+    #[serde(default)]
+    pub dropout_probability: f64,
 }
 
 /// `[[virtual]]`: a scripted vehicle the others see as a neighbour; it is not controlled.

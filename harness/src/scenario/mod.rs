@@ -4,8 +4,9 @@
 //! A scenario names the plant (`"submarine"` or `"particle"`), the vehicles and how they
 //! start (an explicit list, or random in a box from a seed), the controller (backend, FMU,
 //! parameters by FMU variable name with per-vehicle overrides, latency), the rates, the
-//! motion-capture model, virtual vehicles and the duration, and optionally (`[thesis]`) the
-//! figure of the thesis it reproduces. `models/scenarios/default.toml`
+//! motion-capture model, the command radio link, virtual vehicles and the duration, and
+//! optionally (`[thesis]`) the figure of the thesis it reproduces.
+//! `models/scenarios/default.toml`
 //! is a commented example of every section.
 //!
 //! Every mistake (an unknown key, a wrong type, a negative count, a rate that does not divide
@@ -44,6 +45,8 @@ pub struct Scenario {
     pub rates: Rates,
     /// The motion-capture model (submarine plant); `None`: ideal measurements.
     pub mocap: Option<MocapSettings>,
+    /// The command radio link (`[radio]`, submarine plant); `None`: always up.
+    pub radio: Option<RadioSettings>,
     /// Scripted vehicles, seen by the others as neighbours after the controlled ones.
     pub virtual_vehicles: Vec<VirtualSpec>,
     /// The thesis figure the scenario reproduces (`[thesis]`), if any.
@@ -139,6 +142,18 @@ pub struct MocapSettings {
     pub dropout_probability: f64,
     pub dropout_mean_duration: f64,
     pub derived: bool,
+}
+
+/// The command radio of section 5.1 ("72Mhz" link, good to about 3 m depth). A vehicle's
+/// link is decided once per control period: it is down when the vehicle is deeper than
+/// `max_depth` or when that period's dropout draw (probability `dropout_probability`, one
+/// random stream per vehicle from the scenario seed, apart from every other draw) fails.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RadioSettings {
+    /// Depth beyond which the link is lost, m; `None`: no depth limit.
+    pub max_depth: Option<f64>,
+    /// Probability per control period and vehicle that the link is lost, in [0, 1].
+    pub dropout_probability: f64,
 }
 
 impl Scenario {

@@ -1,0 +1,236 @@
+//! The command radio of section 5.1 in the closed loop (`[radio]`): below `max_depth` the
+//! link is lost, the motor's failsafe stops the propeller, the autopilot holds the last
+//! turn-rate command, and the slightly buoyant boat rises until the link comes back; without
+//! `[radio]` nothing changes; bad values are refused with file, line and key.
+//! Release mode: `cargo test --release`.
+
+mod support;
+
+use std::path::Path;
+
+use harness::scenario::Scenario;
+
+use support::{number, number_or_nan, rows, run_native, workspace};
+
+/// Two boats in the parallel formation of section 4.3.2, starting at 0.2 m and told to
+/// hold 1 m; RADIO is replaced by the `[radio]` table (or nothing).
+const TWO_SUBS: &str = r#"
+name = "radio"
+plant = "submarine"
+duration = DURATION
+seed = 7
+[submarine]
+vehicle = "VEHICLE"
+[vehicles]
+count = 2
+initial = [
+  { x = 0.0, y = 0.0, course = 0.0, depth = 0.2, speed = 1.0 },
+  { x = 0.0, y = 3.0, course = 1.5, depth = 0.2, speed = 1.0 },
+]
+[controller]
+backend = "native"
+[controller.parameters]
+formation = 1
+K = -1.0
+depth_setpoint = 1.0
+turn_rate_limit = 0.5
+[rates]
+control_hz = 20
+log_hz = 20
+[mocap]
+position_noise_std = 0.005
+attitude_noise_std = 0.005
+dropout_probability = 0.02
+dropout_mean_duration = 0.2
+RADIO
+"#;
+
+fn scenario(radio: &str, duration: f64) -> Scenario {
+    let vehicle = workspace().join("models/albacore.toml");
+    let text = TWO_SUBS
+        .replace("VEHICLE", &vehicle.display().to_string())
+        .replace("DURATION", &format!("{duration:.1}"))
+        .replace("RADIO", radio);
+    Scenario::from_toml_str(&text, Path::new("radio.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+const COLUMNS: [&str; 4] = ["depth", "turn_rate_cmd", "thrust_cmd", "act_thrust"];
+
+#[test]
+fn below_max_depth_the_boat_loses_the_link_coasts_up_and_gets_it_back() {
+    let max_depth = 0.6;
+    let duration = 30.0;
+    let dir = tempfile::tempdir().unwrap();
+    let s = run_native(
+        &scenario(&format!("[radio]\nmax_depth = {max_depth}"), duration),
+        dir.path(),
+    );
+    let all = rows(&dir.path().join("timeseries.csv"), &COLUMNS, number);
+    let losses = s["metrics"]["radio_loss_periods"].as_array().unwrap();
+    assert_eq!(losses.len(), 2, "{s}");
+    let mut long_losses = 0;
+    for (k, reported) in losses.iter().enumerate() {
+        // One row per control period (log rate = control rate), logged after the period's
+        // command in the same tick: the link is down exactly in the rows deeper than
+        // max_depth. The last row (t = duration) commands nothing.
+        let own: Vec<&Vec<f64>> = all
+            .iter()
+            .filter(|(t, v, _)| *v == k && *t < duration)
+            .map(|(_, _, c)| c)
+            .collect();
+        let down: Vec<bool> = own.iter().map(|r| r[0] > max_depth).collect();
+        let expected = down.iter().filter(|&&d| d).count() as u64;
+        assert!(expected > 20, "vehicle {k}: only {expected} deep periods");
+        assert_eq!(reported.as_u64(), Some(expected), "vehicle {k}");
+
+        let mut intervals = 0;
+        let mut i = 0;
+        while i < own.len() {
+            if !down[i] {
+                i += 1;
+                continue;
+            }
+            assert!(i > 0, "vehicle {k} starts above max_depth");
+            let last_received = own[i - 1][1];
+            let start = i;
+            while i < own.len() && down[i] {
+                // The autopilot holds the last received turn-rate command, the failsafe
+                // commands no thrust and the propeller spins down.
+                assert_eq!(own[i][1], last_received, "vehicle {k} row {i}");
+                assert_eq!(own[i][2], 0.0, "vehicle {k} row {i}");
+                if i > start {
+                    assert!(
+                        own[i][3] <= own[i - 1][3] + 1e-12,
+                        "vehicle {k} row {i}: {} after {}",
+                        own[i][3],
+                        own[i - 1][3]
+                    );
+                }
+                i += 1;
+            }
+            if i == own.len() {
+                break;
+            }
+            // The link came back: the boat rose from its deepest point to max_depth.
+            intervals += 1;
+            let deepest = own[start..i].iter().map(|r| r[0]).fold(0.0, f64::max);
+            assert!(deepest > own[i][0], "vehicle {k}: did not rise");
+            assert!(own[i][0] <= max_depth);
+            // Momentum carries the unpowered boat deeper first; then positive buoyancy lifts
+            // it: over the last second of the loss it rises every period.
+            if i - start >= 40 {
+                for j in i - 20..i {
+                    assert!(own[j][0] < own[j - 1][0], "vehicle {k} row {j}: not rising");
+                }
+            }
+            // The propeller stopped at some point of a loss longer than a few periods.
+            if i - start >= 40 {
+                long_losses += 1;
+            }
+            if i - start >= 10 {
+                assert!(
+                    own[i - 1][3].abs() < 1e-3,
+                    "vehicle {k}: thrust {}",
+                    own[i - 1][3]
+                );
+            }
+            // Thrust comes back with the link.
+            assert!(own[i][2] > 0.0, "vehicle {k} row {i}");
+        }
+        assert!(intervals >= 1, "vehicle {k}: the link never came back");
+    }
+    assert!(long_losses >= 2, "{long_losses} losses of 2 s or more");
+}
+
+#[test]
+fn without_radio_the_outputs_are_those_of_a_link_that_never_breaks() {
+    let duration = 10.0;
+    let absent = tempfile::tempdir().unwrap();
+    let never = tempfile::tempdir().unwrap();
+    let a = run_native(&scenario("", duration), absent.path());
+    let b = run_native(
+        &scenario(
+            "[radio]\nmax_depth = 1.0e9\ndropout_probability = 0.0",
+            duration,
+        ),
+        never.path(),
+    );
+    let csv_a = std::fs::read(absent.path().join("timeseries.csv")).unwrap();
+    let csv_b = std::fs::read(never.path().join("timeseries.csv")).unwrap();
+    assert!(csv_a == csv_b, "timeseries.csv differs");
+    let (mut ma, mut mb) = (a["metrics"].clone(), b["metrics"].clone());
+    assert_eq!(ma["radio_loss_periods"], serde_json::Value::Null);
+    assert_eq!(mb["radio_loss_periods"], serde_json::json!([0, 0]));
+    ma.as_object_mut().unwrap().remove("radio_loss_periods");
+    mb.as_object_mut().unwrap().remove("radio_loss_periods");
+    assert_eq!(ma, mb);
+}
+
+#[test]
+fn random_dropouts_are_about_the_probability_and_leave_the_motion_capture_alone() {
+    let duration = 20.0;
+    let p = 0.25;
+    let dir = tempfile::tempdir().unwrap();
+    let s = run_native(
+        &scenario(&format!("[radio]\ndropout_probability = {p}"), duration),
+        dir.path(),
+    );
+    // 400 periods per boat: binomial mean 100, sd 8.7; five sd either side.
+    let periods = duration * 20.0;
+    let (mean, sd) = (periods * p, (periods * p * (1.0 - p)).sqrt());
+    for loss in s["metrics"]["radio_loss_periods"].as_array().unwrap() {
+        let n = loss.as_f64().unwrap();
+        assert!(
+            (n - mean).abs() < 5.0 * sd,
+            "{n} losses, expected {mean} +- {sd}"
+        );
+    }
+    // The motion capture draws from its own streams: its measurement at t = 0 (before any
+    // command acted) equals the one of a run without radio.
+    let plain = tempfile::tempdir().unwrap();
+    run_native(&scenario("", duration), plain.path());
+    let first = |d: &Path| {
+        rows(
+            &d.join("timeseries.csv"),
+            &["meas_x", "meas_y"],
+            number_or_nan,
+        )
+        .into_iter()
+        .take(2)
+        .flat_map(|(_, _, c)| c.into_iter().map(f64::to_bits))
+        .collect::<Vec<_>>()
+    };
+    assert_eq!(first(dir.path()), first(plain.path()));
+}
+
+fn refused(radio: &str, key: &str) {
+    let text = TWO_SUBS
+        .replace("VEHICLE", "albacore.toml")
+        .replace("DURATION", "1.0")
+        .replace("RADIO", radio);
+    let e = Scenario::from_toml_str(&text, Path::new("scn/radio.toml"))
+        .expect_err("the scenario must be refused");
+    let line = text[..text.find(radio).unwrap()].matches('\n').count() + 2;
+    assert_eq!(e.file, Path::new("scn/radio.toml"), "{e}");
+    assert_eq!(e.key.as_deref(), Some(key), "{e}");
+    assert_eq!(e.line, Some(line), "{e}");
+    let shown = e.to_string();
+    assert!(
+        shown.starts_with(&format!("scn/radio.toml:{line}")),
+        "{shown}"
+    );
+    assert!(shown.contains(key), "{shown}");
+}
+
+#[test]
+fn bad_radio_values_name_file_line_and_key() {
+    refused("[radio]\nmax_depth = -1.0", "radio.max_depth");
+    refused(
+        "[radio]\ndropout_probability = 1.5",
+        "radio.dropout_probability",
+    );
+    refused(
+        "[radio]\ndropout_probability = -0.1",
+        "radio.dropout_probability",
+    );
+}
