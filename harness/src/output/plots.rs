@@ -245,29 +245,24 @@ fn draw_time_chart(
     Ok(())
 }
 
+/// One line per (observer k, neighbour j) pair.
+fn per_pair<'a>(pairs: &[(usize, usize)], errors: &'a [Vec<f64>]) -> Vec<Line<'a>> {
+    pairs
+        .iter()
+        .zip(errors)
+        .map(|(&(k, j), v)| Line {
+            label: format!("{j} seen by {k}"),
+            values: v,
+        })
+        .collect()
+}
+
 fn estimate_errors(path: &Path, recorder: &Recorder) -> PlotResult<()> {
     let root = SVGBackend::new(path, (800, 900)).into_drawing_area();
     root.fill(&WHITE)?;
     let (top, bottom) = root.split_vertically(450);
-    let label = |&(k, j): &(usize, usize)| format!("{j} seen by {k}");
-    let position: Vec<Line> = recorder
-        .pairs
-        .iter()
-        .zip(&recorder.position_error)
-        .map(|(p, v)| Line {
-            label: label(p),
-            values: v,
-        })
-        .collect();
-    let velocity: Vec<Line> = recorder
-        .pairs
-        .iter()
-        .zip(&recorder.velocity_error)
-        .map(|(p, v)| Line {
-            label: label(p),
-            values: v,
-        })
-        .collect();
+    let position = per_pair(&recorder.pairs, &recorder.position_error);
+    let velocity = per_pair(&recorder.pairs, &recorder.velocity_error);
     draw_time_chart(
         &top,
         "Position estimate errors |r_hat - r| in B_k (fig. 3.4b)",
