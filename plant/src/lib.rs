@@ -6,12 +6,14 @@
 //! - [`actuators`]: clamping, deflection limit, lag and rate limit of the three actuators.
 //! - [`state`]: the reported vehicle state and the attitude conventions.
 //! - [`submarine`]: a fleet of submarines on rapier3d-f64, stepped at the physics rate.
-//! - [`tank`]: the test tank as colliders, and contact counting.
+//! - [`tank`]: the test tank as colliders; contact counting ([`tank::ContactCounts`]) covers
+//!   open water too.
 //! - [`autopilot`]: the onboard yaw-rate autopilot of figure 5.4.
 //! - [`mocap`]: the motion-capture sensor of section 5.2.
 //! - [`virtual_vehicle`]: the scripted movers of section 5.3.1.
 pub mod actuators;
 pub mod autopilot;
+mod contacts;
 pub mod forces;
 pub mod mocap;
 pub mod particle;

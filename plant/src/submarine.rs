@@ -11,17 +11,50 @@
 //! through the start-of-step world inertia. Weight is one of those forces: the rapier world has
 //! no gravity of its own.
 //!
-//! The rapier world holds no colliders unless a tank is requested ([`crate::tank`]); then each
-//! vehicle gets a capsule of its hull and contacts happen physically.
+//! Every vehicle carries a capsule of its hull ([`crate::contacts`]), in open water as in the
+//! tank ([`crate::tank`]), and contacts happen physically: rapier's contact solver resolves them
+//! and the fleet counts the episodes ([`Fleet::contacts`]).
+//!
+//! # Two ways through a step
+//!
+//! A step runs through rapier's pipeline (`PhysicsWorld::step`: broad phase, narrow phase,
+//! islands, the contact solver) or, in open water when no two hulls can touch, through the
+//! direct per-body integration of [`open_water`]: the same substep loop rapier's solver runs
+//! for a body no constraint touches, without the pipeline's fixed cost.
+//!
+//! - **Why the two agree to the bit.** The fast path repeats the solver's operations in its
+//!   order on the bodies held in the world's `RigidBodySet`: the velocity increments from the
+//!   start-of-step world inertia, the gyroscopic correction every substep at the substep's
+//!   attitude, the speed caps, the linearised pose update, the damping of the write-back and
+//!   the world mass properties of the new pose. The mass properties are computed from the
+//!   colliders when the fleet is built (rapier would do it only in its first step), and the
+//!   effective force is recomputed from the user force each step (the body's own copy is the
+//!   previous step's until the pipeline runs). Tests compare the two paths with `==`.
+//! - **Where the switch happens.** At the start of every step, after the forces are applied:
+//!   the pipeline runs when the fleet is in the tank, when [`Stepping::Pipeline`] is asked for,
+//!   when some pair of vehicles is near, or while some pair still touches. A pair is near when
+//!   the bounding spheres of its hulls (about the centres of mass) are closer than rapier's
+//!   prediction distance plus the distance both can travel in one step; rapier creates contact
+//!   points only for shapes closer than that prediction distance at the start of a step, so a
+//!   step that is not near could not have touched anything. The pairs are found by a sweep
+//!   along x over the vehicles kept sorted by x.
+//! - **The solver's warm start.** rapier warm-starts a contact from the impulses its manifold
+//!   kept from the last step. The fleet leaves the pipeline only once no pair touches, that is
+//!   once the narrow phase holds no contact point and so no impulse; back on the pipeline
+//!   later, a contact starts cold, as every new contact does in rapier. Bodies moved by the
+//!   fast path are moved as by a user (`set_position`), so the pipeline's next step refreshes
+//!   their colliders, their bounding boxes and the pairs.
 
 mod builder;
+mod open_water;
 
 pub use builder::{BuildError, FleetBuilder, InitialMotion, InitialState};
 
 use crate::actuators::Actuators;
+use crate::contacts::{ContactBook, ContactCounts};
 use crate::forces::{body_wrench, ActuatorPositions, BodyKinematics};
 use crate::state::VehicleState;
-use crate::tank::{ContactCounts, Tank};
+use crate::tank::Tank;
 use crate::vehicle::VehicleParams;
 use rapier3d_f64::glamx::{DQuat, DVec3};
 use rapier3d_f64::prelude::*;
@@ -74,6 +107,17 @@ pub struct PlantFault {
     pub last_good: VehicleState,
     /// What went wrong.
     pub message: String,
+}
+
+/// How the fleet takes its steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stepping {
+    /// rapier's pipeline where contacts are possible (the tank, near pairs), the direct
+    /// per-body integration elsewhere; the same trajectory as [`Stepping::Pipeline`].
+    #[default]
+    Auto,
+    /// Every step through rapier's pipeline (`PhysicsWorld::step`).
+    Pipeline,
 }
 
 /// Beyond these a state is a fault, not a result.
@@ -162,9 +206,88 @@ pub struct Fleet {
     vehicles: Vec<Vehicle>,
     dt: f64,
     steps: u64,
+    /// Steps taken through rapier's pipeline.
+    pipeline_steps: u64,
+    stepping: Stepping,
+    /// The hull colliders and the contact episodes; `None` without hull contacts.
+    contacts: Option<ContactBook>,
     tank: Option<Tank>,
+    proximity: Proximity,
     limits: RunawayLimits,
     fault: Option<PlantFault>,
+}
+
+/// Finds the pairs of vehicles whose hulls may touch within a step: a sweep along x over the
+/// vehicles sorted by x (the order of the last step, re-sorted by insertion: nearly sorted
+/// already), then the distance of the bounding spheres.
+#[derive(Debug, Clone)]
+struct Proximity {
+    /// Radius of each vehicle's bounding sphere about its centre of mass (m); empty without
+    /// hull contacts.
+    reach: Vec<f64>,
+    /// Vehicle indices sorted by x.
+    order: Vec<usize>,
+    /// Scratch: each vehicle's position and speed at the start of the step.
+    motion: Vec<(DVec3, f64)>,
+}
+
+impl Proximity {
+    fn new(reach: Vec<f64>) -> Proximity {
+        let n = reach.len();
+        Proximity {
+            reach,
+            order: (0..n).collect(),
+            motion: Vec::with_capacity(n),
+        }
+    }
+
+    /// True when some pair's bounding spheres are closer than `prediction` plus the distance
+    /// both travel in `dt` at their present speeds.
+    fn any_near(
+        &mut self,
+        world: &PhysicsWorld,
+        vehicles: &[Vehicle],
+        dt: f64,
+        prediction: f64,
+    ) -> bool {
+        if self.reach.len() < 2 {
+            return false;
+        }
+        self.motion.clear();
+        let mut max_speed: f64 = 0.0;
+        for v in vehicles {
+            let rb = &world.bodies[v.handle];
+            let speed = rb.linvel().length();
+            max_speed = max_speed.max(speed);
+            self.motion.push((rb.translation(), speed));
+        }
+        let motion = &self.motion;
+        // Insertion sort by x (a NaN position sorts anywhere; the fault check catches it).
+        for i in 1..self.order.len() {
+            let mut j = i;
+            while j > 0 && motion[self.order[j - 1]].0.x > motion[self.order[j]].0.x {
+                self.order.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        let max_reach = self.reach.iter().copied().fold(0.0, f64::max);
+        for (a, &i) in self.order.iter().enumerate() {
+            let (pi, si) = motion[i];
+            let window = self.reach[i] + max_reach + prediction + dt * (si + max_speed);
+            for &j in &self.order[a + 1..] {
+                let (pj, sj) = motion[j];
+                if pj.x - pi.x >= window {
+                    break;
+                }
+                let limit = self.reach[i] + self.reach[j] + prediction + dt * (si + sj);
+                if pi.distance_squared(pj) < limit * limit {
+                    return true;
+                }
+            }
+        }
+        // A non-finite position never compares as near: the fault check reports it.
+        false
+    }
 }
 
 impl Fleet {
@@ -225,14 +348,28 @@ impl Fleet {
         (0..self.len()).map(|k| self.state(k)).collect()
     }
 
-    /// Contacts counted so far (all zero without a tank).
+    /// Contact episodes counted so far (all zero without hull contacts).
     pub fn contacts(&self) -> ContactCounts {
-        self.tank.as_ref().map(Tank::counts).unwrap_or_default()
+        self.contacts
+            .as_ref()
+            .map(ContactBook::counts)
+            .unwrap_or_default()
     }
 
-    /// Number of colliders in the rapier world: zero without a tank.
+    /// Number of colliders in the rapier world: one hull capsule per vehicle, plus the tank's
+    /// boundaries; zero without hull contacts.
     pub fn collider_count(&self) -> usize {
         self.world.colliders.len()
+    }
+
+    /// Steps taken through rapier's pipeline; the others took the open-water fast path.
+    pub fn pipeline_steps(&self) -> u64 {
+        self.pipeline_steps
+    }
+
+    /// How the fleet takes its steps.
+    pub fn stepping(&self) -> Stepping {
+        self.stepping
     }
 
     /// The fault that stopped the fleet, if any.
@@ -255,17 +392,45 @@ impl Fleet {
                 return Err(self.record_fault(k, time, message));
             }
         }
-        match &mut self.tank {
-            Some(tank) => tank.step(&mut self.world, time + dt),
-            None => self.world.step(),
+        let pipeline = self.needs_pipeline();
+        let mut non_finite = None;
+        if pipeline {
+            match &mut self.contacts {
+                Some(book) => book.step(&mut self.world, time + dt),
+                None => self.world.step(),
+            }
+            self.pipeline_steps += 1;
+        } else {
+            let PhysicsWorld {
+                bodies,
+                integration_parameters,
+                gravity,
+                ..
+            } = &mut self.world;
+            for (k, v) in self.vehicles.iter().enumerate() {
+                let advanced = open_water::advance_body(
+                    &mut bodies[v.handle],
+                    integration_parameters,
+                    *gravity,
+                );
+                if !advanced && non_finite.is_none() {
+                    non_finite = Some(k);
+                }
+            }
         }
         self.steps += 1;
-        let quarantined = self.world.quarantine().bodies();
+        let quarantined = if pipeline {
+            self.world.quarantine().bodies()
+        } else {
+            &[]
+        };
         let mut problem = None;
         for (k, v) in self.vehicles.iter_mut().enumerate() {
             let motion = Motion::of(&self.world.bodies[v.handle]);
             let why = if quarantined.contains(&v.handle) {
                 Some("rapier quarantined the body: its state became non-finite".to_string())
+            } else if non_finite == Some(k) {
+                Some("the integrated state became non-finite (NaN or infinite)".to_string())
             } else {
                 motion.runaway(&self.limits)
             };
@@ -279,6 +444,22 @@ impl Fleet {
             Some((k, message)) => Err(self.record_fault(k, time, message)),
             None => Ok(()),
         }
+    }
+
+    /// Whether this step must run through rapier's pipeline (see the module documentation).
+    fn needs_pipeline(&mut self) -> bool {
+        if self.stepping == Stepping::Pipeline || self.tank.is_some() {
+            return true;
+        }
+        let Some(book) = &self.contacts else {
+            return false;
+        };
+        if book.any_touching() {
+            return true;
+        }
+        let prediction = self.world.integration_parameters.prediction_distance();
+        self.proximity
+            .any_near(&self.world, &self.vehicles, self.dt, prediction)
     }
 
     fn record_fault(&mut self, vehicle: usize, time: f64, message: String) -> PlantFault {

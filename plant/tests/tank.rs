@@ -5,21 +5,26 @@ use plant::tank::TankSpec;
 use plant::vehicle::VehicleParams;
 
 #[test]
-fn open_water_has_no_colliders() {
+fn open_water_has_only_the_hulls_as_colliders() {
     let p = VehicleParams::albacore();
-    let f = FleetBuilder::new(DEFAULT_PHYSICS_DT)
-        .vehicle(p.clone(), InitialState::default())
-        .vehicle(
-            p,
-            InitialState {
-                position: [3.0, 0.0, 0.0],
-                ..Default::default()
-            },
-        )
-        .build()
-        .unwrap();
-    assert_eq!(f.collider_count(), 0);
+    let build = |hulls: bool| {
+        FleetBuilder::new(DEFAULT_PHYSICS_DT)
+            .vehicle(p.clone(), InitialState::default())
+            .vehicle(
+                p.clone(),
+                InitialState {
+                    position: [3.0, 0.0, 0.0],
+                    ..Default::default()
+                },
+            )
+            .hull_contacts(hulls)
+            .build()
+            .unwrap()
+    };
+    let f = build(true);
+    assert_eq!(f.collider_count(), 2);
     assert_eq!(f.contacts(), Default::default());
+    assert_eq!(build(false).collider_count(), 0);
 }
 
 #[test]

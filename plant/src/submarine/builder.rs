@@ -1,7 +1,8 @@
 //! Building a [`Fleet`]: vehicles, their initial states, the tank.
 
-use super::{Fleet, Motion, RunawayLimits, Vehicle};
+use super::{Fleet, Motion, Proximity, RunawayLimits, Stepping, Vehicle};
 use crate::actuators::Actuators;
+use crate::contacts::{hull_capsule, ContactBook, ContactMaterial};
 use crate::forces::ActuatorPositions;
 use crate::state::attitude_from_euler;
 use crate::submarine::{ActuatorCommand, DEFAULT_PHYSICS_DT};
@@ -62,6 +63,8 @@ pub struct FleetBuilder {
     dt: f64,
     vehicles: Vec<(VehicleParams, InitialState, Option<InitialMotion>)>,
     tank: Option<TankSpec>,
+    hull_contacts: bool,
+    stepping: Stepping,
     limits: RunawayLimits,
 }
 
@@ -78,6 +81,8 @@ impl FleetBuilder {
             dt: physics_dt,
             vehicles: Vec::new(),
             tank: None,
+            hull_contacts: true,
+            stepping: Stepping::Auto,
             limits: RunawayLimits::default(),
         }
     }
@@ -105,6 +110,19 @@ impl FleetBuilder {
         self
     }
 
+    /// With `false`, open water without hull colliders: the hulls pass through each other and
+    /// no contact is counted (the tank always gives its vehicles their hulls). Default `true`.
+    pub fn hull_contacts(mut self, on: bool) -> Self {
+        self.hull_contacts = on;
+        self
+    }
+
+    /// How the fleet takes its steps. Default [`Stepping::Auto`].
+    pub fn stepping(mut self, stepping: Stepping) -> Self {
+        self.stepping = stepping;
+        self
+    }
+
     /// Overrides the runaway limits.
     pub fn runaway_limits(mut self, limits: RunawayLimits) -> Self {
         self.limits = limits;
@@ -120,14 +138,23 @@ impl FleetBuilder {
         // Weight is applied as a force with the rest of (4.1).
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = self.dt;
-        if self.tank.is_none() {
-            // No colliders: nothing for continuous collision detection to do.
-            world.integration_parameters.max_ccd_substeps = 0;
-        }
-        let mut tank = match &self.tank {
-            Some(spec) => Some(Tank::new(spec.clone(), &mut world).map_err(BuildError::BadTank)?),
-            None => None,
+        // No continuous collision detection: nothing here is thin enough to tunnel through. A
+        // hull would have to cross another's 0.165 m diameter in one step (33 m/s at 200 Hz,
+        // 25 times the cruise speed) or the 0.5 m boundary slabs of the tank.
+        world.integration_parameters.max_ccd_substeps = 0;
+        let mut book = match &self.tank {
+            Some(spec) => Some(ContactBook::new(spec.material())),
+            None => self
+                .hull_contacts
+                .then(|| ContactBook::new(ContactMaterial::default())),
         };
+        let tank = match (&self.tank, &mut book) {
+            (Some(spec), Some(book)) => {
+                Some(Tank::new(spec.clone(), &mut world, book).map_err(BuildError::BadTank)?)
+            }
+            _ => None,
+        };
+        let mut reach = Vec::new();
         let mut vehicles = Vec::with_capacity(self.vehicles.len());
         for (k, (params, init, motion)) in self.vehicles.into_iter().enumerate() {
             let attitude = attitude_from_euler(init.roll, init.pitch, init.yaw);
@@ -162,9 +189,17 @@ impl FleetBuilder {
                 .can_sleep(false)
                 .user_data(k as u128);
             let handle = world.insert_body(body);
-            if let Some(t) = &mut tank {
-                t.add_vehicle(&mut world, handle, &params, k);
+            if let Some(book) = &mut book {
+                book.add_vehicle(&mut world, handle, &params, k);
+                let (half_length, radius) = hull_capsule(&params);
+                reach.push(half_length + radius);
             }
+            // rapier computes the mass properties in its first step; the fast path needs them
+            // before (the same function, so the pipeline's first step finds the same values).
+            let PhysicsWorld {
+                bodies, colliders, ..
+            } = &mut world;
+            bodies[handle].recompute_mass_properties_from_colliders(colliders);
             vehicles.push(Vehicle {
                 params,
                 handle,
@@ -183,7 +218,11 @@ impl FleetBuilder {
             vehicles,
             dt: self.dt,
             steps: 0,
+            pipeline_steps: 0,
+            stepping: self.stepping,
+            contacts: book,
             tank,
+            proximity: Proximity::new(reach),
             limits: self.limits,
             fault: None,
         })
