@@ -1,11 +1,13 @@
-//! Plant: the cost of one physics step per vehicle, the rapier [`Fleet`] against the RK4
-//! floor of [`super::rk4`] (the same equations and force model, four force evaluations per
-//! step and nothing else), in open water and with the tank's colliders.
+//! Plant: the cost of one physics step per vehicle, the rapier [`plant::submarine::Fleet`]
+//! against the RK4 floor of [`super::rk4`] (the same equations and force model, four force
+//! evaluations per step and nothing else): in open water on the fast path (the default), in
+//! open water through rapier's pipeline every step (as the plant stepped before the fast path,
+//! without colliders), and with the tank's colliders.
 
 use std::time::Instant;
 
 use plant::forces::ActuatorPositions;
-use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};
+use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, Stepping, DEFAULT_PHYSICS_DT};
 use plant::tank::TankSpec;
 use plant::vehicle::VehicleParams;
 use rapier3d_f64::glamx::{DQuat, DVec3};
@@ -15,8 +17,11 @@ use super::stats::{samples, seconds_since, Spread};
 use super::table::Table;
 use super::Sizes;
 
-/// The fleet sizes of the plant rows.
-const FLEET_SIZES: [usize; 3] = [1, 5, 16];
+/// The fleet sizes of the open-water rows.
+const FLEET_SIZES: [usize; 4] = [1, 5, 16, 64];
+
+/// The fleet sizes of the tank rows (64 boats do not fit the tank's 15 m).
+const TANK_SIZES: [usize; 2] = [5, 16];
 
 /// The command every vehicle flies: cruise thrust, a steady turn, a little dive plane.
 const COMMAND: ActuatorCommand = ActuatorCommand {
@@ -25,9 +30,25 @@ const COMMAND: ActuatorCommand = ActuatorCommand {
     elevator: -0.06,
 };
 
-/// Where vehicle `k` of `n` starts: on a 3 m circle at mid depth, in two layers 1.5 m apart,
-/// heading along the circle at cruise speed.
-fn initial(k: usize, n: usize) -> InitialState {
+/// Where vehicle `k` of `n` starts in open water: on a grid 3 m apart, eight to a row, in two
+/// layers 1.5 m apart, all heading the same way at cruise speed. With one command for all, each
+/// boat flies the others' path shifted, so no two ever come near (no contact to solve).
+fn grid(k: usize) -> InitialState {
+    InitialState {
+        position: [
+            3.0 * (k % 8) as f64,
+            3.0 * (k / 8) as f64,
+            3.0 + 1.5 * (k % 2) as f64,
+        ],
+        yaw: 0.3,
+        forward_speed: 1.28,
+        ..Default::default()
+    }
+}
+
+/// Where vehicle `k` of `n` starts in the tank: on a 3 m circle at mid depth, in two layers
+/// 1.5 m apart, heading along the circle at cruise speed.
+fn circle(k: usize, n: usize) -> InitialState {
     let angle = k as f64 / n as f64 * std::f64::consts::TAU;
     InitialState {
         position: [
@@ -41,15 +62,55 @@ fn initial(k: usize, n: usize) -> InitialState {
     }
 }
 
-/// Seconds per vehicle-step of the rapier fleet of `n` vehicles, `tank` or open water.
-fn fleet_cost(n: usize, tank: bool, steps: usize) -> Result<f64, String> {
+/// The fleets the plant rows measure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Case {
+    /// Open water with the hulls' colliders, the default stepping.
+    FastPath,
+    /// Open water without colliders, every step through `PhysicsWorld::step`.
+    Pipeline,
+    /// The tank's colliders.
+    Tank,
+}
+
+impl Case {
+    /// The case named `name`: `fast`, `pipeline` or `tank`.
+    pub fn named(name: &str) -> Option<Case> {
+        match name {
+            "fast" => Some(Case::FastPath),
+            "pipeline" => Some(Case::Pipeline),
+            "tank" => Some(Case::Tank),
+            _ => None,
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Case::FastPath => "rapier Fleet, open water, fast path (default)",
+            Case::Pipeline => "rapier Fleet, open water, PhysicsWorld::step every step",
+            Case::Tank => "rapier Fleet, tank colliders",
+        }
+    }
+}
+
+/// Seconds per vehicle-step of the rapier fleet of `n` vehicles, and the share of its steps
+/// that went through rapier's pipeline.
+pub fn fleet_cost(case: Case, n: usize, steps: usize) -> Result<(f64, f64), String> {
     let params = VehicleParams::albacore();
     let mut builder = FleetBuilder::new(DEFAULT_PHYSICS_DT);
     for k in 0..n {
-        builder = builder.vehicle(params.clone(), initial(k, n));
+        let initial = match case {
+            Case::Tank => circle(k, n),
+            _ => grid(k),
+        };
+        builder = builder.vehicle(params.clone(), initial);
     }
+    let builder = match case {
+        Case::FastPath => builder,
+        Case::Pipeline => builder.hull_contacts(false).stepping(Stepping::Pipeline),
+        Case::Tank => builder.tank(Some(TankSpec::default())),
+    };
     let mut fleet = builder
-        .tank(tank.then(TankSpec::default))
         .build()
         .map_err(|e| format!("plant bench: building {n} vehicles: {e}"))?;
     for k in 0..n {
@@ -59,11 +120,12 @@ fn fleet_cost(n: usize, tank: bool, steps: usize) -> Result<f64, String> {
     for _ in 0..steps {
         fleet.step().map_err(|e| format!("plant bench: {e}"))?;
     }
-    Ok(seconds_since(start) / (steps * n) as f64)
+    let cost = seconds_since(start) / (steps * n) as f64;
+    Ok((cost, fleet.pipeline_steps() as f64 / steps as f64))
 }
 
 /// Seconds per vehicle-step of the RK4 floor, `n` vehicles stepped one after the other.
-fn rk4_cost(n: usize, steps: usize) -> Result<f64, String> {
+pub fn rk4_cost(n: usize, steps: usize) -> Result<f64, String> {
     let params = VehicleParams::albacore();
     let act = ActuatorPositions {
         thrust: COMMAND.thrust,
@@ -72,7 +134,7 @@ fn rk4_cost(n: usize, steps: usize) -> Result<f64, String> {
     };
     let mut states: Vec<RigidState> = (0..n)
         .map(|k| {
-            let i = initial(k, n);
+            let i = grid(k);
             RigidState {
                 position: DVec3::from_array(i.position),
                 velocity_body: DVec3::X * i.forward_speed,
@@ -100,38 +162,62 @@ pub fn section(sizes: &Sizes) -> Result<Table, String> {
     let steps = sizes.plant_steps;
     let mut table = Table::new(
         "Plant: cost per vehicle per physics step (200 Hz)",
-        &["case", "vehicles", "us per vehicle-step", "x RK4 floor"],
+        &[
+            "case",
+            "vehicles",
+            "us per vehicle-step",
+            "x RK4 floor",
+            "steps through the pipeline",
+        ],
     );
-    let floor = Spread::of(&samples(sizes.repeat, || rk4_cost(5, steps))?).scaled(1e6);
-    table.row(vec![
-        "RK4 floor, same force model".into(),
-        "5".into(),
-        floor.show(""),
-        "1".into(),
-    ]);
-    for tank in [false, true] {
-        for n in FLEET_SIZES {
-            if tank && n == 1 {
-                continue;
-            }
-            let cost =
-                Spread::of(&samples(sizes.repeat, || fleet_cost(n, tank, steps))?).scaled(1e6);
+    let mut floors = Vec::new();
+    for n in FLEET_SIZES {
+        let floor = Spread::of(&samples(sizes.repeat, || rk4_cost(n, steps))?).scaled(1e6);
+        table.row(vec![
+            "RK4 floor, same force model".into(),
+            n.to_string(),
+            floor.show(""),
+            "1".into(),
+            "-".into(),
+        ]);
+        floors.push((n, floor.median));
+    }
+    let floor_of = |n: usize| {
+        floors
+            .iter()
+            .find(|(m, _)| *m == n)
+            .map(|(_, f)| *f)
+            .unwrap_or(f64::NAN)
+    };
+    for case in [Case::FastPath, Case::Pipeline, Case::Tank] {
+        let fleet_sizes: &[usize] = if case == Case::Tank {
+            &TANK_SIZES
+        } else {
+            &FLEET_SIZES
+        };
+        for &n in fleet_sizes {
+            let mut share = 0.0;
+            let cost = Spread::of(&samples(sizes.repeat, || {
+                fleet_cost(case, n, steps).map(|(cost, pipeline)| {
+                    share = pipeline;
+                    cost
+                })
+            })?)
+            .scaled(1e6);
             table.row(vec![
-                if tank {
-                    "rapier Fleet, tank colliders".into()
-                } else {
-                    "rapier Fleet, open water".into()
-                },
+                case.label().into(),
                 n.to_string(),
                 cost.show(""),
-                format!("{:.2}", cost.median / floor.median),
+                format!("{:.2}", cost.median / floor_of(n)),
+                format!("{:.0} %", 100.0 * share),
             ]);
         }
     }
     table.note(format!(
-        "{steps} steps per sample; median [min, max] over {} samples; target: the rapier Fleet within 3x of the RK4 floor",
+        "{steps} steps per sample; median [min, max] over {} samples; x RK4 floor: against the floor with as many vehicles; target: the rapier Fleet within 3x of the RK4 floor in open water",
         sizes.repeat
     ));
     table.note("RK4 floor: one classical RK4 step of the same equations and plant::forces::body_wrench (4 force evaluations), ideal actuators, no engine");
+    table.note("open water: boats on a 3 m grid flying one command (no pair ever near, so the fast path takes every step); tank: boats on a 3 m circle; the fast path and PhysicsWorld::step give the same trajectory to the bit (plant/tests/open_water.rs)");
     Ok(table)
 }

@@ -13,17 +13,20 @@
 //!    `h = dt / num_solver_iterations` and the world inertia of the start of the step (rapier
 //!    computes them once, before the substeps);
 //! 3. per substep: the increment added to the velocities; the gyroscopic correction of the
-//!    angular velocity at the substep's attitude (`RigidBody::angvel_with_gyroscopic_forces`);
-//!    the solver's speed caps (linear speed, and the angular speed that keeps a step's rotation
-//!    under 45 degrees unless the body allows fast rotation); the linearised pose update of the
-//!    solver (`q <- normalize((1, h omega / 2) q)`, `x <- x + h v`, which rapier keeps crate
-//!    private and is restated here);
+//!    angular velocity at the substep's attitude; the solver's speed caps (linear speed, and
+//!    the angular speed that keeps a step's rotation under 45 degrees unless the body allows
+//!    fast rotation); the linearised pose update (`q <- normalize((1, h omega / 2) q)`,
+//!    `x <- x + h v`);
 //! 4. the velocity damping of the write-back and the new pose, whose world mass properties
 //!    `set_position` updates as the end of rapier's step does.
 //!
 //! The constraint passes between those stages do nothing to a body without contacts or joints,
-//! so they are left out. Tests compare this path with `PhysicsWorld::step` with `==` on every
-//! state component.
+//! so they are left out. Two of rapier's functions are crate-private and restated here with
+//! their operations in their order: the linearised pose update, and the gyroscopic correction
+//! at a given attitude (`RigidBody::angvel_with_gyroscopic_forces` is the same formula at the
+//! body's own pose, which would mean moving the body, and so recomputing its world inertia,
+//! at every substep: a sixth of the step's instructions). Tests compare this path with
+//! `PhysicsWorld::step` with `==` on every state component.
 
 use rapier3d_f64::glamx::DVec3;
 use rapier3d_f64::prelude::*;
@@ -64,6 +67,9 @@ pub(super) fn advance_body(
     let angular_increment = mprops.effective_world_inv_inertia * forces.torque * h;
     let local_com = mprops.local_mprops.local_com;
     let gyroscopic = forces.gyroscopic_forces_enabled;
+    let principal_frame = mprops.local_mprops.principal_inertia_local_frame;
+    let principal_inertia = mprops.local_mprops.principal_inertia();
+    let inv_principal_inertia = mprops.local_mprops.inv_principal_inertia;
 
     let start = *rb.position();
     let start_vels = *rb.vels();
@@ -78,17 +84,18 @@ pub(super) fn advance_body(
     let fast_rotation = rb.is_fast_rotation_allowed();
 
     // 3.: the substeps.
-    for substep in 0..substeps {
+    for _ in 0..substeps {
         linvel += linear_increment;
         angvel += angular_increment;
         if gyroscopic {
-            // rapier evaluates the correction at the attitude integrated by the previous
-            // substep; the body's own pose is that attitude from the second substep on.
-            if substep > 0 {
-                set_rotation_exact(rb, rotation);
-            }
-            set_angvel_exact(rb, angvel);
-            angvel = rb.angvel_with_gyroscopic_forces(h);
+            // At the attitude integrated by the previous substep.
+            angvel = gyroscopic_corrected(
+                angvel,
+                rotation * principal_frame,
+                principal_inertia,
+                inv_principal_inertia,
+                h,
+            );
         }
         if max_linear != Real::MAX {
             let n = linvel.length();
@@ -125,6 +132,30 @@ pub(super) fn advance_body(
     true
 }
 
+/// One explicit gyroscopic correction of the world angular velocity `angvel` that keeps the
+/// angular momentum's magnitude, in the world principal frame `principal_axes`: rapier's
+/// `gyroscopic_corrected_angvel`, operation for operation.
+fn gyroscopic_corrected(
+    angvel: DVec3,
+    principal_axes: Rotation,
+    principal_inertia: DVec3,
+    inv_principal_inertia: DVec3,
+    dt: Real,
+) -> DVec3 {
+    let w = principal_axes.inverse() * angvel;
+    let curr_momentum = principal_inertia * w;
+    let explicit_gyro_momentum = -w.cross(curr_momentum) * dt;
+    let total_momentum = curr_momentum + explicit_gyro_momentum;
+    let total_momentum_sqnorm = total_momentum.length_squared();
+    if total_momentum_sqnorm != 0.0 {
+        let capped_momentum =
+            total_momentum * (curr_momentum.length_squared() / total_momentum_sqnorm).sqrt();
+        principal_axes * (inv_principal_inertia * capped_momentum)
+    } else {
+        angvel
+    }
+}
+
 // rapier's setters skip a value equal (`==`) to the one held, so a zero whose sign changed would
 // keep its old sign; the setters below write every bit (through a NaN when only a zero's sign
 // differs). The sign of a zero shows in `atan2` (a course at rest) and must follow rapier's.
@@ -143,15 +174,6 @@ fn set_angvel_exact(rb: &mut RigidBody, angvel: DVec3) {
             rb.set_angvel(DVec3::NAN, false);
         }
         rb.set_angvel(angvel, false);
-    }
-}
-
-fn set_rotation_exact(rb: &mut RigidBody, rotation: Rotation) {
-    if quat_bits(*rb.rotation()) != quat_bits(rotation) {
-        if *rb.rotation() == rotation {
-            rb.set_rotation(Rotation::NAN, false);
-        }
-        rb.set_rotation(rotation, false);
     }
 }
 
