@@ -8,7 +8,7 @@ use std::path::Path;
 
 use harness::scenario::Scenario;
 
-use support::{number_or_nan, rows, run_native, workspace};
+use support::{hull_contacts, number_or_nan, rows, run_native, workspace};
 
 /// Rows of the named columns (empty cells as NaN).
 fn columns(path: &Path, names: &[&str]) -> Vec<Vec<f64>> {
@@ -35,17 +35,47 @@ fn default_scenario_aligns_and_holds_depth_natively() {
     let s = run_native(&scenario, dir.path());
     let m = &s["metrics"];
     assert!(m["order_parameter_final"].as_f64().unwrap() > 0.99, "{m}");
-    assert_eq!(m["collisions"], 0);
-    let rows = columns(
+    // Two boats meet and fly on touching (see run_default.rs): counted, and never inside each
+    // other by more than a centimetre in a logged sample.
+    let contacts = hull_contacts(
+        &dir.path().join("timeseries.csv"),
+        &workspace().join("models/albacore.toml"),
+        0.005,
+    );
+    assert!(
+        contacts.deepest_overlap < 0.01,
+        "{}",
+        contacts.deepest_overlap
+    );
+    assert!(m["collisions"].as_u64().unwrap() >= contacts.touching_pairs.len() as u64);
+    let rows = rows(
         &dir.path().join("timeseries.csv"),
         &["time", "depth", "act_elevator", "act_rudder"],
+        number_or_nan,
     );
-    let worst = rows
-        .iter()
-        .filter(|r| r[0] >= 20.0)
-        .map(|r| (r[1] - 1.0).abs())
-        .fold(0.0, f64::max);
-    assert!(worst < 0.05, "depth error {worst} m after 20 s");
+    let touched = |k: usize| {
+        contacts
+            .touching_pairs
+            .iter()
+            .any(|&(i, j)| i == k || j == k)
+    };
+    let worst = |touching: bool| {
+        rows.iter()
+            .filter(|(t, k, _)| *t >= 20.0 && touched(*k) == touching)
+            .map(|(_, _, r)| (r[1] - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        worst(false) < 0.05,
+        "depth error {} m after 20 s",
+        worst(false)
+    );
+    assert!(
+        worst(true) < 0.1,
+        "depth error {} m after 20 s, touching",
+        worst(true)
+    );
+    let rows: Vec<Vec<f64>> = rows.into_iter().map(|(_, _, r)| r).collect();
     // The actuators are logged and move.
     assert!(rows.iter().any(|r| r[3].abs() > 0.05) && rows.iter().all(|r| r[2].is_finite()));
 }

@@ -57,3 +57,64 @@ pub fn number(cell: &str) -> f64 {
 pub fn number_or_nan(cell: &str) -> f64 {
     cell.parse().unwrap_or(f64::NAN)
 }
+
+/// What the logged poses of a submarine run say about the hulls: the deepest overlap of two
+/// hull capsules in any logged sample (m; negative: the smallest gap), and the pairs (i < j)
+/// whose hulls came within `touch` metres of each other in some sample.
+pub struct HullContacts {
+    pub deepest_overlap: f64,
+    pub touching_pairs: std::collections::BTreeSet<(usize, usize)>,
+}
+
+/// [`HullContacts`] of the `timeseries.csv` at `path`, with the capsule of the vehicle file
+/// `vehicle` (radius half the larger of width and height, end to end the hull length, along
+/// the nose, about the centre of mass), computed here from the logged x, y, depth, pitch and
+/// yaw, independently of the plant.
+pub fn hull_contacts(path: &Path, vehicle: &Path, touch: f64) -> HullContacts {
+    let p = plant::vehicle::VehicleParams::from_file(vehicle).unwrap();
+    let radius = 0.5 * p.width.max(p.height);
+    let half = 0.5 * p.length - radius;
+    let mut by_time: std::collections::BTreeMap<u64, Vec<(usize, [f64; 3], [f64; 3])>> =
+        Default::default();
+    for (t, k, v) in rows(path, &["x", "y", "depth", "pitch", "yaw"], number) {
+        let (pitch, yaw) = (v[3], v[4]);
+        let axis = [
+            yaw.cos() * pitch.cos(),
+            yaw.sin() * pitch.cos(),
+            -pitch.sin(),
+        ];
+        by_time
+            .entry(t.to_bits())
+            .or_default()
+            .push((k, [v[0], v[1], v[2]], axis));
+    }
+    let dot = |u: [f64; 3], w: [f64; 3]| u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+    // Distance of the axis segments c + s d, |s| <= half: alternating projection, which
+    // settles on the closest points of two segments in a few rounds.
+    let segment_distance = |(ca, da): ([f64; 3], [f64; 3]), (cb, db): ([f64; 3], [f64; 3])| {
+        let r: [f64; 3] = std::array::from_fn(|i| ca[i] - cb[i]);
+        let (mut s, mut t) = (0.0_f64, 0.0_f64);
+        for _ in 0..20 {
+            s = (t * dot(db, da) - dot(r, da)).clamp(-half, half);
+            t = (s * dot(da, db) + dot(r, db)).clamp(-half, half);
+        }
+        let d: [f64; 3] = std::array::from_fn(|i| r[i] + s * da[i] - t * db[i]);
+        dot(d, d).sqrt()
+    };
+    let mut out = HullContacts {
+        deepest_overlap: f64::NEG_INFINITY,
+        touching_pairs: Default::default(),
+    };
+    for sample in by_time.values() {
+        for (a, &(i, ci, di)) in sample.iter().enumerate() {
+            for &(j, cj, dj) in &sample[a + 1..] {
+                let overlap = 2.0 * radius - segment_distance((ci, di), (cj, dj));
+                out.deepest_overlap = out.deepest_overlap.max(overlap);
+                if overlap > -touch {
+                    out.touching_pairs.insert((i.min(j), i.max(j)));
+                }
+            }
+        }
+    }
+    out
+}
