@@ -74,8 +74,9 @@ pub fn hull_contacts(path: &Path, vehicle: &Path, touch: f64) -> HullContacts {
     let p = plant::vehicle::VehicleParams::from_file(vehicle).unwrap();
     let radius = 0.5 * p.width.max(p.height);
     let half = 0.5 * p.length - radius;
-    let mut by_time: std::collections::BTreeMap<u64, Vec<(usize, [f64; 3], [f64; 3])>> =
-        Default::default();
+    // Per logged time: (vehicle, centre, nose direction).
+    type Pose = (usize, [f64; 3], [f64; 3]);
+    let mut by_time: std::collections::BTreeMap<u64, Vec<Pose>> = Default::default();
     for (t, k, v) in rows(path, &["x", "y", "depth", "pitch", "yaw"], number) {
         let (pitch, yaw) = (v[3], v[4]);
         let axis = [
