@@ -109,27 +109,29 @@ fn head_on(gap: f64, y_offset: f64, thrust: f64) -> Fleet {
 }
 
 fn head_on_with(gap: f64, y_offset: f64, thrust: f64, hulls: bool, stepping: Stepping) -> Fleet {
+    let a = InitialState {
+        position: [-0.5 * gap, 0.0, 3.0],
+        forward_speed: 1.28,
+        ..Default::default()
+    };
+    let b = InitialState {
+        position: [0.5 * gap, y_offset, 3.0],
+        yaw: std::f64::consts::PI,
+        forward_speed: 1.28,
+        ..Default::default()
+    };
+    pair(a, b, thrust, hulls, stepping)
+}
+
+/// Two boats starting at `a` and `b`, both flying thrust `thrust`, rudder amidships and the
+/// dive-plane trim that holds depth.
+fn pair(a: InitialState, b: InitialState, thrust: f64, hulls: bool, stepping: Stepping) -> Fleet {
     let p = VehicleParams::albacore();
     let mut f = FleetBuilder::new(DEFAULT_PHYSICS_DT)
         .hull_contacts(hulls)
         .stepping(stepping)
-        .vehicle(
-            p.clone(),
-            InitialState {
-                position: [-0.5 * gap, 0.0, 3.0],
-                forward_speed: 1.28,
-                ..Default::default()
-            },
-        )
-        .vehicle(
-            p,
-            InitialState {
-                position: [0.5 * gap, y_offset, 3.0],
-                yaw: std::f64::consts::PI,
-                forward_speed: 1.28,
-                ..Default::default()
-            },
-        )
+        .vehicle(p.clone(), a)
+        .vehicle(p, b)
         .build()
         .unwrap();
     for k in 0..2 {
@@ -265,39 +267,12 @@ fn boats_started_at_the_same_point_are_a_contact_and_get_pushed_apart() {
 fn two_boats_far_apart_stay_on_the_fast_path_and_fly_as_without_colliders() {
     // Parallel, 2 m apart sideways: the hulls never come near.
     let build = |hulls: bool, stepping: Stepping| {
-        let p = VehicleParams::albacore();
-        let mut f = FleetBuilder::new(DEFAULT_PHYSICS_DT)
-            .stepping(stepping)
-            .hull_contacts(hulls)
-            .vehicle(
-                p.clone(),
-                InitialState {
-                    position: [0.0, 0.0, 2.0],
-                    forward_speed: 1.28,
-                    ..Default::default()
-                },
-            )
-            .vehicle(
-                p,
-                InitialState {
-                    position: [0.0, 2.0, 2.0],
-                    forward_speed: 1.28,
-                    ..Default::default()
-                },
-            )
-            .build()
-            .unwrap();
-        for k in 0..2 {
-            f.set_command(
-                k,
-                ActuatorCommand {
-                    thrust: 0.1,
-                    rudder: 0.0,
-                    elevator: -0.06,
-                },
-            );
-        }
-        f
+        let at = |y: f64| InitialState {
+            position: [0.0, y, 2.0],
+            forward_speed: 1.28,
+            ..Default::default()
+        };
+        pair(at(0.0), at(2.0), 0.1, hulls, stepping)
     };
     let mut with = build(true, Stepping::Auto);
     let mut without = build(false, Stepping::Pipeline);
