@@ -17,7 +17,13 @@
 //!   standard library's copyright notice (it is linked in as well) and
 //!   `documentation/licenses/<crate>-<version>/<file>` for every dependency.
 //!
+//! - [`allow`]: the licence allow-list of `deny.toml`, checked against every package of the
+//!   workspace's graph (a test runs it, so a dependency with a licence we cannot ship fails
+//!   the build with its name).
+//!
 //! Nothing here is kept by hand: the list follows the dependency graph at pack time.
+
+pub mod allow;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

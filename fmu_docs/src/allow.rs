@@ -1,0 +1,128 @@
+//! The licence allow-list of `deny.toml` (the `[licenses] allow` array of cargo-deny's format),
+//! checked against every package in the workspace's dependency graph.
+//!
+//! Each crate's `license` field is parsed as an SPDX expression (cargo's `/` accepted for
+//! `OR`, as crates.io does) and must be satisfiable by the allowed licences alone:
+//! `MIT OR GPL-3.0` passes with MIT allowed, `MIT AND GPL-3.0` does not. A crate with no
+//! `license` field (only `license-file`) cannot be judged and is refused, naming it.
+
+use serde::Deserialize;
+use std::path::Path;
+
+/// A crate whose licence the allow-list does not cover.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Refused {
+    /// Crate name.
+    pub name: String,
+    /// Crate version.
+    pub version: String,
+    /// Its `license` field, or what stands in for it.
+    pub license: String,
+    /// Why it is refused.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Refused {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} ({}): {}",
+            self.name, self.version, self.license, self.reason
+        )
+    }
+}
+
+#[derive(Deserialize)]
+struct DenyToml {
+    licenses: Licenses,
+}
+
+#[derive(Deserialize)]
+struct Licenses {
+    allow: Vec<String>,
+}
+
+/// The allowed licences of `deny.toml`, each checked to be a known SPDX identifier (or
+/// `ID WITH EXCEPTION`).
+///
+/// # Errors
+/// The file cannot be read or parsed, or an entry is no SPDX licence; the message names the
+/// file and the entry.
+pub fn read_allow_list(path: &Path) -> Result<Vec<spdx::Licensee>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let parsed: DenyToml = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    parsed
+        .licenses
+        .allow
+        .iter()
+        .map(|entry| {
+            spdx::Licensee::parse(entry).map_err(|e| {
+                format!(
+                    "{}: [licenses] allow: `{entry}` is not an SPDX licence: {e}",
+                    path.display()
+                )
+            })
+        })
+        .collect()
+}
+
+/// Whether the licence expression `license` is satisfied by `allowed`; `Err` says why not.
+///
+/// # Errors
+/// The expression does not parse, or no choice within it is allowed.
+pub fn judge(license: &str, allowed: &[spdx::Licensee]) -> Result<(), String> {
+    let expression = spdx::Expression::parse_mode(license, spdx::ParseMode::LAX)
+        .map_err(|e| format!("not an SPDX expression: {e}"))?;
+    if expression.evaluate(|req| allowed.iter().any(|a| a.satisfies(req))) {
+        Ok(())
+    } else {
+        Err("no licence in it is on the allow-list of deny.toml".into())
+    }
+}
+
+/// Every package of `metadata` whose licence `allowed` does not cover.
+#[must_use]
+pub fn refused(metadata: &cargo_metadata::Metadata, allowed: &[spdx::Licensee]) -> Vec<Refused> {
+    let mut out = Vec::new();
+    for p in &metadata.packages {
+        let verdict = match &p.license {
+            Some(license) => judge(license, allowed),
+            None => Err("declares no SPDX `license` (only a licence file, or nothing)".into()),
+        };
+        if let Err(reason) = verdict {
+            out.push(Refused {
+                name: p.name.to_string(),
+                version: p.version.to_string(),
+                license: p.license.clone().unwrap_or_else(|| "none".into()),
+                reason,
+            });
+        }
+    }
+    out.sort_by(|a, b| (&a.name, &a.version).cmp(&(&b.name, &b.version)));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn allowed() -> Vec<spdx::Licensee> {
+        ["MIT", "Apache-2.0", "Zlib"]
+            .iter()
+            .map(|l| spdx::Licensee::parse(l).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn or_needs_one_and_needs_all() {
+        let a = allowed();
+        assert!(judge("MIT OR Apache-2.0", &a).is_ok());
+        assert!(judge("MIT/Apache-2.0", &a).is_ok());
+        assert!(judge("GPL-3.0-only OR MIT", &a).is_ok());
+        assert!(judge("(MIT OR Apache-2.0) AND Zlib", &a).is_ok());
+        assert!(judge("MIT AND GPL-3.0-only", &a).is_err());
+        assert!(judge("GPL-3.0-only", &a).is_err());
+        assert!(judge("LGPL-2.1-or-later", &a).is_err());
+        assert!(judge("not a licence ((", &a).is_err());
+    }
+}
