@@ -155,6 +155,116 @@ fn particle_loop_equals_an_independent_master() {
     assert!(mine.iter().any(|m| m.3.abs() > 1e-3));
 }
 
+/// `[coupling] mode = "jacobi"` is the fixed-step Jacobi algorithm, checked against a master
+/// written here in that form: every macro step of h both sides step from t on the values
+/// they hold (the controllers on the plant states of t, the plant on the controller outputs
+/// of the last step, their values after initialisation, zero steer, before the first), then
+/// all outputs are transferred.
+#[test]
+fn jacobi_coupling_equals_an_independent_jacobi_master() {
+    let text = LOOP_SCENARIO.replace("latency = 1\n", "") + "[coupling]\nmode = \"jacobi\"\n";
+    let scenario = Scenario::from_toml_str(&text, Path::new("jacobi.toml")).unwrap();
+    assert_eq!(scenario.controller.latency, 0);
+    let dir = tempfile::tempdir().unwrap();
+    let summary = run_native(&scenario, dir.path());
+    assert_eq!(summary["coupling"], "jacobi");
+    let harness_rows = rows(
+        &dir.path().join("timeseries.csv"),
+        &["x", "y", "course", "turn_rate", "steer_cmd"],
+        number,
+    );
+
+    let n = 4;
+    let mut controllers: Vec<Controller> = vehicle_params(&scenario)
+        .unwrap()
+        .into_iter()
+        .map(|p| Controller::new(p, n - 1).unwrap())
+        .collect();
+    let mut states: Vec<[f64; 4]> = scenario
+        .initial
+        .iter()
+        .map(|i| [i.x, i.y, i.course, i.turn_rate])
+        .collect();
+    // What each side reads: the controllers' copy of the plant outputs, the plant's copy of
+    // the commands. Both set by the initialisation's transfer.
+    let mut seen = states.clone();
+    let mut plant_input = vec![0.0; n];
+    let mut flown = plant_input.clone();
+    let mut mine = Vec::new();
+    let log = |t: f64, states: &[[f64; 4]], u: &[f64], mine: &mut Vec<_>| {
+        for k in 0..n {
+            mine.push((t, k, states[k], u[k]));
+        }
+    };
+    for step in 0..400u64 {
+        let t = step as f64 * 0.05;
+        if step % 2 == 0 {
+            log(t, &states, &plant_input, &mut mine);
+        }
+        let outputs: Vec<f64> = (0..n)
+            .map(|k| {
+                let q = seen[k];
+                let neighbours = (0..n)
+                    .filter(|&j| j != k)
+                    .map(|j| NeighbourInputs {
+                        x: seen[j][0],
+                        y: seen[j][1],
+                        course: seen[j][2],
+                        valid: true,
+                    })
+                    .collect();
+                let own = OwnInputs {
+                    x: q[0],
+                    y: q[1],
+                    course: q[2],
+                    speed: 0.8,
+                    turn_rate: q[3],
+                    depth: 0.0,
+                };
+                controllers[k]
+                    .step(t, &Inputs { own, neighbours })
+                    .steer_cmd
+            })
+            .collect();
+        for (k, q) in states.iter_mut().enumerate() {
+            for _ in 0..5 {
+                *q = rk4(*q, plant_input[k], 0.8, 0.01);
+            }
+        }
+        // The transfer after the step.
+        flown = std::mem::replace(&mut plant_input, outputs);
+        seen = states.clone();
+    }
+    // The last row (t = duration) logs the commands flown over the last period: nothing
+    // flies after it.
+    log(20.0, &states, &flown, &mut mine);
+    assert_eq!(harness_rows.len(), mine.len());
+    let mut worst: f64 = 0.0;
+    for ((t, k, values), (t2, k2, q, u)) in harness_rows.iter().zip(&mine) {
+        assert!((t - t2).abs() < 1e-12 && k == k2, "{t} {k} vs {t2} {k2}");
+        for (a, b) in values.iter().zip(q.iter().chain([u])) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    assert!(worst <= 1e-12, "largest difference {worst}");
+
+    // The default coupling flies the commands one period earlier: a different run.
+    let sequential = LOOP_SCENARIO.replace("latency = 1\n", "");
+    let scenario = Scenario::from_toml_str(&sequential, Path::new("seq.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(run_native(&scenario, dir.path())["coupling"], "sequential");
+    let other = rows(&dir.path().join("timeseries.csv"), &["x"], number);
+    let apart = other
+        .iter()
+        .zip(&mine)
+        .map(|(a, b)| (a.2[0] - b.2[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        apart > 1e-3,
+        "sequential and Jacobi runs differ by only {apart} m"
+    );
+}
+
 fn order_from_csv(path: &Path) -> f64 {
     let rows = rows(path, &["course"], number);
     let last_time = rows.last().unwrap().0;

@@ -5,7 +5,7 @@ mod support;
 use std::path::Path;
 
 use harness::scenario::{
-    Backend, ParamValue, ParticleOrder, PlantConfig, Scenario, ScenarioError, VirtualSpec,
+    Backend, Coupling, ParamValue, ParticleOrder, PlantConfig, Scenario, ScenarioError, VirtualSpec,
 };
 
 use support::workspace;
@@ -195,6 +195,20 @@ fn other_mistakes_name_their_keys() {
     expect_error(&text, "mocap", "[mocap]", "particle plant");
     let text = PARTICLE.replace("name = \"p\"", "name = \"../p\"");
     expect_error(&text, "name", "name", "directory name");
+    let text = format!("{PARTICLE}\n[coupling]\nmode = \"gauss-seidel\"\n");
+    expect_error(
+        &text,
+        "coupling.mode",
+        "mode =",
+        "unknown variant `gauss-seidel`",
+    );
+}
+
+#[test]
+fn coupling_defaults_to_sequential() {
+    assert_eq!(load(PARTICLE).unwrap().coupling, Coupling::Sequential);
+    let text = format!("{PARTICLE}\n[coupling]\nmode = \"jacobi\"\n");
+    assert_eq!(load(&text).unwrap().coupling, Coupling::Jacobi);
 }
 
 #[test]

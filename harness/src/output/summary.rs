@@ -31,7 +31,10 @@ pub struct Summary {
     /// The FMU flown by the `fmu` backend.
     pub fmu: Option<String>,
     pub rates_hz: Rates,
+    /// The scenario's `controller.latency` (not counting the coupling's period).
     pub latency_periods: u32,
+    /// `"sequential"` or `"jacobi"` (`[coupling] mode`).
+    pub coupling: String,
     pub wall_time_s: f64,
     /// Simulated seconds per wall-clock second.
     pub realtime_factor: f64,

@@ -20,7 +20,15 @@
 //!
 //! The last tick (t = duration) measures and logs but neither steps the controllers nor the
 //! plant. With zero latency the plant flies over [t, t + h) the command computed from the
-//! samples at t: zero-delay sampled-data control (DESIGN.md).
+//! samples at t: zero-delay sampled-data control, the default (`sequential`) coupling.
+//!
+//! Jacobi coupling (`[coupling] mode = "jacobi"`) is this loop with one more period of
+//! delay: a fixed-step Jacobi master steps the controllers and the plant from t in parallel
+//! on the values exchanged at t and transfers outputs only after every one returned, so the
+//! plant's step over [t, t + h) uses the controller outputs of the step before (before the
+//! first step: the outputs after initialisation, which are the neutral commands), and the
+//! command computed from the samples at t is flown over [t + h, t + 2h). That is exactly
+//! `latency = 1` of the sequential loop, so [`Schedule::latency`] carries both.
 
 use std::collections::VecDeque;
 
@@ -45,7 +53,8 @@ pub struct Schedule {
     pub rates: Rates,
     /// Ticks in the run: the last tick is at t = duration.
     pub total_ticks: u64,
-    /// Command delay in whole control periods.
+    /// Command delay in whole control periods: the scenario's `latency`, plus one under
+    /// Jacobi coupling.
     pub latency: u32,
     /// Per vehicle, the command in force until the first delayed one arrives.
     pub neutral: Vec<ControlCommand>,

@@ -168,6 +168,7 @@ pub fn run_with(
             log: scenario.rates.log_hz,
         },
         latency_periods: scenario.controller.latency,
+        coupling: scenario.coupling.name().to_owned(),
         wall_time_s: wall,
         realtime_factor: if wall > 0.0 {
             simulated / wall
@@ -214,14 +215,17 @@ pub fn run_with(
     })
 }
 
-/// The loop's schedule for `scenario`: its rates, length and latency, and every vehicle's
-/// neutral command (its trim thrust) until the first delayed command arrives. `harness run`
-/// and the sweep's in-memory runs both fly this.
+/// The loop's schedule for `scenario`: its rates, length and command delay, and every
+/// vehicle's neutral command (its trim thrust) until the first delayed command arrives.
+/// The delay is the scenario's `latency` plus the one period of Jacobi coupling
+/// ([`crate::scenario::Coupling::command_delay`]): under Jacobi the plant flies the neutral
+/// commands, which are the controller FMU's outputs before its first step, over the first
+/// period. `harness run` and the sweep's in-memory runs both fly this.
 pub(crate) fn schedule(scenario: &Scenario, params: &[Params]) -> Schedule {
     Schedule {
         rates: scenario.rates,
         total_ticks: scenario.total_ticks(),
-        latency: scenario.controller.latency,
+        latency: scenario.controller.latency + scenario.coupling.command_delay(),
         neutral: params
             .iter()
             .map(|p| ControlCommand {

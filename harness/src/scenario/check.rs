@@ -89,6 +89,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
         rates,
         mocap,
         radio,
+        coupling: raw.coupling.map(|c| c.mode).unwrap_or_default(),
         virtual_vehicles,
         thesis,
     })

@@ -30,6 +30,8 @@ pub struct ScenarioFile {
     pub mocap: Option<MocapSection>,
     /// `[radio]`: the command radio link of section 5.1 (submarine plant).
     pub radio: Option<RadioSection>,
+    /// `[coupling]`: how the controllers and the plant exchange values.
+    pub coupling: Option<CouplingSection>,
     #[serde(default, rename = "virtual")]
     pub virtual_vehicles: Vec<VirtualSection>,
     /// `[thesis]`: which figure of the thesis the scenario reproduces.
@@ -246,6 +248,48 @@ pub struct RadioSection {
     /// Probability per control period that a vehicle's link is lost for that period.
     #[serde(default)]
     pub dropout_probability: f64,
+}
+
+/// `[coupling]`: the co-simulation algorithm of the loop.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSection {
+    /// `"sequential"` (default) or `"jacobi"`.
+    #[serde(default)]
+    pub mode: Coupling,
+}
+
+/// How commands and measurements cross between the controllers and the plant.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Coupling {
+    /// The controllers step first from the samples at t, and the plant flies their commands
+    /// over [t, t + h) (zero-delay sampled-data control).
+    #[default]
+    Sequential,
+    /// Every side steps from t in parallel on the values exchanged at t, and the outputs
+    /// cross only after all have stepped (the fixed-step master of the Open Simulation
+    /// Platform, libcosim): a command computed from the samples at t reaches the plant at
+    /// t + h and is flown over [t + h, t + 2h).
+    Jacobi,
+}
+
+impl Coupling {
+    /// The command delay this coupling adds, in whole control periods.
+    pub fn command_delay(self) -> u32 {
+        match self {
+            Coupling::Sequential => 0,
+            Coupling::Jacobi => 1,
+        }
+    }
+
+    /// The name in the scenario file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Coupling::Sequential => "sequential",
+            Coupling::Jacobi => "jacobi",
+        }
+    }
 }
 
 /// `[[virtual]]`: a scripted vehicle the others see as a neighbour; it is not controlled.

@@ -20,7 +20,7 @@ mod virtual_path;
 
 use std::path::{Path, PathBuf};
 
-pub use file::{Backend, PlantKind};
+pub use file::{Backend, Coupling, PlantKind};
 pub use params::{ParamType, ParamValue};
 pub use source::{ScenarioError, SourceMap};
 pub use virtual_path::{VirtualSpec, VirtualState};
@@ -47,6 +47,8 @@ pub struct Scenario {
     pub mocap: Option<MocapSettings>,
     /// The command radio link (`[radio]`, submarine plant); `None`: always up.
     pub radio: Option<RadioSettings>,
+    /// How the controllers and the plant exchange values (`[coupling] mode`).
+    pub coupling: Coupling,
     /// Scripted vehicles, seen by the others as neighbours after the controlled ones.
     pub virtual_vehicles: Vec<VirtualSpec>,
     /// The thesis figure the scenario reproduces (`[thesis]`), if any.
