@@ -23,6 +23,8 @@ enum Command {
     Simulate(harness::simulate::SimulateArgs),
     /// Fly a closed-loop scenario (default: five submarines, observer-based parallel formation).
     Run(harness::run::cli::RunArgs),
+    /// Write a scenario as an SSP system (fleet FMU, controller FMUs, connections) for libcosim.
+    Export(harness::export::ExportArgs),
     /// Monte-Carlo and gain sweeps: one CSV row of metrics per run.
     Sweep(harness::sweep::SweepArgs),
     /// Fly every scenario and the sweeps, and write DIR/index.html beside the thesis's claims.
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
         Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
+        Command::Export(args) => harness::export::execute(args).map_err(anyhow::Error::msg),
         Command::Sweep(args) => harness::sweep::execute(args).map_err(anyhow::Error::msg),
         Command::Report(args) => harness::report::execute(args).map_err(anyhow::Error::msg),
         Command::Bench(args) => harness::bench::run(args),

@@ -1,8 +1,10 @@
-//! Shared by the harness's integration tests: the workspace root, a native run of a scenario
-//! read back from its `summary.json`, and the rows of a `timeseries.csv`.
+//! Shared by the harness's integration tests: the workspace root, the packed FMUs (built when
+//! missing), a native run of a scenario read back from its `summary.json`, and the rows of a
+//! `timeseries.csv`.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 use harness::run::setup::{run_scenario, RunOptions};
 use harness::scenario::{Backend, Scenario};
@@ -13,6 +15,33 @@ pub fn workspace() -> PathBuf {
         .parent()
         .unwrap()
         .to_path_buf()
+}
+
+/// `<target dir>/fmu/FILE`, packed by `cargo run --release -p PACKAGE --bin pack` when missing.
+pub fn packed_fmu(package: &str, file: &str) -> PathBuf {
+    let root = workspace();
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |d| root.join(d));
+    let fmu = target.join("fmu").join(file);
+    if !fmu.exists() {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let status = Command::new(cargo)
+            .current_dir(&root)
+            .args(["run", "--release", "-p", package, "--bin", "pack"])
+            .status()
+            .unwrap();
+        assert!(
+            status.success() && fmu.exists(),
+            "could not pack {}",
+            fmu.display()
+        );
+    }
+    fmu
+}
+
+/// The controller FMU (groups of up to 16).
+pub fn controller_fmu() -> PathBuf {
+    packed_fmu("controller_fmu", "FormationController.fmu")
 }
 
 /// Fly `scenario` with the native controllers into `dir`; its `summary.json`.
