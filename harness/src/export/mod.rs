@@ -38,7 +38,7 @@ use controller_fmu::control::Params;
 
 use crate::fmu::model_description::{Causality, ModelDescription, VariableType};
 use crate::fmu::Fmu;
-use crate::run::setup::ensure_default_fmu;
+use crate::run::setup::{ensure_default_fmu, ensure_packed};
 use crate::run::vehicle_params;
 use crate::scenario::{Coupling, ParamType, ParamValue, PlantConfig, Scenario};
 
@@ -620,6 +620,14 @@ pub fn execute(args: &ExportArgs) -> Result<(), String> {
         .fleet_fmu
         .clone()
         .unwrap_or_else(default_fleet_fmu_path);
+    ensure_packed(
+        &fleet_fmu,
+        &default_fleet_fmu_path(),
+        "plant_fmu",
+        "the fleet FMU",
+        "--fleet-fmu",
+    )
+    .map_err(|e| e.to_string())?;
     let report =
         export(&scenario, &controller_fmu, &fleet_fmu, &args.out).map_err(|e| e.to_string())?;
     let s = &report.system;

@@ -92,22 +92,41 @@ pub fn build_plant(scenario: &Scenario, params: &[Params]) -> Result<Box<dyn Pla
 /// `$CARGO run --release -p controller_fmu --bin pack` (the README's first command must work
 /// on a fresh clone). Any other missing FMU is the user's to supply.
 pub fn ensure_default_fmu(path: &Path) -> Result<(), RunError> {
-    if path.exists() || path != default_fmu_path() {
+    ensure_packed(
+        path,
+        &default_fmu_path(),
+        "controller_fmu",
+        "the controller FMU",
+        "--fmu",
+    )
+}
+
+/// When `path` is `default` and missing, pack it with `$CARGO run --release -p PACKAGE
+/// --bin pack`; `what` names it in messages, `option` is the command-line option that names
+/// another one.
+pub fn ensure_packed(
+    path: &Path,
+    default: &Path,
+    package: &str,
+    what: &str,
+    option: &str,
+) -> Result<(), RunError> {
+    if path.exists() || path != default {
         return Ok(());
     }
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let how = "cargo run --release -p controller_fmu --bin pack";
+    let how = format!("cargo run --release -p {package} --bin pack");
     eprintln!(
         "harness: {} is missing; building it with `{how}`",
         path.display()
     );
     let status = Command::new(&cargo)
-        .args(["run", "--release", "-p", "controller_fmu", "--bin", "pack"])
+        .args(["run", "--release", "-p", package, "--bin", "pack"])
         .status()
-        .map_err(|e| RunError::setup(format!("the controller FMU {} is missing and `{how}` could not start ({e}); run it from the project root", path.display())))?;
+        .map_err(|e| RunError::setup(format!("{what} {} is missing and `{how}` could not start ({e}); run it from the project root", path.display())))?;
     if !status.success() || !path.exists() {
         return Err(RunError::setup(format!(
-            "the controller FMU {} is missing and `{how}` did not make it ({status}); run that from the project root, or pass --fmu PATH",
+            "{what} {} is missing and `{how}` did not make it ({status}); run that from the project root, or pass {option} PATH",
             path.display()
         )));
     }
