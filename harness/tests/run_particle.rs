@@ -69,6 +69,65 @@ fn rk4(state: [f64; 4], u: f64, s: f64, dt: f64) -> [f64; 4] {
     out
 }
 
+/// The independent masters' controllers (native, from the scenario's parameters) and the
+/// particles' states [x, y, course, turn rate] at the start.
+fn controllers_and_states(scenario: &Scenario) -> (Vec<Controller>, Vec<[f64; 4]>) {
+    let n = scenario.vehicles();
+    let controllers = vehicle_params(scenario)
+        .unwrap()
+        .into_iter()
+        .map(|p| Controller::new(p, n - 1).unwrap())
+        .collect();
+    let states = scenario
+        .initial
+        .iter()
+        .map(|i| [i.x, i.y, i.course, i.turn_rate])
+        .collect();
+    (controllers, states)
+}
+
+/// Vehicle k's controller inputs from the particle states `seen` (speed 0.8 m/s), the
+/// neighbours in index order.
+fn inputs_from(k: usize, seen: &[[f64; 4]]) -> Inputs {
+    let q = seen[k];
+    Inputs {
+        own: OwnInputs {
+            x: q[0],
+            y: q[1],
+            course: q[2],
+            speed: 0.8,
+            turn_rate: q[3],
+            depth: 0.0,
+        },
+        neighbours: (0..seen.len())
+            .filter(|&j| j != k)
+            .map(|j| NeighbourInputs {
+                x: seen[j][0],
+                y: seen[j][1],
+                course: seen[j][2],
+                valid: true,
+            })
+            .collect(),
+    }
+}
+
+/// A master's log: (time, vehicle, state, steer command in force).
+type MasterRows = Vec<(f64, usize, [f64; 4], f64)>;
+
+/// The largest difference of the harness's x, y, course, turn_rate, steer_cmd rows from a
+/// master's, the rows matched by time and vehicle.
+fn largest_difference(harness_rows: &[(f64, usize, Vec<f64>)], mine: &MasterRows) -> f64 {
+    assert_eq!(harness_rows.len(), mine.len());
+    let mut worst: f64 = 0.0;
+    for ((t, k, values), (t2, k2, q, u)) in harness_rows.iter().zip(mine) {
+        assert_eq!((*t, *k), (*t2, *k2));
+        for (a, b) in values.iter().zip(q.iter().chain([u])) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    worst
+}
+
 #[test]
 fn particle_loop_equals_an_independent_master() {
     let scenario =
@@ -83,48 +142,17 @@ fn particle_loop_equals_an_independent_master() {
 
     // The master, from the documented schedule: 100 Hz ticks, control every 5, log every 10,
     // commands delayed one control period (zero before), neighbours in index order.
-    let params = vehicle_params(&scenario).unwrap();
-    assert_eq!(params[2].kp, 2.0);
+    assert_eq!(vehicle_params(&scenario).unwrap()[2].kp, 2.0);
     let n = 4;
-    let mut controllers: Vec<Controller> = params
-        .into_iter()
-        .map(|p| Controller::new(p, n - 1).unwrap())
-        .collect();
-    let mut states: Vec<[f64; 4]> = scenario
-        .initial
-        .iter()
-        .map(|i| [i.x, i.y, i.course, i.turn_rate])
-        .collect();
+    let (mut controllers, mut states) = controllers_and_states(&scenario);
     let mut steer = vec![0.0; n];
     let mut pending: Option<Vec<f64>> = None;
-    let mut mine = Vec::new();
+    let mut mine = MasterRows::new();
     for tick in 0..=2000u64 {
         let t = tick as f64 / 100.0;
         if tick % 5 == 0 && tick < 2000 {
             let computed: Vec<f64> = (0..n)
-                .map(|k| {
-                    let q = states[k];
-                    let inputs = Inputs {
-                        own: OwnInputs {
-                            x: q[0],
-                            y: q[1],
-                            course: q[2],
-                            speed: 0.8,
-                            turn_rate: q[3],
-                            depth: 0.0,
-                        },
-                        neighbours: (0..n)
-                            .filter(|&j| j != k)
-                            .map(|j| NeighbourInputs {
-                                x: states[j][0],
-                                y: states[j][1],
-                                course: states[j][2],
-                                valid: true,
-                            })
-                            .collect(),
-                    };
-                    controllers[k].step(t, &inputs).steer_cmd
-                })
+                .map(|k| controllers[k].step(t, &inputs_from(k, &states)).steer_cmd)
                 .collect();
             if let Some(previous) = pending.replace(computed) {
                 steer = previous;
@@ -142,14 +170,7 @@ fn particle_loop_equals_an_independent_master() {
             states[k] = rk4(states[k], steer[k], 0.8, 0.01);
         }
     }
-    assert_eq!(harness_rows.len(), mine.len());
-    let mut worst: f64 = 0.0;
-    for ((t, k, values), (t2, k2, q, u)) in harness_rows.iter().zip(&mine) {
-        assert_eq!((*t, *k), (*t2, *k2));
-        for (a, b) in values.iter().zip(q.iter().chain([u])) {
-            worst = worst.max((a - b).abs());
-        }
-    }
+    let worst = largest_difference(&harness_rows, &mine);
     assert!(worst <= 1e-12, "largest difference {worst}");
     // And the loop steered: the commands are not all zero.
     assert!(mine.iter().any(|m| m.3.abs() > 1e-3));
@@ -175,56 +196,25 @@ fn jacobi_coupling_equals_an_independent_jacobi_master() {
     );
 
     let n = 4;
-    let mut controllers: Vec<Controller> = vehicle_params(&scenario)
-        .unwrap()
-        .into_iter()
-        .map(|p| Controller::new(p, n - 1).unwrap())
-        .collect();
-    let mut states: Vec<[f64; 4]> = scenario
-        .initial
-        .iter()
-        .map(|i| [i.x, i.y, i.course, i.turn_rate])
-        .collect();
+    let (mut controllers, mut states) = controllers_and_states(&scenario);
     // What each side reads: the controllers' copy of the plant outputs, the plant's copy of
     // the commands. Both set by the initialisation's transfer.
     let mut seen = states.clone();
     let mut plant_input = vec![0.0; n];
     let mut flown = plant_input.clone();
-    let mut mine = Vec::new();
-    let log = |t: f64, states: &[[f64; 4]], u: &[f64], mine: &mut Vec<_>| {
+    let mut mine = MasterRows::new();
+    let log = |t: f64, states: &[[f64; 4]], u: &[f64], mine: &mut MasterRows| {
         for k in 0..n {
             mine.push((t, k, states[k], u[k]));
         }
     };
     for step in 0..400u64 {
-        let t = step as f64 * 0.05;
+        let t = step as f64 / 20.0;
         if step % 2 == 0 {
             log(t, &states, &plant_input, &mut mine);
         }
         let outputs: Vec<f64> = (0..n)
-            .map(|k| {
-                let q = seen[k];
-                let neighbours = (0..n)
-                    .filter(|&j| j != k)
-                    .map(|j| NeighbourInputs {
-                        x: seen[j][0],
-                        y: seen[j][1],
-                        course: seen[j][2],
-                        valid: true,
-                    })
-                    .collect();
-                let own = OwnInputs {
-                    x: q[0],
-                    y: q[1],
-                    course: q[2],
-                    speed: 0.8,
-                    turn_rate: q[3],
-                    depth: 0.0,
-                };
-                controllers[k]
-                    .step(t, &Inputs { own, neighbours })
-                    .steer_cmd
-            })
+            .map(|k| controllers[k].step(t, &inputs_from(k, &seen)).steer_cmd)
             .collect();
         for (k, q) in states.iter_mut().enumerate() {
             for _ in 0..5 {
@@ -238,14 +228,7 @@ fn jacobi_coupling_equals_an_independent_jacobi_master() {
     // The last row (t = duration) logs the commands flown over the last period: nothing
     // flies after it.
     log(20.0, &states, &flown, &mut mine);
-    assert_eq!(harness_rows.len(), mine.len());
-    let mut worst: f64 = 0.0;
-    for ((t, k, values), (t2, k2, q, u)) in harness_rows.iter().zip(&mine) {
-        assert!((t - t2).abs() < 1e-12 && k == k2, "{t} {k} vs {t2} {k2}");
-        for (a, b) in values.iter().zip(q.iter().chain([u])) {
-            worst = worst.max((a - b).abs());
-        }
-    }
+    let worst = largest_difference(&harness_rows, &mine);
     assert!(worst <= 1e-12, "largest difference {worst}");
 
     // The default coupling flies the commands one period earlier: a different run.

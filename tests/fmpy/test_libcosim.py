@@ -51,12 +51,10 @@ from libcosimpy.CosimExecution import CosimExecution  # noqa: E402
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: E402
 from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-if not TARGET.is_absolute():
-    TARGET = ROOT / TARGET
-HARNESS = TARGET / "release" / "harness"
-FLEET_FMU = TARGET / "fmu" / "SubmarineFleet.fmu"
+from conftest import REPO_ROOT as ROOT, target_dir  # noqa: E402
+
+HARNESS = target_dir() / "release" / "harness"
+FLEET_FMU = target_dir() / "fmu" / "SubmarineFleet.fmu"
 
 REAL, BOOLEAN = CosimVariableType.REAL.value, CosimVariableType.BOOLEAN.value
 INPUT, OUTPUT = CosimVariableCausality.INPUT.value, CosimVariableCausality.OUTPUT.value
@@ -237,7 +235,9 @@ def test_libcosim_equals_harness_jacobi(name, tmp_path, controller_fmu, fleet_fm
     vehicles, dt = s["vehicles"], 1.0 / s["rates_hz"]["control"]
     assert s["rates_hz"]["log"] == s["rates_hz"]["control"]
     steps = round(s["duration_s"] / dt)
-    cosim = run_libcosim(ssp, vehicles, steps)
+    # libcosim loads the directory holding SystemStructure.ssd, or the zipped .ssp.
+    source = ssp if name == "default" else ssp / f"{name}.ssp"
+    cosim = run_libcosim(source, vehicles, steps)
     assert cosim["times"] == [n * round(dt * 1e9) for n in range(1, steps + 1)]
 
     worst, compared = differences(jacobi, cosim, vehicles, steps, dt)
