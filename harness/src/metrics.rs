@@ -130,13 +130,7 @@ pub fn relative_truth(k: &TrueState, j: &TrueState) -> Relative {
 
 /// An angle wrapped to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let w = a - TAU * ((a + PI) / TAU).floor();
-    if w <= -PI {
-        w + TAU
-    } else {
-        w
-    }
+    plant::testbed::wrap_angle(a)
 }
 
 /// |p_theta| of the courses (2.7).

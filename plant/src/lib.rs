@@ -7,6 +7,8 @@
 //! - [`state`]: the reported vehicle state and the attitude conventions.
 //! - [`submarine`]: a fleet of submarines on rapier3d-f64, stepped at the physics rate.
 //! - [`tank`]: the test tank as colliders, and contact counting.
+//! - [`testbed`]: the fleet with its autopilots and the motion capture, on integer ticks:
+//!   what `harness run` and the fleet FMU step.
 //! - [`autopilot`]: the onboard yaw-rate autopilot of figure 5.4.
 //! - [`mocap`]: the motion-capture sensor of section 5.2.
 //! - [`virtual_vehicle`]: the scripted movers of section 5.3.1.
@@ -18,5 +20,6 @@ pub mod particle;
 pub mod state;
 pub mod submarine;
 pub mod tank;
+pub mod testbed;
 pub mod vehicle;
 pub mod virtual_vehicle;

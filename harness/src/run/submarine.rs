@@ -12,103 +12,77 @@
 //! acts on.
 
 use controller_fmu::control::Params;
-use plant::autopilot::YawRateAutopilot;
-use plant::mocap::{MocapConfig, MotionCapture};
-use plant::submarine::{ActuatorCommand, Fleet, FleetBuilder, InitialState};
-use plant::tank::TankSpec;
+use plant::mocap::MocapConfig;
+use plant::submarine::InitialState;
+use plant::testbed::{BoatCommand, Testbed, TestbedConfig, TickRates};
 use plant::vehicle::VehicleParams;
 
 use super::backend::{ControlCommand, Plant};
 use super::execute::RunError;
 use super::radio::RadioLink;
 use super::record::{Actuators, Measured, TrueState};
-use crate::metrics::wrap_angle;
 use crate::scenario::{PlantConfig, Scenario};
 
-/// N submarines with their autopilots and the motion capture.
+/// N submarines with their autopilots and the motion capture ([`Testbed`]), and the radio.
 pub struct SubmarinePlant {
-    fleet: Fleet,
-    autopilots: Vec<YawRateAutopilot>,
-    /// `None`: ideal measurements (the true states).
-    mocap: Option<MotionCapture>,
+    testbed: Testbed,
     /// `None`: no `[radio]`, every command arrives.
     radio: Option<RadioLink>,
-    /// Per boat: the last commands received over the radio and the autopilot's rudder.
+    /// Per boat: the last commands received over the radio.
     held: Vec<ControlCommand>,
-    rudder: Vec<f64>,
-    /// Per boat: d course / dt by the backward difference over the last physics step (the
-    /// plant reports the Euler yaw rate, which differs from the course rate while the
-    /// sideslip changes). Zero before the first step.
-    course_rate: Vec<f64>,
-    /// Per boat: the course after the last physics step (only `step` moves the fleet), the
-    /// left end of the next difference.
-    course: Vec<f64>,
-    dt: f64,
+}
+
+/// The testbed of a submarine scenario: its vehicle file, initial states (depth: the
+/// scenario's, else the vehicle's `depth_setpoint`), tank, rates, motion capture and seed.
+pub fn testbed_config(scenario: &Scenario, params: &[Params]) -> Result<TestbedConfig, RunError> {
+    let PlantConfig::Submarine { vehicle, tank } = &scenario.plant else {
+        return Err(RunError::setup(
+            "SubmarinePlant needs plant = \"submarine\"",
+        ));
+    };
+    let vehicle_params = VehicleParams::from_file(vehicle).map_err(|e| {
+        RunError::setup(format!("{}: vehicle file: {e}", scenario.source.display()))
+    })?;
+    let r = scenario.rates;
+    let rates = TickRates::new(r.physics_hz, r.autopilot_hz, r.mocap_hz)
+        .map_err(|e| RunError::setup(format!("{}: {e}", scenario.source.display())))?;
+    Ok(TestbedConfig {
+        vehicle: vehicle_params,
+        initial: scenario
+            .initial
+            .iter()
+            .zip(params)
+            .map(|(i, p)| InitialState {
+                position: [i.x, i.y, i.depth.unwrap_or(p.depth_setpoint)],
+                roll: 0.0,
+                pitch: 0.0,
+                yaw: i.course,
+                forward_speed: i.speed.unwrap_or(0.0),
+            })
+            .collect(),
+        tank: *tank,
+        rates,
+        mocap: scenario.mocap.map(|m| MocapConfig {
+            position_noise_std: m.position_noise_std,
+            attitude_noise_std: m.attitude_noise_std,
+            dropout_probability: m.dropout_probability,
+            dropout_mean_duration: m.dropout_mean_duration,
+            derived: m.derived,
+        }),
+        seed: scenario.seed,
+    })
 }
 
 impl SubmarinePlant {
     pub fn new(scenario: &Scenario, params: &[Params]) -> Result<Self, RunError> {
-        let PlantConfig::Submarine { vehicle, tank } = &scenario.plant else {
-            return Err(RunError::setup(
-                "SubmarinePlant needs plant = \"submarine\"",
-            ));
-        };
-        let vehicle_params = VehicleParams::from_file(vehicle).map_err(|e| {
-            RunError::setup(format!("{}: vehicle file: {e}", scenario.source.display()))
-        })?;
-        let mut builder = FleetBuilder::new(1.0 / f64::from(scenario.rates.physics_hz));
-        for (i, p) in scenario.initial.iter().zip(params) {
-            builder = builder.vehicle(
-                vehicle_params.clone(),
-                InitialState {
-                    position: [i.x, i.y, i.depth.unwrap_or(p.depth_setpoint)],
-                    roll: 0.0,
-                    pitch: 0.0,
-                    yaw: i.course,
-                    forward_speed: i.speed.unwrap_or(0.0),
-                },
-            );
-        }
-        let fleet = builder
-            .tank(tank.then(TankSpec::default))
-            .build()
-            .map_err(|e| {
-                RunError::setup(format!(
-                    "{}: cannot build the fleet: {e}",
-                    scenario.source.display()
-                ))
-            })?;
+        let config = testbed_config(scenario, params)?;
+        let testbed = Testbed::new(&config)
+            .map_err(|e| RunError::setup(format!("{}: {e}", scenario.source.display())))?;
         let n = scenario.vehicles();
-        let course = fleet.states().iter().map(|s| s.course).collect();
-        let mocap = scenario.mocap.map(|m| {
-            MotionCapture::new(
-                MocapConfig {
-                    position_noise_std: m.position_noise_std,
-                    attitude_noise_std: m.attitude_noise_std,
-                    dropout_probability: m.dropout_probability,
-                    dropout_mean_duration: m.dropout_mean_duration,
-                    derived: m.derived,
-                },
-                n,
-                scenario.seed,
-            )
-        });
         Ok(Self {
-            fleet,
-            autopilots: (0..n)
-                .map(|_| {
-                    let mut a = YawRateAutopilot::new(&vehicle_params);
-                    a.period = 1.0 / f64::from(scenario.rates.autopilot_hz);
-                    a
-                })
-                .collect(),
-            mocap,
+            testbed,
             radio: scenario.radio.map(|r| RadioLink::new(r, n, scenario.seed)),
             held: vec![ControlCommand::default(); n],
-            rudder: vec![0.0; n],
-            course_rate: vec![0.0; n],
-            course,
-            dt: 1.0 / f64::from(scenario.rates.physics_hz),
         })
     }
 
@@ -126,27 +100,15 @@ impl SubmarinePlant {
         }
         c
     }
-
-    fn send(&mut self, k: usize) {
-        let c = self.acting(k);
-        self.fleet.set_command(
-            k,
-            ActuatorCommand {
-                thrust: c.thrust_cmd,
-                rudder: self.rudder[k],
-                elevator: c.elevator_cmd,
-            },
-        );
-    }
 }
 
 impl Plant for SubmarinePlant {
     fn vehicles(&self) -> usize {
-        self.fleet.len()
+        self.testbed.len()
     }
 
     fn truth(&self, k: usize) -> TrueState {
-        let s = self.fleet.state(k);
+        let s = self.testbed.state(k);
         TrueState {
             x: s.position[0],
             y: s.position[1],
@@ -156,58 +118,46 @@ impl Plant for SubmarinePlant {
             yaw: s.yaw,
             course: s.course,
             speed: s.speed,
-            turn_rate: self.course_rate[k],
+            turn_rate: self.testbed.course_rate(k),
         }
     }
 
     fn measure(&mut self, t: f64) -> Vec<Measured> {
-        match &mut self.mocap {
-            Some(mocap) => mocap
-                .measure(t, &self.fleet.states())
-                .into_iter()
-                .map(|m| Measured {
-                    valid: m.valid,
-                    x: m.x,
-                    y: m.y,
-                    depth: m.depth,
-                    course: m.course,
-                    speed: m.speed,
-                    turn_rate: m.turn_rate,
-                })
-                .collect(),
-            None => (0..self.vehicles())
-                .map(|k| {
-                    let s = self.truth(k);
-                    Measured {
-                        valid: true,
-                        x: s.x,
-                        y: s.y,
-                        depth: s.depth,
-                        course: s.course,
-                        speed: s.speed,
-                        turn_rate: s.turn_rate,
-                    }
-                })
-                .collect(),
-        }
+        self.testbed
+            .measure(t)
+            .iter()
+            .map(|m| Measured {
+                valid: m.valid,
+                x: m.x,
+                y: m.y,
+                depth: m.depth,
+                course: m.course,
+                speed: m.speed,
+                turn_rate: m.turn_rate,
+            })
+            .collect()
     }
 
     fn command(&mut self, k: usize, c: &ControlCommand) {
-        let depth = self.fleet.state(k).depth;
+        let depth = self.testbed.state(k).depth;
         let received = self.radio.as_mut().is_none_or(|r| r.period(k, depth));
         if received {
             self.held[k] = *c;
         }
-        self.send(k);
+        let acting = self.acting(k);
+        let turn_rate = self.link_up(k).then_some(acting.turn_rate_cmd);
+        self.testbed.command(
+            k,
+            BoatCommand {
+                thrust: acting.thrust_cmd,
+                elevator: acting.elevator_cmd,
+                turn_rate,
+            },
+        );
     }
 
     fn autopilot(&mut self) {
-        for k in 0..self.vehicles() {
-            let gyro_yaw_rate = self.fleet.state(k).body_rates[2];
-            let turn_rate_cmd = self.link_up(k).then_some(self.held[k].turn_rate_cmd);
-            self.rudder[k] = self.autopilots[k].update(turn_rate_cmd, gyro_yaw_rate);
-            self.send(k);
-        }
+        self.testbed.autopilot();
     }
 
     fn acting_command(&self, k: usize) -> Option<ControlCommand> {
@@ -219,17 +169,11 @@ impl Plant for SubmarinePlant {
     }
 
     fn step(&mut self) -> Result<(), String> {
-        self.fleet.step().map_err(|f| f.to_string())?;
-        for k in 0..self.fleet.len() {
-            let course = self.fleet.state(k).course;
-            self.course_rate[k] = wrap_angle(course - self.course[k]) / self.dt;
-            self.course[k] = course;
-        }
-        Ok(())
+        self.testbed.step()
     }
 
     fn actuators(&self, k: usize) -> Option<Actuators> {
-        let a = self.fleet.actuators(k);
+        let a = self.testbed.actuators(k);
         Some(Actuators {
             thrust: a.thrust,
             rudder: a.rudder,
@@ -238,7 +182,7 @@ impl Plant for SubmarinePlant {
     }
 
     fn contacts(&self) -> (Option<u64>, Option<u64>) {
-        let c = self.fleet.contacts();
+        let c = self.testbed.contacts();
         (
             Some(c.vehicle_vehicle),
             Some(c.vehicle_wall + c.vehicle_floor),

@@ -1,0 +1,302 @@
+//! One FMU instance: the state machine's current state, the times, the model, the FMU states
+//! it handed out. Safe Rust: the exports turn C arguments into slices and call these
+//! methods; every refusal is an `Err` with a message naming the variable or argument, which
+//! the export logs with the call's name.
+use super::logger::Logger;
+use crate::machine::MachineState;
+use crate::model::{Failure, Model, SetBatch, Status, Value, VarType};
+use crate::variables::{Causality, Variability, Variable, VariableTable};
+use fmi::{fmi2Status, fmi2StatusKind};
+use std::collections::HashSet;
+
+/// What a call returns when it does not fail: fmi2OK or fmi2Warning (or, for a failure the
+/// instance survives in a new state, the failure's status).
+pub type CallResult<T = fmi2Status> = Result<T, Failure>;
+
+/// Relative tolerance of the check that fmi2DoStep's `currentCommunicationPoint` is the end
+/// of the previous step: absorbs the rounding between `t + h` and a master's
+/// `start + (n + 1) * interval`, refuses a skipped or repeated step.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+pub fn status(s: Status) -> fmi2Status {
+    match s {
+        Status::Ok => fmi2Status::OK,
+        Status::Warning => fmi2Status::Warning,
+    }
+}
+
+pub struct Instance<M: Model> {
+    pub(crate) log: Logger,
+    pub(crate) config: M::Config,
+    pub(crate) table: VariableTable<M::Slot>,
+    pub(crate) state: MachineState,
+    /// fmi2SetupExperiment's start time (0 until it is called).
+    pub(crate) start_time: f64,
+    /// The current communication point: the start time, then the end of the last step.
+    pub(crate) time: f64,
+    /// Set by a step discarded for good: the fmi2Terminated status.
+    pub(crate) terminated: bool,
+    pub(crate) model: M,
+    /// Addresses of the FMU states handed out and not yet freed.
+    pub(crate) snapshots: HashSet<usize>,
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(log: Logger, config: M::Config, table: VariableTable<M::Slot>) -> Self {
+        let model = M::new(&config, &table);
+        Self {
+            log,
+            config,
+            table,
+            state: MachineState::Instantiated,
+            start_time: 0.0,
+            time: 0.0,
+            terminated: false,
+            model,
+            snapshots: HashSet::new(),
+        }
+    }
+
+    pub fn state(&self) -> MachineState {
+        self.state
+    }
+
+    pub fn table(&self) -> &VariableTable<M::Slot> {
+        &self.table
+    }
+
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    fn variable(&self, vr: u32) -> Result<&Variable<M::Slot>, String> {
+        self.table.get(vr).ok_or_else(|| {
+            let (lo, hi) = self.table.vr_range();
+            format!("unknown value reference {vr} (this FMU has value references {lo} to {hi})")
+        })
+    }
+
+    #[inline]
+    fn typed_variable(&self, vr: u32, ty: VarType) -> Result<&Variable<M::Slot>, String> {
+        match self.table.get(vr) {
+            Some(v) if v.ty() == ty => Ok(v),
+            _ => {
+                let v = self.variable(vr)?;
+                Err(format!(
+                    "value reference {vr} is {}, a {} variable, not a {}; use fmi2Get{}/fmi2Set{}",
+                    v.name,
+                    v.ty().fmi2_name(),
+                    ty.fmi2_name(),
+                    v.ty().fmi2_name(),
+                    v.ty().fmi2_name()
+                ))
+            }
+        }
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+        if !start.is_finite() {
+            return Err(format!("startTime = {start} is not a finite number").into());
+        }
+        if let Some(stop) = stop {
+            if stop.is_nan() || stop < start {
+                return Err(format!("stopTime = {stop} is before startTime = {start}").into());
+            }
+        }
+        self.start_time = start;
+        self.time = start;
+        self.log
+            .event(&format!("fmi2SetupExperiment: start time {start}"));
+        Ok(fmi2Status::OK)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        let s = self
+            .model
+            .enter_initialization(self.start_time, &self.log)?;
+        self.state = MachineState::InitializationMode;
+        Ok(status(s))
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        let s = self.model.exit_initialization(self.start_time, &self.log)?;
+        self.state = MachineState::StepComplete;
+        self.time = self.start_time;
+        Ok(status(s))
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.state = MachineState::Terminated;
+        Ok(fmi2Status::OK)
+    }
+
+    /// Back to the state after fmi2Instantiate: start values.
+    pub fn reset(&mut self) -> CallResult {
+        self.model = M::new(&self.config, &self.table);
+        self.start_time = 0.0;
+        self.time = 0.0;
+        self.terminated = false;
+        self.state = MachineState::Instantiated;
+        self.log.event("fmi2Reset: back to the start values");
+        Ok(fmi2Status::OK)
+    }
+
+    /// Write the values of `vrs`, all of type `ty`, to `out` (checked in full first).
+    #[inline]
+    pub fn get_values<T>(
+        &self,
+        vrs: &[u32],
+        out: &mut [T],
+        ty: VarType,
+        convert: impl Fn(Value) -> T,
+    ) -> CallResult {
+        for &vr in vrs {
+            self.typed_variable(vr, ty)?;
+        }
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            if let Some(v) = self.table.get(vr) {
+                *slot = convert(self.model.get(v.slot));
+            }
+        }
+        Ok(fmi2Status::OK)
+    }
+
+    /// Whether the variable may be set in the current state (FMI 2.0, 4.2.4): inputs and
+    /// parameters before the first step; afterwards inputs and tunable parameters; outputs
+    /// never.
+    fn check_settable(&self, v: &Variable<M::Slot>) -> Result<(), String> {
+        match v.causality() {
+            Causality::Output => Err(format!("{} is an output and cannot be set", v.name)),
+            Causality::Input => Ok(()),
+            Causality::Parameter => {
+                if !matches!(
+                    self.state,
+                    MachineState::Instantiated | MachineState::InitializationMode
+                ) && v.variability() == Variability::Fixed
+                {
+                    Err(format!(
+                        "{} is a fixed parameter: set it before fmi2ExitInitializationMode \
+                         (or after fmi2Reset)",
+                        v.name
+                    ))
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+
+    /// Set `value(i)` to variable `vrs[i]`, all or nothing: every value is checked (known
+    /// reference, type, settable now, finite, accepted by the model) before any is written.
+    #[inline]
+    pub fn set_values(
+        &mut self,
+        vrs: &[u32],
+        ty: VarType,
+        value: &dyn Fn(usize) -> Value,
+    ) -> CallResult {
+        let mut parameters = false;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let v = self.typed_variable(vr, ty)?;
+            self.check_settable(v)?;
+            let x = value(i);
+            if let Value::Float64(x) = x {
+                if !x.is_finite() {
+                    return Err(format!("{} = {x} refused: not a finite number", v.name).into());
+                }
+            }
+            self.model
+                .check(v.slot, x)
+                .map_err(|e| format!("{} refused: {e}", v.name))?;
+            parameters |= v.causality() == Causality::Parameter;
+        }
+        if parameters {
+            let batch = SetBatch {
+                table: &self.table,
+                vrs,
+                values: value,
+            };
+            self.model.check_parameters(&batch)?;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            if let Some(v) = self.table.get(vr) {
+                self.model.set(v.slot, value(i));
+            }
+        }
+        self.model
+            .values_set(self.state == MachineState::InitializationMode);
+        Ok(fmi2Status::OK)
+    }
+
+    /// One communication step: the frame's checks of the times, then the model's step.
+    pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!(
+                "communicationStepSize = {h} refused: must be positive and finite"
+            )
+            .into());
+        }
+        let tolerance = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if !t.is_finite() || (t - self.time).abs() > tolerance {
+            return Err(format!(
+                "currentCommunicationPoint = {t} refused: the previous communication point is \
+                 {} (steps must follow each other; restore an FMU state to repeat one)",
+                self.time
+            )
+            .into());
+        }
+        // The end of the step becomes the next communication point: it must be finite, or
+        // the tolerance above turns infinite and accepts any later point.
+        if !(t + h).is_finite() {
+            return Err(format!(
+                "communicationStepSize = {h} refused: the step would end at t + h = {}, \
+                 beyond the range of a double",
+                t + h
+            )
+            .into());
+        }
+        let s = self.model.do_step(t, h, &self.log)?;
+        self.time = t + h;
+        Ok(status(s))
+    }
+
+    pub fn real_status(&self, kind: fmi2StatusKind) -> CallResult<f64> {
+        if kind == fmi2StatusKind::LastSuccessfulTime {
+            Ok(self.time)
+        } else {
+            Err(format!(
+                "status kind {} is not defined for fmi2GetRealStatus (only fmi2LastSuccessfulTime)",
+                kind.0
+            )
+            .into())
+        }
+    }
+
+    pub fn boolean_status(&self, kind: fmi2StatusKind) -> CallResult<bool> {
+        if kind == fmi2StatusKind::Terminated {
+            Ok(self.terminated)
+        } else {
+            Err(format!(
+                "status kind {} is not defined for fmi2GetBooleanStatus (only fmi2Terminated)",
+                kind.0
+            )
+            .into())
+        }
+    }
+
+    /// The message for a String get or set: no model of the frame has String variables.
+    pub fn string_refused(&self, vrs: &[u32]) -> CallResult {
+        let Some(&vr) = vrs.first() else {
+            return Ok(fmi2Status::OK);
+        };
+        let what = match self.table.get(vr) {
+            Some(v) => format!(
+                "value reference {vr} is {}, a {} variable",
+                v.name,
+                v.ty().fmi2_name()
+            ),
+            None => format!("unknown value reference {vr}"),
+        };
+        Err(format!("this FMU has no String variables; {what}").into())
+    }
+}

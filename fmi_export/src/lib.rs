@@ -1,0 +1,46 @@
+//! The FMI 2.0 co-simulation export frame (the Reference FMUs' `fmi2Functions.c` with
+//! `model.h` as its contract): every FMU of the project is one [`Model`] plus one line,
+//! [`export_fmi2!`], that generates the 34 `extern "C"` symbols with their plain names.
+//!
+//! - [`model`]: the [`Model`] trait and the plain values it trades in (`f64`, `i32`, `bool`);
+//!   a model knows nothing of FMI.
+//! - [`variables`]: the variable table, the one source of names, value references, types,
+//!   causality, variability, start values, units and the GUID.
+//! - [`machine`]: the co-simulation state machine, one table of allowed states per call.
+//! - [`fmi2`]: the instance, the call guard (panics caught, statuses escalated), the logger,
+//!   FMU states, the generic bodies of the 34 functions and `modelDescription.xml`.
+//! - [`resources`]: the `fmuResourceLocation` URI and small `key = value` files in it.
+//! - [`package`]: the `.fmu` archive and building a cdylib for it.
+//!
+//! Behaviour shared by every FMU built on the frame:
+//! - fmi2DoStep(t, h) needs h > 0 and t equal to the previous communication point (relative
+//!   tolerance 1e-9); the model decides what else it refuses.
+//! - A refused call (illegal in the current state, unknown value reference, wrong type, NaN
+//!   or infinite Real, a value the model refuses, a fixed parameter after initialization)
+//!   returns fmi2Error, logs why naming the call and the variable, and changes nothing: a
+//!   set is checked in full before anything is written.
+//! - A failure of the model (its step reports an error, or a panic caught at the export)
+//!   moves the instance to the error state, a fatal one to the fatal state; a discarded step
+//!   to stepFailed (FMI 2.0, section 4.2.4).
+pub mod bytes;
+pub mod fmi2;
+pub mod machine;
+pub mod model;
+pub mod package;
+pub mod resources;
+pub mod variables;
+
+pub use bytes::Reader;
+pub use model::{Failure, Log, Model, SetBatch, Status, Value, VarType};
+pub use variables::{Causality, Guid, TableBuilder, Variability, Variable, VariableTable};
+
+/// Export the 34 FMI 2.0 co-simulation functions for the model type `$model` in the module
+/// where the macro is invoked (call it once per cdylib: the names are the plain `fmi2*`
+/// symbols). They are also ordinary Rust functions of that module, so tests call them
+/// in-process.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        $crate::__export_fmi2_body!($model);
+    };
+}

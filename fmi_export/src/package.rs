@@ -1,0 +1,102 @@
+//! The `.fmu` archive and the cdylib that goes into it.
+//!
+//! Cargo does not build a package's cdylib for `cargo run --bin`, so a pack binary calls
+//! [`build_library`] (`$CARGO build --release -p PACKAGE --lib`, into the target directory it
+//! was itself built in) and then [`write_fmu`].
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
+
+/// The path of the library inside the archive.
+pub fn library_path_in_fmu(model_identifier: &str) -> String {
+    format!("binaries/linux64/{model_identifier}.so")
+}
+
+/// Write the FMU to `out`: `modelDescription.xml`, the library (the bytes of the cdylib) as
+/// `binaries/linux64/<model_identifier>.so`, and `resources` (file name inside
+/// `resources/`, bytes). Entries carry a fixed date, so the same inputs give the same bytes.
+pub fn write_fmu(
+    out: &Path,
+    model_identifier: &str,
+    model_description: &str,
+    library: &[u8],
+    resources: &[(String, Vec<u8>)],
+) -> Result<(), String> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut zip = ZipWriter::new(file);
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(DateTime::default());
+    let mut entries: Vec<(String, &[u8], u32)> = vec![
+        (
+            "modelDescription.xml".into(),
+            model_description.as_bytes(),
+            0o644,
+        ),
+        (library_path_in_fmu(model_identifier), library, 0o755),
+    ];
+    for (name, bytes) in resources {
+        entries.push((format!("resources/{name}"), bytes, 0o644));
+    }
+    for (name, bytes, mode) in entries {
+        zip.start_file(name.as_str(), options.unix_permissions(mode))
+            .and_then(|()| zip.write_all(bytes).map_err(Into::into))
+            .map_err(|e| format!("{}: {name}: {e}", out.display()))?;
+    }
+    zip.finish()
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(())
+}
+
+/// `$CARGO_TARGET_DIR` (relative to `workspace` when relative), else `<workspace>/target`.
+pub fn target_dir(workspace: &Path) -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR").filter(|d| !d.is_empty()) {
+        Some(dir) => workspace.join(dir),
+        None => workspace.join("target"),
+    }
+}
+
+/// The workspace of a member crate whose manifest directory is `manifest_dir` (the first
+/// ancestor with a `Cargo.toml` holding `[workspace]`).
+pub fn workspace_root(manifest_dir: &Path) -> PathBuf {
+    manifest_dir
+        .ancestors()
+        .find(|d| {
+            std::fs::read_to_string(d.join("Cargo.toml"))
+                .is_ok_and(|t| t.lines().any(|l| l.trim() == "[workspace]"))
+        })
+        .unwrap_or(manifest_dir)
+        .to_path_buf()
+}
+
+/// Build the release cdylib of `package` (library file `lib<lib_name>.so`) into `target`
+/// with the cargo that runs us, and return its path.
+pub fn build_library(
+    workspace: &Path,
+    target: &Path,
+    package: &str,
+    lib_name: &str,
+) -> Result<PathBuf, String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(&cargo)
+        .current_dir(workspace)
+        .args(["build", "--release", "-p", package, "--lib", "--target-dir"])
+        .arg(target)
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", cargo.to_string_lossy()))?;
+    if !status.success() {
+        return Err(format!(
+            "cargo build of the {package} library failed ({status})"
+        ));
+    }
+    let library = target.join("release").join(format!("lib{lib_name}.so"));
+    if !library.is_file() {
+        return Err(format!("{} was not built", library.display()));
+    }
+    Ok(library)
+}

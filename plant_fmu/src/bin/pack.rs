@@ -1,0 +1,70 @@
+//! Build and pack the fleet FMU.
+//!
+//! ```sh
+//! cargo run --release -p plant_fmu --bin pack [-- --out PATH --max-vehicles N --vehicle FILE]
+//! ```
+//!
+//! Builds the `plant_fmu` cdylib into the target directory this binary was built in, and
+//! writes `<target dir>/fmu/SubmarineFleet.fmu` (`$CARGO_TARGET_DIR` when set, else
+//! `<workspace>/target`).
+use clap::Parser;
+use fmi_export::package::{build_library, target_dir, workspace_root};
+use plant_fmu::config::FleetConfig;
+use plant_fmu::variables::{fleet_table, DEFAULT_MAX_VEHICLES, MODEL_IDENTIFIER};
+use plant_fmu::vehicle_file::VehicleFile;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(about = "Build the fleet library and pack it as an FMI 2.0 co-simulation FMU")]
+struct Args {
+    /// Output .fmu path [default: <target dir>/fmu/SubmarineFleet.fmu]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Largest fleet the FMU flies
+    #[arg(long, default_value_t = DEFAULT_MAX_VEHICLES)]
+    max_vehicles: usize,
+    /// The vehicle file whose numbers are the start values [default: models/albacore.toml]
+    #[arg(long)]
+    vehicle: Option<PathBuf>,
+}
+
+fn run(args: Args) -> Result<PathBuf, String> {
+    let root = workspace_root(Path::new(env!("CARGO_MANIFEST_DIR")));
+    let vehicle_path = args
+        .vehicle
+        .unwrap_or_else(|| root.join("models").join("albacore.toml"));
+    let text = std::fs::read_to_string(&vehicle_path)
+        .map_err(|e| format!("--vehicle {}: {e}", vehicle_path.display()))?;
+    // Named as the instance will name it, so the descriptions (and the GUID) agree.
+    let vehicle = VehicleFile::parse(&text, "vehicle.toml")
+        .map_err(|e| format!("--vehicle {}: {e}", vehicle_path.display()))?;
+    let config = FleetConfig {
+        max_vehicles: args.max_vehicles,
+        vehicle,
+    };
+    // Refuse a bad size before spending a build on it.
+    fleet_table(config.max_vehicles, &config.vehicle)
+        .map_err(|e| format!("--max-vehicles: {e}"))?;
+    let target = target_dir(&root);
+    let library = build_library(&root, &target, "plant_fmu", "plant_fmu")?;
+    let bytes = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let out = args
+        .out
+        .unwrap_or_else(|| target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")));
+    plant_fmu::package::write_fmu(&out, &bytes, &config, &text)?;
+    Ok(std::path::absolute(&out).unwrap_or(out))
+}
+
+fn main() -> ExitCode {
+    match run(Args::parse()) {
+        Ok(path) => {
+            println!("{}", path.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("pack: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
