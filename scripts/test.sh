@@ -9,8 +9,9 @@ cd "$(dirname "$0")/.."
 echo "== cargo test (release)"
 cargo test --release --workspace
 
-echo "== pack the FMUs used by the fmpy checks"
+echo "== pack the FMUs used by the fmpy and libcosim checks"
 cargo run --release --quiet -p controller_fmu --bin pack
+cargo run --release --quiet -p plant_fmu --bin pack
 if [ -f test_fmus/feedthrough/src/bin/pack.rs ]; then
     cargo run --release --quiet -p feedthrough_fmu --bin pack_feedthrough
 fi

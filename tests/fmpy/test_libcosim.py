@@ -121,7 +121,8 @@ def export(name: str, out: Path) -> Path:
 def run_libcosim(ssp: Path, vehicles: int, steps: int) -> dict:
     """Step the exported system STEPS times; after every step read every fleet output and
     controller output with a last-value observer. Returns per slave and variable the list
-    of values after step 1..STEPS, and the wall time."""
+    of values after step 1..STEPS, the wall time, and the part of it spent in libcosim's
+    steps (the rest is Python reading every output)."""
     log_output_level(CosimLogLevel.WARNING)
     execution = CosimExecution.from_ssp_file(str(ssp))
     observer = CosimObserver.create_last_value()
@@ -140,8 +141,11 @@ def run_libcosim(ssp: Path, vehicles: int, steps: int) -> dict:
     values = {slave: {name: [] for name, _ in reals[slave] + booleans[slave]} for slave in slaves}
     times = []
     started = time.perf_counter()
+    stepping = 0.0
     for _ in range(steps):
+        before = time.perf_counter()
         assert execution.step(), "libcosim step failed"
+        stepping += time.perf_counter() - before
         times.append(execution.status().current_time)
         for slave, index in slaves.items():
             for kind, read in ((reals, observer.last_real_values),
@@ -151,7 +155,7 @@ def run_libcosim(ssp: Path, vehicles: int, steps: int) -> dict:
                     for (name, _), v in zip(kind[slave], got):
                         values[slave][name].append(v)
     wall = time.perf_counter() - started
-    return dict(values=values, times=times, wall=wall)
+    return dict(values=values, times=times, wall=wall, stepping=stepping)
 
 
 def differences(h: dict, cosim: dict, vehicles: int, steps: int, dt: float):
@@ -266,7 +270,8 @@ def test_libcosim_equals_harness_jacobi(name, tmp_path, controller_fmu, fleet_fm
                                    harness_sequential=m_s["center_spread_final_m"]),
         time_to_order_0_99_s=dict(harness_jacobi=m_j["time_to_order_0_99_s"],
                                   harness_sequential=m_s["time_to_order_0_99_s"]),
-        wall_s=dict(libcosim=cosim["wall"], harness_jacobi=jacobi["summary"]["wall_time_s"],
+        wall_s=dict(libcosim_steps=cosim["stepping"], libcosim_with_reads=cosim["wall"],
+                    harness_jacobi=jacobi["summary"]["wall_time_s"],
                     harness_sequential=sequential["summary"]["wall_time_s"]),
     )
 
