@@ -105,19 +105,30 @@ impl ControllerBank for ZeroBank {
     fn capacity(&self) -> usize {
         2
     }
-    fn step(&mut self, _t: f64, _h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String> {
-        Ok(inputs
-            .iter()
-            .map(|_| Outputs {
+    fn step(
+        &mut self,
+        _t: f64,
+        _h: f64,
+        _inputs: &[Inputs],
+        outputs: &mut [Outputs],
+    ) -> Result<(), String> {
+        for out in outputs {
+            *out = Outputs {
                 turn_rate_cmd: OMEGA,
                 neighbours: vec![NeighbourOutputs::default(); 2],
                 ..Default::default()
-            })
-            .collect())
+            };
+        }
+        Ok(())
     }
 }
 
 fn scenario(duration: f64) -> Scenario {
+    scenario_with(duration, "")
+}
+
+/// The scenario with `extra` TOML appended.
+fn scenario_with(duration: f64, extra: &str) -> Scenario {
     let text = format!(
         r#"
 name = "circle_out"
@@ -134,6 +145,7 @@ control_hz = 20
 autopilot_hz = 50
 mocap_hz = 20
 log_hz = 10
+{extra}
 "#
     );
     Scenario::from_toml_str(&text, Path::new("circle_out.toml")).unwrap()
@@ -168,7 +180,12 @@ fn a_finished_run_writes_csv_summary_and_plots() {
 
     let (header, rows) = read_csv(&dir.path().join("timeseries.csv"));
     assert_eq!(&header[..3], ["time", "vehicle", "virtual"]);
-    assert!(header.contains(&"nbr2_est_v".to_owned()) && !header.contains(&"nbr3_x".to_owned()));
+    assert_eq!(header.len(), 28, "the per-vehicle columns only: {header:?}");
+    assert!(!header.iter().any(|h| h.starts_with("nbr")));
+    assert!(
+        !dir.path().join("neighbours.csv").exists(),
+        "written only when asked"
+    );
     assert!(rows.iter().all(|r| r.len() == header.len()));
     assert_eq!(rows.len(), 3 * 201);
     // Logged values are the plant's states, to the bit. The plant accumulates t += 0.01.
@@ -189,7 +206,6 @@ fn a_finished_run_writes_csv_summary_and_plots() {
     assert_eq!(row[col("course")].parse::<f64>().unwrap(), truth.course);
     assert_eq!(row[col("turn_rate_cmd")].parse::<f64>().unwrap(), OMEGA);
     assert_eq!(row[col("act_rudder")], "");
-    assert_eq!(row[col("nbr1_vehicle")], "0");
 
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
@@ -293,4 +309,88 @@ fn a_failing_run_keeps_its_partial_output() {
     assert_eq!(json["simulated_s"].as_f64().unwrap(), t);
     assert!(json["metrics"]["time_to_order_0_99_s"].is_null());
     assert!(dir.path().join("trajectories.svg").exists());
+}
+
+/// `[log] neighbours = true`: neighbours.csv in long format at its own rate, the truth in B_k
+/// computed here from the plant's states (3.2), (3.4), the estimates as the controllers gave
+/// them; timeseries.csv is the same as without it.
+#[test]
+fn neighbours_csv_is_written_when_asked_at_its_own_rate() {
+    let plain = tempfile::tempdir().unwrap();
+    let asked = tempfile::tempdir().unwrap();
+    let p = vec![params(Formation::Circular); 3];
+    for (dir, extra) in [
+        (&plain, ""),
+        (&asked, "[log]\nneighbours = true\nneighbours_hz = 5"),
+    ] {
+        let mut plant = CirclePlant {
+            t: 0.0,
+            dt: 0.01,
+            fail_at: None,
+        };
+        let s = scenario_with(20.0, extra);
+        let report = run_with(&s, &p, &mut plant, &mut ZeroBank, None, dir.path(), false).unwrap();
+        assert_eq!(
+            report.files.contains(&dir.path().join("neighbours.csv")),
+            !extra.is_empty()
+        );
+    }
+    assert!(
+        std::fs::read(plain.path().join("timeseries.csv")).unwrap()
+            == std::fs::read(asked.path().join("timeseries.csv")).unwrap(),
+        "timeseries.csv does not depend on the neighbour log"
+    );
+    let (header, rows) = read_csv(&asked.path().join("neighbours.csv"));
+    assert_eq!(
+        header,
+        [
+            "time",
+            "vehicle",
+            "neighbour",
+            "est_x",
+            "est_y",
+            "est_s",
+            "est_v",
+            "est_rel_course",
+            "x",
+            "y",
+            "s",
+            "v",
+            "rel_course"
+        ]
+    );
+    // 5 Hz over 20 s: 101 ticks, 3 vehicles with 2 neighbours each.
+    assert_eq!(rows.len(), 101 * 3 * 2);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let num = |row: &Vec<String>, name: &str| row[col(name)].parse::<f64>().unwrap();
+    // t = 5.6 s (tick 28 of the 5 Hz log), vehicle 1: neighbours 0 and 2.
+    let at: Vec<&Vec<String>> = rows
+        .iter()
+        .filter(|r| r[col("time")] == "5.6" && r[col("vehicle")] == "1")
+        .collect();
+    assert_eq!(at.len(), 2);
+    assert_eq!(at[0][col("neighbour")], "0");
+    assert_eq!(at[1][col("neighbour")], "2");
+    let mut probe = CirclePlant {
+        t: 0.0,
+        dt: 0.01,
+        fail_at: None,
+    };
+    for _ in 0..560 {
+        probe.t += 0.01;
+    }
+    let k = probe.state(1);
+    for (row, j) in at.iter().zip([0, 2]) {
+        let n = probe.state(j);
+        let (dx, dy) = (n.x - k.x, n.y - k.y);
+        let x = k.course.cos() * dx + k.course.sin() * dy;
+        let y = -k.course.sin() * dx + k.course.cos() * dy;
+        assert!((num(row, "x") - x).abs() < 1e-12);
+        assert!((num(row, "y") - y).abs() < 1e-12);
+        // Co-rotating on one circle: no relative velocity in B_k (3.4).
+        assert!(num(row, "s").abs() < 1e-12 && num(row, "v").abs() < 1e-12);
+        // The controllers' (zero) estimates, with valid measurements.
+        assert_eq!(num(row, "est_x"), 0.0);
+        assert_eq!(num(row, "est_rel_course"), 0.0);
+    }
 }

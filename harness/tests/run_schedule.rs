@@ -98,12 +98,19 @@ impl ControllerBank for MockBank {
     fn capacity(&self) -> usize {
         6
     }
-    fn step(&mut self, t: f64, h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String> {
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &[Inputs],
+        outputs: &mut [Outputs],
+    ) -> Result<(), String> {
         self.log.borrow_mut().push(Event::Control(tick_of(t)));
         self.inputs.borrow_mut().push((t, h, inputs.to_vec()));
+        assert_eq!(outputs.len(), inputs.len());
         // The command encodes the sample time: turn_rate_cmd = t, thrust = vehicle index.
-        Ok((0..inputs.len())
-            .map(|k| Outputs {
+        for (k, out) in outputs.iter_mut().enumerate() {
+            *out = Outputs {
                 turn_rate_cmd: t,
                 thrust_cmd: k as f64,
                 neighbours: vec![
@@ -114,8 +121,9 @@ impl ControllerBank for MockBank {
                     6
                 ],
                 ..Default::default()
-            })
-            .collect())
+            };
+        }
+        Ok(())
     }
 }
 
@@ -143,6 +151,7 @@ fn schedule(latency: u32, total_ticks: u64) -> Schedule {
             course: 0.0,
             speed: 2.0,
         }],
+        neighbour_log_hz: None,
     }
 }
 
@@ -302,7 +311,7 @@ fn too_few_neighbour_slots_is_an_error_naming_the_fix() {
         fn capacity(&self) -> usize {
             2
         }
-        fn step(&mut self, _: f64, _: f64, _: &[Inputs]) -> Result<Vec<Outputs>, String> {
+        fn step(&mut self, _: f64, _: f64, _: &[Inputs], _: &mut [Outputs]) -> Result<(), String> {
             unreachable!()
         }
     }
@@ -321,4 +330,46 @@ fn too_few_neighbour_slots_is_an_error_naming_the_fix() {
     )
     .unwrap_err();
     assert!(e.message.contains("--max-vehicles 4"), "{}", e.message);
+}
+
+#[test]
+fn the_neighbour_log_has_its_own_ticks() {
+    // Log at 10 Hz, neighbours at 40 Hz over 0.5 s at 200 Hz: a sample every 5 ticks, every
+    // fourth of them a log tick.
+    let mut plant = MockPlant {
+        n: 3,
+        steps: 0,
+        log: Rc::default(),
+        fail_at_step: None,
+    };
+    let mut bank = MockBank {
+        log: Rc::default(),
+        inputs: Rc::default(),
+    };
+    let mut samples: Vec<Sample> = Vec::new();
+    let s = Schedule {
+        neighbour_log_hz: Some(40),
+        ..schedule(0, 100)
+    };
+    fly(
+        &mut plant,
+        &mut bank,
+        &s,
+        &mut |s| {
+            samples.push(s.clone());
+            Ok(())
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let ticks: Vec<u64> = samples.iter().map(|s| s.tick).collect();
+    assert_eq!(ticks, (0..=20).map(|i| 5 * i).collect::<Vec<_>>());
+    assert!(samples.iter().all(|s| s.neighbour_log));
+    let logged: Vec<u64> = samples.iter().filter(|s| s.log).map(|s| s.tick).collect();
+    assert_eq!(logged, (0..=5).map(|i| 20 * i).collect::<Vec<_>>());
+    // Without it, only the log ticks, none marked for the neighbour log.
+    let (_, plain, _, result) = run(0, 100, None);
+    result.unwrap();
+    assert!(plain.iter().all(|s| s.log && !s.neighbour_log));
+    assert_eq!(plain.len(), 6);
 }

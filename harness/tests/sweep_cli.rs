@@ -330,9 +330,10 @@ fn a_definition_sets_tied_values_together() {
     );
 }
 
-/// The last-half figures recomputed from the timeseries that --keep-runs writes: |p_theta|
-/// from the true courses (2.7) and the position-estimate error from the estimate and true
-/// relative position columns.
+/// The last-half figures recomputed from the logs that --keep-runs writes: |p_theta| from
+/// the true courses (2.7) in timeseries.csv and the position-estimate error from the
+/// estimate and true relative position columns of neighbours.csv (asked for with
+/// `--set log.neighbours=true`).
 #[test]
 fn last_half_figures_match_the_kept_timeseries() {
     let dir = tempfile::tempdir().unwrap();
@@ -344,6 +345,8 @@ fn last_half_figures_match_the_kept_timeseries() {
         "4",
         "--set",
         "duration=6",
+        "--set",
+        "log.neighbours=true",
         "--quiet",
         "--keep-runs",
         keep.to_str().unwrap(),
@@ -351,32 +354,41 @@ fn last_half_figures_match_the_kept_timeseries() {
     let lines: Vec<&str> = csv.lines().collect();
     let get = |name: &str| field(lines[0], lines[1], name).parse::<f64>().unwrap();
 
-    let series = std::fs::read_to_string(keep.join("run_00000/timeseries.csv")).unwrap();
-    let mut rows = series.lines();
-    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (time, course) = (col("time"), col("course"));
+    let read = |file: &str| {
+        let text = std::fs::read_to_string(keep.join("run_00000").join(file)).unwrap();
+        let mut rows = text.lines();
+        let header: Vec<String> = rows.next().unwrap().split(',').map(str::to_owned).collect();
+        let cells: Vec<Vec<String>> = rows
+            .map(|l| l.split(',').map(str::to_owned).collect())
+            .collect();
+        (header, cells)
+    };
+    let (header, series) = read("timeseries.csv");
+    let col = |header: &[String], name: &str| header.iter().position(|h| h == name).unwrap();
+    let (time, course) = (col(&header, "time"), col(&header, "course"));
     let mut by_time: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
-    for line in rows {
-        let cells: Vec<&str> = line.split(',').collect();
+    for cells in &series {
         let t: f64 = cells[time].parse().unwrap();
         if by_time.last().is_none_or(|(last, _, _)| *last != t) {
             by_time.push((t, Vec::new(), Vec::new()));
         }
-        let entry = by_time.last_mut().unwrap();
-        entry.1.push(cells[course].parse().unwrap());
-        for j in 1.. {
-            let Some(ex) = header.iter().position(|h| *h == format!("nbr{j}_est_x")) else {
-                break;
-            };
-            if cells[ex].is_empty() {
-                continue;
-            }
-            let v = |name: String| cells[col(&name)].parse::<f64>().unwrap();
-            let (ex, ey) = (v(format!("nbr{j}_est_x")), v(format!("nbr{j}_est_y")));
-            let (x, y) = (v(format!("nbr{j}_x")), v(format!("nbr{j}_y")));
-            entry.2.push((ex - x).hypot(ey - y));
+        by_time
+            .last_mut()
+            .unwrap()
+            .1
+            .push(cells[course].parse().unwrap());
+    }
+    let (nh, neighbours) = read("neighbours.csv");
+    let v = |cells: &[String], name: &str| cells[col(&nh, name)].parse::<f64>().unwrap();
+    for cells in &neighbours {
+        if cells[col(&nh, "est_x")].is_empty() {
+            continue;
         }
+        let t = v(cells, "time");
+        let entry = by_time.iter_mut().find(|(u, _, _)| *u == t).unwrap();
+        let (ex, ey) = (v(cells, "est_x"), v(cells, "est_y"));
+        let (x, y) = (v(cells, "x"), v(cells, "y"));
+        entry.2.push((ex - x).hypot(ey - y));
     }
     let end = by_time.last().unwrap().0;
     assert!((end - 6.0).abs() < 1e-12);

@@ -1,11 +1,15 @@
 //! SVG plots of a run (plotters): overhead trajectories with x to the right and y up, as in
 //! figures 2.2 to 4.6; order parameter; circle-centre spread; estimate errors as in
-//! figure 3.4; depth. Each is written only where it applies.
+//! figure 3.4; depth. Each is written only where it applies. Every line is drawn from its
+//! series thinned by [`super::decimate`] (minimum and maximum per bucket), so a plot's size
+//! is bounded whatever the run's length and log rate; a chart of more than
+//! [`decimate::MAX_LINES`] lines draws their maximum and median instead.
 
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
+use super::decimate;
 use crate::metrics::{FormationKind, Recorder, ORDER_THRESHOLD, SPREAD_THRESHOLD};
 
 type PlotResult<T> = Result<T, Box<dyn std::error::Error>>;
@@ -133,6 +137,8 @@ fn trajectories(path: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
         .x_desc("x (m)")
         .y_desc("y (m)")
         .draw()?;
+    // Four points per bucket (the extremes of x and y).
+    let buckets = (decimate::CHART_POINTS / (4 * recorder.paths.len().max(1))).clamp(4, 1000);
     for (k, p) in recorder.paths.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
         let label = if k < controlled {
@@ -140,11 +146,7 @@ fn trajectories(path: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
         } else {
             format!("virtual {}", k - controlled)
         };
-        let points: Vec<(f64, f64)> = p
-            .iter()
-            .filter(|q| q[0].is_finite() && q[1].is_finite())
-            .map(|q| (q[0], q[1]))
-            .collect();
+        let points = decimate::path(p, buckets);
         let style = if k < controlled {
             color.stroke_width(2)
         } else {
@@ -161,14 +163,19 @@ fn trajectories(path: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
             chart.draw_series([TriangleMarker::new(*last, 6, color.filled())])?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    if recorder.paths.len() <= LEGEND_LINES {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
     root.present()?;
     Ok(())
 }
+
+/// Charts with more lines than this have no legend.
+const LEGEND_LINES: usize = 12;
 
 fn time_plot(
     path: &Path,
@@ -215,13 +222,27 @@ fn draw_time_chart(
         .x_desc("time (s)")
         .y_desc(y_label)
         .draw()?;
+    let envelope;
+    let lines = if lines.len() > decimate::MAX_LINES {
+        let series: Vec<&[f64]> = lines.iter().map(|l| l.values).collect();
+        envelope = decimate::envelope(&series);
+        &[
+            Line {
+                label: format!("max over {} lines", lines.len()),
+                values: &envelope.0,
+            },
+            Line {
+                label: format!("median over {} lines", lines.len()),
+                values: &envelope.1,
+            },
+        ][..]
+    } else {
+        lines
+    };
+    let buckets = decimate::buckets_per_line(lines.len());
     for (i, line) in lines.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let points = time
-            .iter()
-            .zip(line.values)
-            .filter(|(_, v)| v.is_finite())
-            .map(|(&t, &v)| (t, v));
+        let points = decimate::min_max(time, line.values, buckets);
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(2)))?
             .label(line.label.clone())
@@ -235,7 +256,7 @@ fn draw_time_chart(
             BLACK.mix(0.5),
         ))?;
     }
-    if lines.len() <= 12 {
+    if lines.len() <= LEGEND_LINES {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))

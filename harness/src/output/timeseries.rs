@@ -1,8 +1,9 @@
-//! `timeseries.csv`: one row per vehicle per log tick (long format), first columns `time` and
-//! `vehicle`. Numbers are written in Rust's shortest round-trip form, so a reader gets back
-//! the exact `f64`; a cell that does not apply (a particle's actuators, a virtual vehicle's
-//! commands) is empty.
+//! The run's logs, long format, numbers in the shortest text that reads back to the same
+//! `f64` (the `ryu` crate; `NaN`, `inf`, `-inf` for the non-finite ones). A cell that does not
+//! apply (a particle's actuators, a virtual vehicle's commands, an estimate without a valid
+//! measurement) is empty.
 //!
+//! `timeseries.csv`: one row per vehicle per log tick (`rates.log_hz`), so it grows as N.
 //! Columns, in order:
 //! - `time` (s), `vehicle` (0-based; controlled vehicles first, then the virtual ones),
 //!   `virtual` (0 or 1);
@@ -12,83 +13,155 @@
 //!   `meas_course`, `meas_speed`, `meas_turn_rate`;
 //! - commands in force: `turn_rate_cmd`, `steer_cmd`, `elevator_cmd`, `thrust_cmd`, and the
 //!   controller's `order_estimate` and `K_effective` at this sample;
-//! - actuator positions: `act_thrust`, `act_rudder`, `act_elevator`;
-//! - for every neighbour slot j = 1..M (the other vehicles in index order, virtual ones
-//!   last): `nbr{j}_vehicle`, the estimates `nbr{j}_est_x`, `_est_y`, `_est_s`, `_est_v`,
-//!   `_est_rel_course` and the truth in B_k `nbr{j}_x`, `_y`, `_s`, `_v`, `_rel_course`.
+//! - actuator positions: `act_thrust`, `act_rudder`, `act_elevator`.
+//!
+//! `neighbours.csv`, only when asked (`[log] neighbours = true` or `--log-neighbours`), at
+//! `[log] neighbours_hz`: one row per controlled vehicle and neighbour slot in use (it grows
+//! as N^2). Columns: `time`, `vehicle`, `neighbour` (the neighbour's `vehicle` index), the
+//! controller's estimates `est_x`, `est_y`, `est_s`, `est_v`, `est_rel_course` and the truth
+//! in B_k `x`, `y`, `s`, `v`, `rel_course` (see [`crate::metrics::relative_truth`]).
 
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::run::record::{Relative, Sample};
 
-/// Streams samples to `timeseries.csv`.
-pub struct TimeseriesWriter {
-    path: PathBuf,
-    out: BufWriter<File>,
-    neighbour_slots: usize,
+/// The header of `timeseries.csv`.
+pub const TIMESERIES_HEADER: &str =
+    "time,vehicle,virtual,x,y,depth,roll,pitch,yaw,course,speed,turn_rate,\
+     meas_valid,meas_x,meas_y,meas_depth,meas_course,meas_speed,meas_turn_rate,\
+     turn_rate_cmd,steer_cmd,elevator_cmd,thrust_cmd,order_estimate,K_effective,\
+     act_thrust,act_rudder,act_elevator";
+
+/// The header of `neighbours.csv`.
+pub const NEIGHBOURS_HEADER: &str =
+    "time,vehicle,neighbour,est_x,est_y,est_s,est_v,est_rel_course,x,y,s,v,rel_course";
+
+/// Append `v` in its shortest round-trip text.
+pub fn push_number(out: &mut Vec<u8>, v: f64) {
+    let mut buffer = ryu::Buffer::new();
+    out.extend_from_slice(buffer.format(v).as_bytes());
 }
 
-fn cell(out: &mut String, value: Option<f64>) {
-    out.push(',');
-    if let Some(v) = value {
-        // Formatted in place: a `format!` per cell allocated a String per number.
-        let _ = write!(out, "{v:?}");
+/// Append the decimal digits of `n`.
+pub fn push_index(out: &mut Vec<u8>, mut n: usize) {
+    let mut digits = [0u8; 20];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[i..]);
+}
+
+fn cell(out: &mut Vec<u8>, value: f64) {
+    out.push(b',');
+    push_number(out, value);
+}
+
+fn cells(out: &mut Vec<u8>, values: &[f64]) {
+    for &v in values {
+        cell(out, v);
     }
 }
 
-impl TimeseriesWriter {
-    /// Create `path` and write the header for rows with `neighbour_slots` neighbour slots.
-    pub fn create(path: &Path, neighbour_slots: usize) -> std::io::Result<Self> {
-        let mut out = BufWriter::new(File::create(path)?);
-        let mut header = String::from(
-            "time,vehicle,virtual,x,y,depth,roll,pitch,yaw,course,speed,turn_rate,\
-             meas_valid,meas_x,meas_y,meas_depth,meas_course,meas_speed,meas_turn_rate,\
-             turn_rate_cmd,steer_cmd,elevator_cmd,thrust_cmd,order_estimate,K_effective,\
-             act_thrust,act_rudder,act_elevator",
-        );
-        for j in 1..=neighbour_slots {
-            header.push_str(&format!(",nbr{j}_vehicle"));
-            for part in [
-                "est_x",
-                "est_y",
-                "est_s",
-                "est_v",
-                "est_rel_course",
-                "x",
-                "y",
-                "s",
-                "v",
-                "rel_course",
-            ] {
-                header.push_str(&format!(",nbr{j}_{part}"));
-            }
-        }
-        header.push('\n');
+/// One CSV file of a run, written a tick at a time: each tick's rows go to the operating
+/// system in one `write(2)`, so that a process that dies later (an FMU crash ends it
+/// through the crash handler's `_exit`) keeps every tick logged so far.
+struct TickFile {
+    path: PathBuf,
+    out: BufWriter<File>,
+    line: Vec<u8>,
+}
+
+impl TickFile {
+    fn create(path: &Path, header: &str) -> std::io::Result<Self> {
+        let mut out = BufWriter::with_capacity(1 << 16, File::create(path)?);
         out.write_all(header.as_bytes())?;
+        out.write_all(b"\n")?;
         Ok(Self {
             path: path.to_path_buf(),
             out,
-            neighbour_slots,
+            line: Vec::with_capacity(1024),
         })
     }
 
-    pub fn path(&self) -> &Path {
-        &self.path
+    /// Hand `self.line` (whole rows) to the buffer, emptying it.
+    fn put_line(&mut self) -> std::io::Result<()> {
+        self.out.write_all(&self.line)?;
+        self.line.clear();
+        Ok(())
+    }
+}
+
+/// Streams samples to `timeseries.csv` (and `neighbours.csv` when asked).
+pub struct TimeseriesWriter {
+    series: TickFile,
+    neighbours: Option<TickFile>,
+}
+
+impl TimeseriesWriter {
+    /// Create `path` (`timeseries.csv`) and write its header; with `neighbours`, also
+    /// create that file (`neighbours.csv`).
+    pub fn create(path: &Path, neighbours: Option<&Path>) -> std::io::Result<Self> {
+        Ok(Self {
+            series: TickFile::create(path, TIMESERIES_HEADER)?,
+            neighbours: neighbours
+                .map(|p| TickFile::create(p, NEIGHBOURS_HEADER))
+                .transpose()?,
+        })
     }
 
-    /// Append one sample's rows and hand them to the operating system, so that a process
-    /// that dies later (an FMU crash ends it through the crash handler's `_exit`) keeps every
-    /// sample logged so far. One `write(2)` per log tick.
+    /// `timeseries.csv`.
+    pub fn path(&self) -> &Path {
+        &self.series.path
+    }
+
+    /// `neighbours.csv`, when it is written.
+    pub fn neighbours_path(&self) -> Option<&Path> {
+        self.neighbours.as_ref().map(|n| n.path.as_path())
+    }
+
+    /// Append the sample's rows to the files whose tick it is ([`Sample::log`],
+    /// [`Sample::neighbour_log`]) and hand them to the operating system.
     pub fn write(&mut self, sample: &Sample) -> std::io::Result<()> {
-        let mut line = String::with_capacity(256 + 128 * self.neighbour_slots);
-        for (k, row) in sample.rows.iter().enumerate() {
-            line.clear();
-            let _ = write!(line, "{:?},{k},{}", sample.time, u8::from(row.is_virtual));
-            let t = &row.truth;
-            for v in [
+        if sample.log {
+            write_series(&mut self.series, sample)?;
+            self.series.out.flush()?;
+        }
+        if let Some(file) = self.neighbours.as_mut().filter(|_| sample.neighbour_log) {
+            write_neighbours(file, sample)?;
+            file.out.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Flush everything written so far to the files.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.series.out.flush()?;
+        if let Some(n) = &mut self.neighbours {
+            n.out.flush()?;
+        }
+        Ok(())
+    }
+}
+
+fn write_series(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
+    for (k, row) in sample.rows.iter().enumerate() {
+        let line = &mut file.line;
+        push_number(line, sample.time);
+        line.push(b',');
+        push_index(line, k);
+        line.extend_from_slice(if row.is_virtual { b",1" } else { b",0" });
+        let t = &row.truth;
+        cells(
+            line,
+            &[
                 t.x,
                 t.y,
                 t.depth,
@@ -98,75 +171,144 @@ impl TimeseriesWriter {
                 t.course,
                 t.speed,
                 t.turn_rate,
-            ] {
-                cell(&mut line, Some(v));
+            ],
+        );
+        match &row.measured {
+            Some(m) => {
+                line.extend_from_slice(if m.valid { b",1" } else { b",0" });
+                cells(line, &[m.x, m.y, m.depth, m.course, m.speed, m.turn_rate]);
             }
-            match &row.measured {
-                Some(m) => {
-                    line.push_str(if m.valid { ",1" } else { ",0" });
-                    for v in [m.x, m.y, m.depth, m.course, m.speed, m.turn_rate] {
-                        cell(&mut line, Some(v));
-                    }
-                }
-                None => line.push_str(",,,,,,,"),
-            }
-            match &row.commands {
-                Some(c) => {
-                    for v in [
-                        c.turn_rate_cmd,
-                        c.steer_cmd,
-                        c.elevator_cmd,
-                        c.thrust_cmd,
-                        c.order_estimate,
-                        c.k_effective,
-                    ] {
-                        cell(&mut line, Some(v));
-                    }
-                }
-                None => line.push_str(",,,,,,"),
-            }
-            match &row.actuators {
-                Some(a) => {
-                    for v in [a.thrust, a.rudder, a.elevator] {
-                        cell(&mut line, Some(v));
-                    }
-                }
-                None => line.push_str(",,,"),
-            }
-            for j in 0..self.neighbour_slots {
-                match row.neighbours.get(j) {
-                    Some(n) => {
-                        let _ = write!(line, ",{}", n.vehicle);
-                        let rel = |r: Option<&Relative>| -> [Option<f64>; 5] {
-                            match r {
-                                Some(r) => [
-                                    Some(r.x),
-                                    Some(r.y),
-                                    Some(r.s),
-                                    Some(r.v),
-                                    Some(r.rel_course),
-                                ],
-                                None => [None; 5],
-                            }
-                        };
-                        for v in rel(n.estimate.as_ref())
-                            .into_iter()
-                            .chain(rel(Some(&n.truth)))
-                        {
-                            cell(&mut line, v);
-                        }
-                    }
-                    None => line.push_str(",,,,,,,,,,,"),
-                }
-            }
-            line.push('\n');
-            self.out.write_all(line.as_bytes())?;
+            None => line.extend_from_slice(b",,,,,,,"),
         }
-        self.out.flush()
+        match &row.commands {
+            Some(c) => cells(
+                line,
+                &[
+                    c.turn_rate_cmd,
+                    c.steer_cmd,
+                    c.elevator_cmd,
+                    c.thrust_cmd,
+                    c.order_estimate,
+                    c.k_effective,
+                ],
+            ),
+            None => line.extend_from_slice(b",,,,,,"),
+        }
+        match &row.actuators {
+            Some(a) => cells(line, &[a.thrust, a.rudder, a.elevator]),
+            None => line.extend_from_slice(b",,,"),
+        }
+        line.push(b'\n');
+        if line.len() > 1 << 15 {
+            file.put_line()?;
+        }
+    }
+    file.put_line()
+}
+
+fn relative(r: &Relative) -> [f64; 5] {
+    [r.x, r.y, r.s, r.v, r.rel_course]
+}
+
+fn write_neighbours(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
+    for (k, row) in sample.rows.iter().enumerate() {
+        for n in &row.neighbours {
+            let line = &mut file.line;
+            push_number(line, sample.time);
+            line.push(b',');
+            push_index(line, k);
+            line.push(b',');
+            push_index(line, n.vehicle);
+            match &n.estimate {
+                Some(e) => cells(line, &relative(e)),
+                None => line.extend_from_slice(b",,,,,"),
+            }
+            cells(line, &relative(&n.truth));
+            line.push(b'\n');
+            if line.len() > 1 << 15 {
+                file.put_line()?;
+            }
+        }
+    }
+    file.put_line()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn text(v: f64) -> String {
+        let mut out = Vec::new();
+        push_number(&mut out, v);
+        String::from_utf8(out).unwrap()
     }
 
-    /// Flush everything written so far to the file.
-    pub fn flush(&mut self) -> std::io::Result<()> {
-        self.out.flush()
+    /// The written text reads back (Rust's parser, an implementation independent of ryu) to
+    /// the same bits: random bit patterns (every exponent, subnormals, both signs), integers,
+    /// huge and tiny values, and the edges.
+    #[test]
+    fn numbers_read_back_to_the_same_f64() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut values: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            1e-5,
+            1e16,
+            1e15,
+            123456789012345680.0,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::EPSILON,
+            2f64.powi(53),
+            2f64.powi(53) + 2.0,
+        ];
+        for _ in 0..200_000 {
+            values.push(f64::from_bits(rng.random::<u64>()));
+        }
+        for _ in 0..20_000 {
+            // Subnormals: exponent bits zero.
+            values.push(f64::from_bits(rng.random::<u64>() & 0x800f_ffff_ffff_ffff));
+            values.push(rng.random_range(-1_000_000i64..1_000_000) as f64);
+            values.push(rng.random_range(-1e300..1e300));
+            values.push(rng.random_range(-1e-300..1e-300));
+            values.push(rng.random_range(-10.0..10.0));
+        }
+        let mut subnormals = 0;
+        for v in values.into_iter().filter(|v| v.is_finite()) {
+            let t = text(v);
+            let back: f64 = t.parse().unwrap_or_else(|e| panic!("{t:?}: {e}"));
+            assert_eq!(back.to_bits(), v.to_bits(), "{v:e} written as {t}");
+            subnormals += usize::from(v != 0.0 && v.abs() < f64::MIN_POSITIVE);
+        }
+        assert!(subnormals > 10_000, "{subnormals}");
+    }
+
+    #[test]
+    fn non_finite_numbers_keep_their_text() {
+        // As Rust's `{:?}` wrote them before, and as Rust's and Python's parsers read them.
+        assert_eq!(text(f64::NAN), "NaN");
+        assert_eq!(text(f64::INFINITY), "inf");
+        assert_eq!(text(f64::NEG_INFINITY), "-inf");
+        assert!(text(f64::NAN).parse::<f64>().unwrap().is_nan());
+        assert_eq!(
+            text(f64::NEG_INFINITY).parse::<f64>(),
+            Ok(f64::NEG_INFINITY)
+        );
+    }
+
+    #[test]
+    fn indices_are_decimal() {
+        for n in [0usize, 7, 10, 99, 100, 12345, usize::MAX] {
+            let mut out = Vec::new();
+            push_index(&mut out, n);
+            assert_eq!(String::from_utf8(out).unwrap(), n.to_string());
+        }
     }
 }

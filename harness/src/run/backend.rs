@@ -69,6 +69,14 @@ pub trait ControllerBank {
     /// Neighbour slots per controller (M).
     fn capacity(&self) -> usize;
     /// One sample for every vehicle: set `inputs[k]` on controller k, step it from `t` over
-    /// the control period `h`, read its outputs.
-    fn step(&mut self, t: f64, h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String>;
+    /// the control period `h`, read its outputs into `outputs[k]` (as long as `inputs`;
+    /// overwritten in place, so a bank need not allocate per period). A bank may fill only
+    /// the neighbour slots in use (the scheduler reads no others).
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &[Inputs],
+        outputs: &mut [Outputs],
+    ) -> Result<(), String>;
 }

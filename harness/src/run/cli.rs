@@ -28,6 +28,10 @@ pub struct RunArgs {
     /// No progress bar and no summary on stdout.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also write neighbours.csv (every vehicle's estimate and the truth of each neighbour),
+    /// as `[log] neighbours = true` in the scenario does.
+    #[arg(long)]
+    pub log_neighbours: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -49,7 +53,10 @@ pub fn execute(args: &RunArgs) -> Result<(), String> {
             "no scenario given and {DEFAULT_SCENARIO} is not here: run from the project root, or name a scenario file"
         ));
     }
-    let scenario = Scenario::from_file(&path).map_err(|e| e.to_string())?;
+    let mut scenario = Scenario::from_file(&path).map_err(|e| e.to_string())?;
+    if args.log_neighbours {
+        scenario.log.neighbours = true;
+    }
     let options = RunOptions {
         out_dir: args.out.clone(),
         backend: args.controller.map(|b| match b {

@@ -50,6 +50,9 @@ pub struct Schedule {
     /// Per vehicle, the command in force until the first delayed one arrives.
     pub neutral: Vec<ControlCommand>,
     pub virtual_vehicles: Vec<VirtualSpec>,
+    /// The rate of the per-neighbour log (`neighbours.csv`), Hz; `None`: not written. Its
+    /// ticks are sampled too ([`Sample::neighbour_log`]), besides the log rate's.
+    pub neighbour_log_hz: Option<u32>,
 }
 
 /// Fly the loop to the end or to the first failure. `on_sample` receives every logged
@@ -81,12 +84,15 @@ pub fn fly(
     let control_every = rates.ticks(rates.control_hz);
     let autopilot_every = rates.ticks(rates.autopilot_hz);
     let log_every = rates.ticks(rates.log_hz);
+    let neighbour_every = schedule.neighbour_log_hz.map(|hz| rates.ticks(hz));
     let h = rates.time(control_every);
 
     let mut measured: Vec<Measured> = Vec::new();
     let mut latest: Vec<Outputs> = vec![Outputs::default(); n];
+    // Filled in place every control period (no allocation per period).
     let mut inputs: Vec<Inputs> = Vec::new();
     let mut queue: VecDeque<Vec<ControlCommand>> = VecDeque::new();
+    let mut spare: Vec<Vec<ControlCommand>> = Vec::new();
     let mut in_force: Vec<ControlCommand> = schedule.neutral.clone();
     in_force.resize(n, ControlCommand::default());
 
@@ -103,19 +109,18 @@ pub fn fly(
             .map(|v| virtual_truth(v, t))
             .collect();
         if tick % control_every == 0 && !last {
-            inputs = (0..n)
-                .map(|k| controller_inputs(k, &measured, &virtual_states, controllers.capacity()))
-                .collect();
-            latest = controllers.step(t, h, &inputs).map_err(fail)?;
-            if latest.len() != n {
-                return Err(fail(format!(
-                    "the controllers returned {} outputs for {n} vehicles",
-                    latest.len()
-                )));
+            inputs.resize_with(n, Inputs::default);
+            for (k, input) in inputs.iter_mut().enumerate() {
+                controller_inputs(input, k, &measured, &virtual_states, controllers.capacity());
             }
-            queue.push_back(latest.iter().map(ControlCommand::from_outputs).collect());
+            controllers.step(t, h, &inputs, &mut latest).map_err(fail)?;
+            let mut commands = spare.pop().unwrap_or_default();
+            commands.clear();
+            commands.extend(latest.iter().map(ControlCommand::from_outputs));
+            queue.push_back(commands);
             if queue.len() > schedule.latency as usize {
-                in_force = queue.pop_front().expect("queue is not empty");
+                let arrived = queue.pop_front().expect("queue is not empty");
+                spare.push(std::mem::replace(&mut in_force, arrived));
             }
             for (k, cmd) in in_force.iter().enumerate() {
                 plant.command(k, cmd);
@@ -124,8 +129,10 @@ pub fn fly(
         if tick % autopilot_every == 0 && !last {
             plant.autopilot();
         }
-        if tick % log_every == 0 {
-            let sample = make_sample(
+        let log = tick % log_every == 0;
+        let neighbour_log = neighbour_every.is_some_and(|every| tick % every == 0);
+        if log || neighbour_log {
+            let mut sample = make_sample(
                 tick,
                 t,
                 plant,
@@ -135,6 +142,8 @@ pub fn fly(
                 &in_force,
                 &virtual_states,
             );
+            sample.log = log;
+            sample.neighbour_log = neighbour_log;
             on_sample(&sample).map_err(fail)?;
         }
         if last {
@@ -164,43 +173,45 @@ fn virtual_truth(v: &VirtualSpec, t: f64) -> TrueState {
     }
 }
 
-/// Vehicle k's controller inputs from the measurements (order documented on the module).
+/// Vehicle k's controller inputs from the measurements (order documented on the module),
+/// written into `inputs` (its neighbour list is reused).
 fn controller_inputs(
+    inputs: &mut Inputs,
     k: usize,
     measured: &[Measured],
     virtual_states: &[TrueState],
     capacity: usize,
-) -> Inputs {
+) {
     let own = &measured[k];
-    let mut neighbours: Vec<NeighbourInputs> = measured
-        .iter()
-        .enumerate()
-        .filter(|&(j, _)| j != k)
-        .map(|(_, m)| NeighbourInputs {
-            x: m.x,
-            y: m.y,
-            course: m.course,
-            valid: m.valid,
-        })
-        .chain(virtual_states.iter().map(|v| NeighbourInputs {
-            x: v.x,
-            y: v.y,
-            course: v.course,
-            valid: true,
-        }))
-        .collect();
+    inputs.own = OwnInputs {
+        x: own.x,
+        y: own.y,
+        course: own.course,
+        speed: own.speed,
+        turn_rate: own.turn_rate,
+        depth: own.depth,
+    };
+    let neighbours = &mut inputs.neighbours;
+    neighbours.clear();
+    neighbours.extend(
+        measured
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != k)
+            .map(|(_, m)| NeighbourInputs {
+                x: m.x,
+                y: m.y,
+                course: m.course,
+                valid: m.valid,
+            })
+            .chain(virtual_states.iter().map(|v| NeighbourInputs {
+                x: v.x,
+                y: v.y,
+                course: v.course,
+                valid: true,
+            })),
+    );
     neighbours.resize(capacity, NeighbourInputs::default());
-    Inputs {
-        own: OwnInputs {
-            x: own.x,
-            y: own.y,
-            course: own.course,
-            speed: own.speed,
-            turn_rate: own.turn_rate,
-            depth: own.depth,
-        },
-        neighbours,
-    }
 }
 
 /// The rows index of vehicle k's neighbour slot j (the inverse of [`controller_inputs`]).
@@ -281,5 +292,7 @@ fn make_sample(
         tick,
         time: t,
         rows,
+        log: true,
+        neighbour_log: false,
     }
 }

@@ -99,9 +99,12 @@ pub fn run_with(
         ))
     })?;
     let csv_path = out_dir.join("timeseries.csv");
-    let slots = scenario.vehicles() - 1 + scenario.virtual_vehicles.len();
-    let mut writer = TimeseriesWriter::create(&csv_path, slots)
-        .map_err(|e| RunError::setup(format!("cannot write {}: {e}", csv_path.display())))?;
+    let neighbours_path = scenario
+        .log
+        .neighbours
+        .then(|| out_dir.join("neighbours.csv"));
+    let mut writer = TimeseriesWriter::create(&csv_path, neighbours_path.as_deref())
+        .map_err(|e| RunError::setup(format!("cannot write into {}: {e}", out_dir.display())))?;
     let mut recorder = Recorder::new(metrics_config(scenario, params));
     let schedule = schedule(scenario, params);
 
@@ -114,10 +117,12 @@ pub fn run_with(
         &schedule,
         &mut |sample| {
             reached = sample.time;
-            recorder.record(sample);
+            if sample.log {
+                recorder.record(sample);
+            }
             writer
                 .write(sample)
-                .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))
+                .map_err(|e| format!("cannot write into {}: {e}", out_dir.display()))
         },
         &mut |tick| bar.update(tick, scenario.rates.time(tick), started),
     );
@@ -181,7 +186,9 @@ pub fn run_with(
         error: failure,
     };
     let summary_path = out_dir.join("summary.json");
-    let mut files = vec![csv_path.clone(), summary_path.clone()];
+    let mut files = vec![csv_path.clone()];
+    files.extend(neighbours_path);
+    files.push(summary_path.clone());
     let wrote_summary = summary.write(&summary_path);
     let partial = |message: String, time: Option<f64>| RunError {
         message,
@@ -190,7 +197,7 @@ pub fn run_with(
     };
     if let Err(e) = flushed {
         return Err(partial(
-            format!("cannot write {}: {e}", csv_path.display()),
+            format!("cannot write into {}: {e}", out_dir.display()),
             None,
         ));
     }
@@ -214,8 +221,8 @@ pub fn run_with(
     })
 }
 
-/// The loop's schedule for `scenario`: its rates, length and latency, and every vehicle's
-/// neutral command (its trim thrust) until the first delayed command arrives. `harness run`
+/// The loop's schedule for `scenario`: its rates, length and latency, the per-neighbour
+/// log's rate when `neighbours.csv` is written, and every vehicle's neutral command (its trim thrust) until the first delayed command arrives. `harness run`
 /// and the sweep's in-memory runs both fly this.
 pub(crate) fn schedule(scenario: &Scenario, params: &[Params]) -> Schedule {
     Schedule {
@@ -230,6 +237,10 @@ pub(crate) fn schedule(scenario: &Scenario, params: &[Params]) -> Schedule {
             })
             .collect(),
         virtual_vehicles: scenario.virtual_vehicles.clone(),
+        neighbour_log_hz: scenario
+            .log
+            .neighbours
+            .then_some(scenario.log.neighbours_hz),
     }
 }
 

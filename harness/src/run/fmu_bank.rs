@@ -24,21 +24,27 @@ const OUTPUTS: [&str; 6] = [
 ];
 const NEIGHBOUR_OUTPUTS: [&str; 5] = ["rel_course", "est_x", "est_y", "est_s", "est_v"];
 
-/// Value references of everything the harness sets and gets.
+/// Value references of everything the harness sets and gets, for the neighbour slots in
+/// use only (the first `used` of the FMU's slots).
 struct References {
     own: Vec<u32>,
-    /// Per slot: x, y, course (flattened).
+    /// Per slot in use: x, y, course (flattened).
     neighbour_reals: Vec<u32>,
     neighbour_valid: Vec<u32>,
-    /// The six scalar outputs, then per slot the five neighbour outputs.
+    /// The six scalar outputs, then per slot in use the five neighbour outputs.
     outputs: Vec<u32>,
 }
 
-/// The controller FMU, instantiated once per vehicle.
+/// The controller FMU, instantiated once per vehicle. Per control period and instance it
+/// exchanges only the neighbour slots in use (a group of five with a 16-slot FMU sets and
+/// gets 4 slots); the unused slots are set invalid once, after initialisation, and never
+/// touched again. Nothing is allocated per period.
 pub struct FmuBank {
     instances: Vec<Instance>,
     refs: References,
     capacity: usize,
+    /// Neighbour slots in use: the other vehicles, controlled and virtual.
+    used: usize,
     // Dropped last: the instances borrow its library and unpacked files.
     _fmu: Fmu,
     // Scratch buffers, reused every step.
@@ -101,15 +107,25 @@ impl FmuBank {
                 .map(|n| output(n))
                 .collect::<Result<_, _>>()?,
         };
+        // More neighbours than slots is the scheduler's error to report (it names the
+        // `--max-vehicles` to repack with).
+        let used = (scenario.vehicles() - 1 + scenario.virtual_vehicles.len()).min(capacity);
+        let mut unused_reals = Vec::new();
+        let mut unused_valid = Vec::new();
         for j in 1..=capacity {
+            let (reals, valid) = if j <= used {
+                (&mut refs.neighbour_reals, &mut refs.neighbour_valid)
+            } else {
+                (&mut unused_reals, &mut unused_valid)
+            };
             for part in ["x", "y", "course"] {
-                refs.neighbour_reals
-                    .push(input(&format!("nbr[{j}].{part}"), VariableType::Real)?);
+                reals.push(input(&format!("nbr[{j}].{part}"), VariableType::Real)?);
             }
-            refs.neighbour_valid
-                .push(input(&format!("nbr[{j}].valid"), VariableType::Boolean)?);
-            for part in NEIGHBOUR_OUTPUTS {
-                refs.outputs.push(output(&format!("nbr[{j}].{part}"))?);
+            valid.push(input(&format!("nbr[{j}].valid"), VariableType::Boolean)?);
+            if j <= used {
+                for part in NEIGHBOUR_OUTPUTS {
+                    refs.outputs.push(output(&format!("nbr[{j}].{part}"))?);
+                }
             }
         }
         let mut instances = Vec::with_capacity(scenario.vehicles());
@@ -137,6 +153,14 @@ impl FmuBank {
             }
             inst.enter_initialization_mode().map_err(fail)?;
             inst.exit_initialization_mode().map_err(fail)?;
+            // The slots nobody fills, once: empty (0, 0, 0) and invalid, as the native
+            // controllers see them every period.
+            if !unused_valid.is_empty() {
+                inst.set_real(&unused_reals, &vec![0.0; unused_reals.len()])
+                    .map_err(fail)?;
+                inst.set_boolean(&unused_valid, &vec![false; unused_valid.len()])
+                    .map_err(fail)?;
+            }
             instances.push(inst);
         }
         let n_out = refs.outputs.len();
@@ -144,9 +168,10 @@ impl FmuBank {
             instances,
             refs,
             capacity,
+            used,
             _fmu: fmu,
-            reals: Vec::with_capacity(3 * capacity),
-            valid: Vec::with_capacity(capacity),
+            reals: Vec::with_capacity(3 * used),
+            valid: Vec::with_capacity(used),
             out: vec![0.0; n_out],
         })
     }
@@ -161,51 +186,68 @@ impl ControllerBank for FmuBank {
         self.capacity
     }
 
-    fn step(&mut self, t: f64, h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String> {
-        let mut all = Vec::with_capacity(inputs.len());
-        for (inst, input) in self.instances.iter_mut().zip(inputs) {
-            let name = inst.name().to_owned();
-            let fail = |e: crate::fmu::FmuError| format!("controller FMU instance {name}: {e}");
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &[Inputs],
+        outputs: &mut [Outputs],
+    ) -> Result<(), String> {
+        let fail = |inst: &Instance, e: crate::fmu::FmuError| {
+            format!("controller FMU instance {}: {e}", inst.name())
+        };
+        for ((inst, input), all) in self.instances.iter_mut().zip(inputs).zip(outputs) {
             let o = &input.own;
-            inst.set_real(
-                &self.refs.own,
-                &[o.x, o.y, o.course, o.speed, o.turn_rate, o.depth],
-            )
-            .map_err(fail)?;
+            let own = [o.x, o.y, o.course, o.speed, o.turn_rate, o.depth];
+            inst.set_real(&self.refs.own, &own)
+                .map_err(|e| fail(inst, e))?;
             self.reals.clear();
             self.valid.clear();
-            for n in &input.neighbours {
+            for n in input.neighbours.iter().take(self.used) {
                 self.reals.extend([n.x, n.y, n.course]);
                 self.valid.push(n.valid);
             }
-            inst.set_real(&self.refs.neighbour_reals, &self.reals)
-                .map_err(fail)?;
-            inst.set_boolean(&self.refs.neighbour_valid, &self.valid)
-                .map_err(fail)?;
-            inst.do_step(t, h, true).map_err(fail)?;
+            if self.valid.len() != self.used {
+                return Err(format!(
+                    "controller FMU instance {}: {} neighbour inputs for {} slots in use",
+                    inst.name(),
+                    self.valid.len(),
+                    self.used
+                ));
+            }
+            if self.used > 0 {
+                inst.set_real(&self.refs.neighbour_reals, &self.reals)
+                    .map_err(|e| fail(inst, e))?;
+                inst.set_boolean(&self.refs.neighbour_valid, &self.valid)
+                    .map_err(|e| fail(inst, e))?;
+            }
+            inst.do_step(t, h, true).map_err(|e| fail(inst, e))?;
             inst.get_real(&self.refs.outputs, &mut self.out)
-                .map_err(fail)?;
+                .map_err(|e| fail(inst, e))?;
             let v = &self.out;
-            all.push(Outputs {
-                turn_rate_cmd: v[0],
-                steer_cmd: v[1],
-                elevator_cmd: v[2],
-                thrust_cmd: v[3],
-                order_estimate: v[4],
-                k_effective: v[5],
-                neighbours: v[OUTPUTS.len()..]
-                    .chunks_exact(NEIGHBOUR_OUTPUTS.len())
-                    .map(|c| NeighbourOutputs {
-                        rel_course: c[0],
-                        est_x: c[1],
-                        est_y: c[2],
-                        est_s: c[3],
-                        est_v: c[4],
-                    })
-                    .collect(),
-            });
+            all.turn_rate_cmd = v[0];
+            all.steer_cmd = v[1];
+            all.elevator_cmd = v[2];
+            all.thrust_cmd = v[3];
+            all.order_estimate = v[4];
+            all.k_effective = v[5];
+            all.neighbours
+                .resize(self.used, NeighbourOutputs::default());
+            for (n, c) in all
+                .neighbours
+                .iter_mut()
+                .zip(v[OUTPUTS.len()..].chunks_exact(NEIGHBOUR_OUTPUTS.len()))
+            {
+                *n = NeighbourOutputs {
+                    rel_course: c[0],
+                    est_x: c[1],
+                    est_y: c[2],
+                    est_s: c[3],
+                    est_v: c[4],
+                };
+            }
         }
-        Ok(all)
+        Ok(())
     }
 }
 

@@ -41,12 +41,16 @@ impl ControllerBank for NativeBank {
     fn capacity(&self) -> usize {
         self.capacity
     }
-    fn step(&mut self, t: f64, _h: f64, inputs: &[Inputs]) -> Result<Vec<Outputs>, String> {
-        Ok(self
-            .controllers
-            .iter_mut()
-            .zip(inputs)
-            .map(|(c, i)| c.step(t, i))
-            .collect())
+    fn step(
+        &mut self,
+        t: f64,
+        _h: f64,
+        inputs: &[Inputs],
+        outputs: &mut [Outputs],
+    ) -> Result<(), String> {
+        for ((c, i), out) in self.controllers.iter_mut().zip(inputs).zip(outputs) {
+            *out = c.step(t, i);
+        }
+        Ok(())
     }
 }

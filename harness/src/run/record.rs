@@ -99,4 +99,9 @@ pub struct Sample {
     /// Simulated time, s (tick / base rate).
     pub time: f64,
     pub rows: Vec<VehicleRow>,
+    /// A tick of the log rate (`rates.log_hz`): the metrics, the plots and `timeseries.csv`
+    /// take it.
+    pub log: bool,
+    /// A tick of the per-neighbour log (`[log] neighbours_hz`): `neighbours.csv` takes it.
+    pub neighbour_log: bool,
 }

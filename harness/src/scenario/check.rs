@@ -7,9 +7,9 @@ use rand_chacha::ChaCha8Rng;
 
 use super::file::{self, PlantKind};
 use super::{
-    default_fmu_path, params, ControllerConfig, InitialCondition, MocapSettings, ParticleOrder,
-    PlantConfig, RadioSettings, Rates, Scenario, ScenarioError, SourceMap, ThesisFigure,
-    VirtualSpec,
+    default_fmu_path, params, ControllerConfig, InitialCondition, LogSettings, MocapSettings,
+    ParticleOrder, PlantConfig, RadioSettings, Rates, Scenario, ScenarioError, SourceMap,
+    ThesisFigure, VirtualSpec,
 };
 
 pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenario, ScenarioError> {
@@ -29,6 +29,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
         ));
     }
     let rates = check_rates(&raw.rates, map)?;
+    let log = check_log(&raw.log, &rates, map)?;
     if !(raw.duration.is_finite() && raw.duration > 0.0) {
         return Err(map.error_at(
             "duration",
@@ -87,6 +88,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
         initial,
         controller,
         rates,
+        log,
         mocap,
         radio,
         virtual_vehicles,
@@ -141,6 +143,30 @@ fn check_rates(r: &file::RatesSection, map: &SourceMap) -> Result<Rates, Scenari
         control_hz: r.control_hz,
         mocap_hz: r.mocap_hz,
         log_hz: r.log_hz,
+    })
+}
+
+fn check_log(
+    l: &file::LogSection,
+    rates: &Rates,
+    map: &SourceMap,
+) -> Result<LogSettings, ScenarioError> {
+    let neighbours_hz = l.neighbours_hz.unwrap_or(rates.log_hz);
+    if neighbours_hz == 0 {
+        return Err(map.error_at("log.neighbours_hz", "must be a positive rate in Hz"));
+    }
+    if !rates.physics_hz.is_multiple_of(neighbours_hz) {
+        return Err(map.error_at(
+            "log.neighbours_hz",
+            format!(
+                "{neighbours_hz} Hz does not divide the base clock rates.physics_hz = {} Hz",
+                rates.physics_hz
+            ),
+        ));
+    }
+    Ok(LogSettings {
+        neighbours: l.neighbours,
+        neighbours_hz,
     })
 }
 

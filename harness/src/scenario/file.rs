@@ -27,6 +27,9 @@ pub struct ScenarioFile {
     pub controller: ControllerSection,
     #[serde(default)]
     pub rates: RatesSection,
+    /// `[log]`: what goes to disk besides the per-vehicle `timeseries.csv`.
+    #[serde(default)]
+    pub log: LogSection,
     pub mocap: Option<MocapSection>,
     /// `[radio]`: the command radio link of section 5.1 (submarine plant).
     pub radio: Option<RadioSection>,
@@ -212,6 +215,18 @@ impl Default for RatesSection {
             log_hz: control_hz(),
         }
     }
+}
+
+/// `[log]`: the per-neighbour log `neighbours.csv` (off by default: it grows as N^2).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LogSection {
+    /// Write `neighbours.csv`: every controlled vehicle's estimate and the truth of every
+    /// neighbour it sees.
+    #[serde(default)]
+    pub neighbours: bool,
+    /// Rows of `neighbours.csv` per second (default: `rates.log_hz`); divides the physics rate.
+    pub neighbours_hz: Option<u32>,
 }
 
 /// `[mocap]`: the motion-capture sensor model (submarine plant).

@@ -43,6 +43,8 @@ pub struct Scenario {
     pub initial: Vec<InitialCondition>,
     pub controller: ControllerConfig,
     pub rates: Rates,
+    /// What is logged besides `timeseries.csv` (`[log]`).
+    pub log: LogSettings,
     /// The motion-capture model (submarine plant); `None`: ideal measurements.
     pub mocap: Option<MocapSettings>,
     /// The command radio link (`[radio]`, submarine plant); `None`: always up.
@@ -132,6 +134,15 @@ impl Rates {
     pub fn time(&self, tick: u64) -> f64 {
         tick as f64 / f64::from(self.physics_hz)
     }
+}
+
+/// `[log]`: the per-neighbour log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogSettings {
+    /// Write `neighbours.csv`.
+    pub neighbours: bool,
+    /// Its rate, Hz (divides the physics rate).
+    pub neighbours_hz: u32,
 }
 
 /// The motion-capture model: noise, tracking loss, and derived (differenced) velocities.

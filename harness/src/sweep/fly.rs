@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::metrics::{MetricsSummary, Recorder};
 use crate::run::execute::{metrics_config, schedule};
 use crate::run::setup::{build_controllers, build_plant, run_scenario, RunOptions};
-use crate::run::{fly, vehicle_params};
+use crate::run::{fly, vehicle_params, Schedule};
 use crate::scenario::{Backend, Scenario};
 
 /// How the runs of a sweep are flown.
@@ -69,7 +69,11 @@ pub fn fly_in_memory(scenario: &Scenario, options: &FlyOptions) -> Flight {
         Ok(p) => p,
         Err(e) => return Flight::failed(e.to_string()),
     };
-    let schedule = schedule(scenario, &params);
+    let schedule = Schedule {
+        // Nothing goes to disk here.
+        neighbour_log_hz: None,
+        ..schedule(scenario, &params)
+    };
     let mut recorder = Recorder::new(metrics_config(scenario, &params));
     let result = fly(
         plant.as_mut(),

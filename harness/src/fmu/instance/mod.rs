@@ -121,6 +121,24 @@ pub(super) fn same_len(instance: &str, vrs: usize, values: usize) -> Result<(), 
     }
 }
 
+/// Booleans converted to `fmi2Boolean` on the stack by [`Instance::set_boolean`] and
+/// [`Instance::get_boolean`]; longer lists go to the heap.
+pub const BOOLEANS_ON_STACK: usize = 256;
+
+/// `len` `fmi2Boolean`s: the stack array when it is long enough, else `heap` resized.
+fn booleans_buffer<'a>(
+    stack: &'a mut [fmi2Boolean; BOOLEANS_ON_STACK],
+    heap: &'a mut Vec<fmi2Boolean>,
+    len: usize,
+) -> &'a mut [fmi2Boolean] {
+    if len <= BOOLEANS_ON_STACK {
+        &mut stack[..len]
+    } else {
+        heap.resize(len, fmi2False);
+        heap
+    }
+}
+
 impl Instance {
     /// Instantiate (called by [`super::Fmu::instantiate`]).
     pub(crate) fn new(
@@ -341,13 +359,16 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2SetBoolean`.
+    /// `fmi2SetBoolean`. Up to [`BOOLEANS_ON_STACK`] values are converted on the stack (no
+    /// allocation per call).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         same_len(self.name(), vrs.len(), values.len())?;
-        let ints: Vec<fmi2Boolean> = values
-            .iter()
-            .map(|&b| if b { fmi2True } else { fmi2False })
-            .collect();
+        let mut on_stack = [fmi2False; BOOLEANS_ON_STACK];
+        let mut on_heap = Vec::new();
+        let ints = booleans_buffer(&mut on_stack, &mut on_heap, values.len());
+        for (i, &b) in ints.iter_mut().zip(values) {
+            *i = if b { fmi2True } else { fmi2False };
+        }
         // SAFETY: both arrays have vrs.len() elements.
         self.call("fmi2SetBoolean", |f, c| unsafe {
             (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), ints.as_ptr())
@@ -355,15 +376,17 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2GetBoolean`.
+    /// `fmi2GetBoolean` (on the stack as [`Self::set_boolean`]).
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
         same_len(self.name(), vrs.len(), values.len())?;
-        let mut ints = vec![fmi2False; vrs.len()];
+        let mut on_stack = [fmi2False; BOOLEANS_ON_STACK];
+        let mut on_heap = Vec::new();
+        let ints = booleans_buffer(&mut on_stack, &mut on_heap, vrs.len());
         // SAFETY: both arrays have vrs.len() elements; ints is writable.
         self.call("fmi2GetBoolean", |f, c| unsafe {
             (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr())
         })?;
-        for (v, i) in values.iter_mut().zip(ints) {
+        for (v, &i) in values.iter_mut().zip(ints.iter()) {
             *v = i != fmi2False;
         }
         Ok(())
