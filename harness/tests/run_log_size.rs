@@ -98,5 +98,8 @@ fn the_default_log_grows_as_n_and_the_neighbour_log_as_n_squared() {
     let series = csv[1] / csv[0];
     let pairs = neighbours[1] / neighbours[0];
     assert!((1.8..2.2).contains(&series), "{series}");
-    assert!((16.0 * 15.0 / 56.0 * 0.9..16.0 * 15.0 / 56.0 * 1.1).contains(&pairs), "{pairs}");
+    assert!(
+        (16.0 * 15.0 / 56.0 * 0.9..16.0 * 15.0 / 56.0 * 1.1).contains(&pairs),
+        "{pairs}"
+    );
 }

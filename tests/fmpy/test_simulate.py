@@ -241,3 +241,42 @@ def test_controller_start_values_and_output_variables(tmp_path):
     assert start_values and output, "the controller FMU lacks the names of the API contract"
     _compare(fmu, tmp_path, input_file=input_file, stop_time=3.0, output_interval=0.05,
              start_values=start_values, output=output)
+
+
+def test_feedthrough_csv_is_pythons_text_byte_for_byte(sim_feedthrough, tmp_path):
+    """Awkward doubles through the Feedthrough FMU: the harness's CSV is the bytes of fmpy's
+    write_csv on fmpy's own result, and every Real cell is Python's repr of its value (ties
+    between two shortest texts, subnormals, the notation's edges at 1e-5 and 1e16, -0.0)."""
+    from fmpy.util import write_csv
+
+    rng = np.random.default_rng(5)
+    special = [755400863784801.25, 0.5e-4, 1e-5, 0.99999e-4, 1e-4, 1e16, 9999999999999998.0,
+               1e15, 123456789012345680.0, 5e-324, -5e-324, 2.2250738585072014e-308,
+               1.7976931348623157e308, -0.0, 0.0, 1.0, -2.5, 0.1, 1 / 3, 2.0 ** 53 + 2]
+    bits = rng.integers(0, 2 ** 63, size=1500, dtype=np.uint64)
+    bits |= rng.integers(0, 2, size=1500, dtype=np.uint64) << np.uint64(63)
+    randoms = [float(v) for v in bits.view(np.float64) if math.isfinite(v)]
+    decimals = [float(v) for v in rng.uniform(-1e3, 1e3, size=500)]
+    values = special + randoms + decimals
+    h = 0.01
+    names = ["time", "Float64_continuous_input", "Float64_discrete_input"]
+    rows = [(i * h, 0.0, v) for i, v in enumerate(values)]
+    table = tmp_path / "awkward.csv"
+    _write_table(table, names, rows)
+    stop = (len(values) - 1) * h
+    reference = simulate_fmu(str(sim_feedthrough), stop_time=stop, output_interval=h,
+                             input=read_csv(table),
+                             output=["Float64_discrete_output", "Float64_continuous_output"])
+    expected = tmp_path / "fmpy.csv"
+    write_csv(expected, reference)
+    ours = tmp_path / "harness.csv"
+    _run_harness(sim_feedthrough, ours, stop_time=stop, output_interval=h, input_file=table,
+                 output=["Float64_discrete_output", "Float64_continuous_output"])
+    assert ours.read_bytes() == expected.read_bytes()
+    seen = set()
+    for line in ours.read_text().splitlines()[1:]:
+        for cell in line.split(","):
+            assert repr(float(cell)) == cell, cell
+            seen.add(float(cell))
+    # The awkward values did come through (held by the discrete output).
+    assert all(v in seen for v in special if v != 0.0)

@@ -10,13 +10,16 @@
 //! 1. formats `harness: <fmu>: instance "<name>": the FMU crashed (<signal>) in <fmi2 call> at
 //!    t = <time>` into a static buffer (`core::fmt`, which neither allocates nor locks) and
 //!    writes it to stderr with `write(2)`;
-//! 2. removes the directories the open FMUs were unpacked into (`openat`, `getdents64`,
+//! 2. writes out the rows that writers keep in a registered buffer ([`PendingOutput`]:
+//!    `harness simulate`'s CSV), with `write(2)`;
+//! 3. removes the directories the open FMUs were unpacked into (`openat`, `getdents64`,
 //!    `unlinkat`);
-//! 3. ends the process with `_exit(`[`FMU_CRASHED`]`)`.
+//! 4. ends the process with `_exit(`[`FMU_CRASHED`]`)`.
 //!
 //! What was computed before is not lost as long as the writers put each row on disk as it
-//! is produced (`harness simulate` writes and flushes every CSV row; a buffered writer's
-//! unflushed bytes are gone, since nothing in a signal handler may touch its buffer).
+//! is produced or keep it in a registered [`PendingOutput`] (`harness simulate` does the
+//! latter; `harness run` hands each log tick to the system); an ordinary buffered writer's
+//! unflushed bytes are gone, since nothing in a signal handler may touch its buffer.
 //! A signal outside an FMU call is not ours: the previous handler (Rust's stack overflow
 //! report, or the default action) gets it, so the harness's own bugs still dump core.
 //!
@@ -25,6 +28,7 @@
 //! installs its own handlers replaces this one.
 
 mod cleanup;
+mod pending;
 
 use std::cell::{Cell, UnsafeCell};
 use std::ffi::{c_int, c_void};
@@ -33,6 +37,7 @@ use std::sync::atomic::{compiler_fence, AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 pub(crate) use cleanup::DirRegistration;
+pub(crate) use pending::PendingOutput;
 
 /// The exit status of the harness when an FMU crashed the process (1 is an ordinary error,
 /// 2 a command line mistake).
@@ -231,6 +236,7 @@ extern "C" fn handle(signal: c_int, info: *mut libc::siginfo_t, _context: *mut c
             }
             written += n as usize;
         }
+        pending::write_registered();
         cleanup::remove_registered();
         libc::_exit(FMU_CRASHED);
     }

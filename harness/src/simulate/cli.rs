@@ -77,13 +77,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         debug_logging: args.debug_logging,
     };
     let fmu = Fmu::open(&args.fmu)?;
-    // Each row goes to disk as it is recorded, so a crashing FMU loses nothing written.
+    // Rows are kept where the crash handler writes them out, so a crashing FMU loses none.
     let outcome = match &args.output_file {
         Some(path) => {
             let owned = path.clone();
-            let mut rows = CsvRows::create_on_first_row(move || {
-                std::fs::File::create(&owned).map(std::io::BufWriter::new)
-            });
+            // Unbuffered: CsvRows keeps the rows itself (where the crash handler finds them).
+            let mut rows = CsvRows::create_on_first_row(move || std::fs::File::create(&owned));
             let outcome = simulate_into(&fmu, &options, &mut rows);
             finish(rows, &outcome, path.display().to_string())?;
             outcome
@@ -114,7 +113,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
 
 /// Write what is left of the result (all of it, or what an FMU failure left), unless the
 /// simulation failed before it started.
-fn finish<W: std::io::Write>(
+fn finish<W: std::io::Write + std::os::fd::AsRawFd>(
     rows: CsvRows<W>,
     outcome: &Result<SimulationResult, SimulateError>,
     name: String,

@@ -5,7 +5,6 @@
 //! does not accept). Output: quoted names, numbers as Python's `repr(float)` (the shortest text
 //! that reads back to the same double), Integers as integers, Booleans as `True`/`False`.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::fmu::model_description::parse_real;
@@ -60,17 +59,14 @@ pub fn parse_signals(text: &str) -> Result<SignalTable, String> {
     }
     let mut time = Vec::new();
     let mut columns = vec![Vec::new(); all_names.len() - 1];
+    // One pass over each line's cells, straight into the columns (nothing allocated per row).
     for (number, line) in lines {
-        let cells: Vec<&str> = line.trim_end().split(',').collect();
-        if cells.len() != all_names.len() {
-            return Err(format!(
-                "line {}: {} values for {} columns",
-                number + 1,
-                cells.len(),
-                all_names.len()
-            ));
-        }
-        for (j, cell) in cells.iter().enumerate() {
+        let mut count = 0;
+        for (j, cell) in line.trim_end().split(',').enumerate() {
+            count = j + 1;
+            if j >= all_names.len() {
+                break;
+            }
             let value = parse_cell(cell).ok_or_else(|| {
                 format!(
                     "line {}, column {:?}: {cell:?} is not a number",
@@ -93,6 +89,14 @@ pub fn parse_signals(text: &str) -> Result<SignalTable, String> {
                 columns[j - 1].push(value);
             }
         }
+        if count != all_names.len() {
+            return Err(format!(
+                "line {}: {} values for {} columns",
+                number + 1,
+                line.trim_end().split(',').count(),
+                all_names.len()
+            ));
+        }
     }
     if time.is_empty() {
         return Err("the file has a header but no rows".into());
@@ -106,10 +110,15 @@ pub fn parse_signals(text: &str) -> Result<SignalTable, String> {
 
 fn parse_cell(cell: &str) -> Option<f64> {
     let cell = cell.trim();
-    match cell.to_ascii_lowercase().as_str() {
-        "true" => Some(1.0),
-        "false" => Some(0.0),
-        _ => parse_real(cell),
+    if let Ok(v) = cell.parse::<f64>() {
+        return Some(v); // the common case, without lowercasing a copy
+    }
+    if cell.eq_ignore_ascii_case("true") {
+        Some(1.0)
+    } else if cell.eq_ignore_ascii_case("false") {
+        Some(0.0)
+    } else {
+        parse_real(cell)
     }
 }
 
@@ -118,50 +127,58 @@ fn parse_cell(cell: &str) -> Option<f64> {
 /// scientific with a signed exponent of at least two digits (`1e-05`, `1.5e+16`); `nan`,
 /// `inf`, `-inf`; integral values end in `.0`.
 pub fn python_repr(x: f64) -> String {
-    if x.is_nan() {
-        return "nan".into();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 { "inf" } else { "-inf" }.into();
-    }
-    let sign = if x.is_sign_negative() { "-" } else { "" };
-    // Rust's `{:e}` prints the shortest round-trip digits: "1.2345e-5", "1e16", "0e0".
-    let shortest = format!("{:e}", x.abs());
-    let (mantissa, exponent) = shortest.split_once('e').expect("`{:e}` has an exponent");
-    let exponent: i32 = exponent.parse().expect("an integer exponent");
-    let digits: String = mantissa.chars().filter(|c| *c != '.').collect();
-    let n = digits.len() as i32;
-    let mut out = String::from(sign);
-    if (-4..16).contains(&exponent) {
-        // The decimal point goes after `exponent + 1` digits.
-        let point = exponent + 1;
-        if point <= 0 {
-            out.push_str("0.");
-            out.push_str(&"0".repeat((-point) as usize));
-            out.push_str(&digits);
-        } else if point < n {
-            out.push_str(&digits[..point as usize]);
-            out.push('.');
-            out.push_str(&digits[point as usize..]);
+    let mut out = Vec::with_capacity(24);
+    push_python_repr(&mut out, x);
+    String::from_utf8(out).expect("ASCII")
+}
+
+/// [`python_repr`] appended to `out`, without allocating: the shortest digits from `ryu`,
+/// whose notation differs from Python's only in the exponent (`1e-7`, `1e16`) and for
+/// exponent -5, which ryu writes fixed (`0.00001`) and Python as `1e-05`.
+pub fn push_python_repr(out: &mut Vec<u8>, x: f64) {
+    if !x.is_finite() {
+        out.extend_from_slice(if x.is_nan() {
+            b"nan"
+        } else if x > 0.0 {
+            b"inf"
         } else {
-            out.push_str(&digits);
-            out.push_str(&"0".repeat((point - n) as usize));
-            out.push_str(".0");
-        }
-    } else {
-        out.push_str(&digits[..1]);
-        if n > 1 {
-            out.push('.');
-            out.push_str(&digits[1..]);
-        }
-        let _ = write!(
-            out,
-            "e{}{:02}",
-            if exponent < 0 { '-' } else { '+' },
-            exponent.abs()
-        );
+            b"-inf"
+        });
+        return;
     }
-    out
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format_finite(x).as_bytes();
+    let (sign, body) = match text.split_first() {
+        Some((b'-', rest)) => (&b"-"[..], rest),
+        _ => (&b""[..], text),
+    };
+    out.extend_from_slice(sign);
+    if let Some(e) = body.iter().position(|&c| c == b'e') {
+        // "d.ddde-7" / "de30": Python signs the exponent and gives it two digits at least.
+        out.extend_from_slice(&body[..e]);
+        out.push(b'e');
+        let exponent = &body[e + 1..];
+        let (negative, digits) = match exponent.split_first() {
+            Some((b'-', rest)) => (true, rest),
+            _ => (false, exponent),
+        };
+        out.push(if negative { b'-' } else { b'+' });
+        if digits.len() < 2 {
+            out.push(b'0');
+        }
+        out.extend_from_slice(digits);
+    } else if body.starts_with(b"0.0000") {
+        // Decimal exponent -5 ("0.0000ddd"): Python's scientific "d.dde-05".
+        let digits = &body[6..];
+        out.push(digits[0]);
+        if digits.len() > 1 {
+            out.push(b'.');
+            out.extend_from_slice(&digits[1..]);
+        }
+        out.extend_from_slice(b"e-05");
+    } else {
+        out.extend_from_slice(body);
+    }
 }
 
 #[cfg(test)]
@@ -196,6 +213,104 @@ mod tests {
         for (x, text) in cases {
             assert_eq!(python_repr(x), text, "{x:e}");
         }
+    }
+
+    /// The former implementation, from Rust's own shortest formatter (`{:e}`, independent of
+    /// ryu): the oracle for the fast one.
+    fn python_repr_from_core(x: f64) -> String {
+        use std::fmt::Write as _;
+        if x.is_nan() {
+            return "nan".into();
+        }
+        if x.is_infinite() {
+            return if x > 0.0 { "inf" } else { "-inf" }.into();
+        }
+        let sign = if x.is_sign_negative() { "-" } else { "" };
+        let shortest = format!("{:e}", x.abs());
+        let (mantissa, exponent) = shortest.split_once('e').unwrap();
+        let exponent: i32 = exponent.parse().unwrap();
+        let digits: String = mantissa.chars().filter(|c| *c != '.').collect();
+        let n = digits.len() as i32;
+        let mut out = String::from(sign);
+        if (-4..16).contains(&exponent) {
+            let point = exponent + 1;
+            if point <= 0 {
+                out.push_str("0.");
+                out.push_str(&"0".repeat((-point) as usize));
+                out.push_str(&digits);
+            } else if point < n {
+                out.push_str(&digits[..point as usize]);
+                out.push('.');
+                out.push_str(&digits[point as usize..]);
+            } else {
+                out.push_str(&digits);
+                out.push_str(&"0".repeat((point - n) as usize));
+                out.push_str(".0");
+            }
+        } else {
+            out.push_str(&digits[..1]);
+            if n > 1 {
+                out.push('.');
+                out.push_str(&digits[1..]);
+            }
+            let _ = write!(
+                out,
+                "e{}{:02}",
+                if exponent < 0 { '-' } else { '+' },
+                exponent.abs()
+            );
+        }
+        out
+    }
+
+    #[test]
+    fn python_repr_equals_the_core_formatter_on_random_doubles() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut values = Vec::new();
+        for _ in 0..300_000 {
+            values.push(f64::from_bits(rng.random::<u64>()));
+            values.push(f64::from_bits(rng.random::<u64>() & 0x800f_ffff_ffff_ffff));
+            values.push(rng.random_range(-1e6..1e6));
+            values.push(rng.random_range(-1e-3..1e-3));
+            values.push(rng.random_range(-100_000i64..100_000) as f64);
+        }
+        // Every decade's edges, where the notation changes.
+        for e in -330..310 {
+            let p = 10f64.powi(e);
+            for v in [
+                p,
+                -p,
+                p * 1.5,
+                p * 0.999_999_999,
+                f64::from_bits(p.to_bits() + 1),
+            ] {
+                values.push(v);
+            }
+        }
+        let mut ties = 0;
+        for v in values {
+            let (ours, core) = (python_repr(v), python_repr_from_core(v));
+            if ours == core {
+                continue;
+            }
+            // Where two shortest texts are equally close, Python and ryu take the even last
+            // digit and Rust's formatter the odd one (755400863784801.25 is "...801.2" in
+            // Python); tests/fmpy checks such values against Python itself.
+            let (a, b) = (ours.as_bytes(), core.as_bytes());
+            let end = a.iter().position(|&c| c == b'e').unwrap_or(a.len());
+            let last = a[..end].iter().rposition(|c| c.is_ascii_digit()).unwrap();
+            let tie = a.len() == b.len()
+                && a[..last] == b[..last]
+                && a[last + 1..] == b[last + 1..]
+                && a[last].abs_diff(b[last]) == 1
+                && (a[last] - b'0').is_multiple_of(2)
+                && ours.parse::<f64>().unwrap().to_bits() == v.to_bits()
+                && core.parse::<f64>().unwrap().to_bits() == v.to_bits();
+            assert!(tie, "{v:e}: {ours} vs {core}");
+            ties += 1;
+        }
+        assert!(ties < 100, "{ties} ties");
     }
 
     #[test]

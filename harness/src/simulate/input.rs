@@ -91,6 +91,10 @@ pub struct Input {
     events: Vec<f64>,
     continuous: Vec<Group>,
     discrete: Vec<Group>,
+    /// Reused by [`Input::apply`]: nothing is allocated per step.
+    reals: Vec<f64>,
+    ints: Vec<i32>,
+    bools: Vec<bool>,
 }
 
 impl Input {
@@ -151,6 +155,9 @@ impl Input {
             events: find_events(md, table),
             continuous,
             discrete,
+            reals: Vec::new(),
+            ints: Vec::new(),
+            bools: Vec::new(),
         })
     }
 
@@ -168,7 +175,7 @@ impl Input {
 
     /// fmpy's `Input.apply(time, after_event=...)`: continuous groups first, then the others.
     pub fn apply(
-        &self,
+        &mut self,
         instance: &mut Instance,
         time: f64,
         after_event: bool,
@@ -176,17 +183,21 @@ impl Input {
         for (groups, discrete) in [(&self.continuous, false), (&self.discrete, true)] {
             let pick = locate(&self.time, time, discrete, after_event);
             for g in groups {
-                let values: Vec<f64> = g.columns.iter().map(|c| value(c, pick)).collect();
+                let values = &mut self.reals;
+                values.clear();
+                values.extend(g.columns.iter().map(|c| value(c, pick)));
                 match g.ty {
-                    VariableType::Real => instance.set_real(&g.vrs, &values)?,
+                    VariableType::Real => instance.set_real(&g.vrs, values)?,
                     // The columns were checked to hold integers (see `convert`).
                     VariableType::Integer => {
-                        let ints: Vec<i32> = values.iter().map(|&x| x as i32).collect();
-                        instance.set_integer(&g.vrs, &ints)?
+                        self.ints.clear();
+                        self.ints.extend(values.iter().map(|&x| x as i32));
+                        instance.set_integer(&g.vrs, &self.ints)?
                     }
                     VariableType::Boolean => {
-                        let bools: Vec<bool> = values.iter().map(|&x| x != 0.0).collect();
-                        instance.set_boolean(&g.vrs, &bools)?
+                        self.bools.clear();
+                        self.bools.extend(values.iter().map(|&x| x != 0.0));
+                        instance.set_boolean(&g.vrs, &self.bools)?
                     }
                     VariableType::String | VariableType::Enumeration => {
                         unreachable!(

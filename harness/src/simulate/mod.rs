@@ -19,7 +19,7 @@ mod recorder;
 use fmi::{fmi2Status, fmi2StatusKind};
 
 pub use cli::{run, SimulateArgs};
-pub use csv::{parse_signals, python_repr, read_signals, SignalTable};
+pub use csv::{parse_signals, push_python_repr, python_repr, read_signals, SignalTable};
 pub use input::{isclose, locate, Input, Pick};
 pub use recorder::{
     default_output_variables, Column, CsvRows, Recorder, RowSink, SimulationResult, Values,
@@ -223,11 +223,16 @@ pub fn simulate_into(
     let setup = SimulateError::Setup;
     let exp = experiment(md, options).map_err(setup)?;
     let mut start_values = StartValues::new(md, &options.start_values).map_err(setup)?;
-    let input = match &options.input {
+    let mut input = match &options.input {
         Some(table) => Some(Input::new(md, table).map_err(setup)?),
         None => None,
     };
     let mut recorder = Recorder::new(md, options.output_variables.as_deref()).map_err(setup)?;
+    // The regular grid's rows (capped: a run that stops early should not have claimed it all).
+    let grid = (exp.stop_time - exp.start_time) / exp.output_interval;
+    if grid.is_finite() && grid >= 0.0 {
+        recorder.reserve((grid as usize).saturating_add(2).min(1 << 22));
+    }
     let can_vary_step = md.co_simulation.can_handle_variable_communication_step_size;
 
     let name = md.co_simulation.model_identifier.clone();
@@ -248,7 +253,7 @@ pub fn simulate_into(
         start_values.apply(instance, md, settable_in_instantiated)?;
         instance.enter_initialization_mode()?;
         start_values.apply(instance, md, settable_in_initialization_mode)?;
-        if let Some(input) = &input {
+        if let Some(input) = &mut input {
             input.apply(instance, *time, false)?;
         }
         instance.exit_initialization_mode()?;
@@ -290,7 +295,7 @@ pub fn simulate_into(
                 }
             }
             let step_size = next_point - *time;
-            if let Some(input) = &input {
+            if let Some(input) = &mut input {
                 input.apply(instance, *time, true)?;
             }
             match instance.do_step(*time, step_size, true) {

@@ -2,10 +2,12 @@
 //! ordered Real, Integer (and Enumeration), Boolean, each in model order.
 
 use std::io::Write;
+use std::os::fd::AsRawFd;
 
+use crate::crash::PendingOutput;
 use crate::fmu::{FmuError, Instance, ModelDescription, ScalarVariable, VariableType};
 
-use super::csv::python_repr;
+use super::csv::push_python_repr;
 
 /// The recorded values of one variable.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,32 +43,86 @@ impl SimulationResult {
     /// Write as fmpy's `write_csv` does: quoted names, `repr` numbers, `True`/`False`.
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
         self.write_csv_header(out)?;
+        let mut line = Vec::with_capacity(1 << 16);
         for row in 0..self.time.len() {
-            self.write_csv_row(out, row)?;
+            self.push_csv_row(&mut line, row);
+            if line.len() >= 1 << 16 {
+                out.write_all(&line)?;
+                line.clear();
+            }
         }
-        Ok(())
+        out.write_all(&line)
     }
 
     /// The header line of [`Self::write_csv`].
     pub fn write_csv_header(&self, out: &mut impl Write) -> std::io::Result<()> {
-        let mut header = vec!["\"time\"".to_owned()];
-        header.extend(self.columns.iter().map(|c| format!("\"{}\"", c.name)));
-        writeln!(out, "{}", header.join(","))
+        let mut line = Vec::new();
+        self.push_csv_header(&mut line);
+        out.write_all(&line)
+    }
+
+    /// The header line of [`Self::write_csv`], appended to `line`.
+    pub fn push_csv_header(&self, line: &mut Vec<u8>) {
+        line.extend_from_slice(b"\"time\"");
+        for c in &self.columns {
+            line.extend_from_slice(b",\"");
+            line.extend_from_slice(c.name.as_bytes());
+            line.push(b'"');
+        }
+        line.push(b'\n');
     }
 
     /// Row `i` (0-based) of [`Self::write_csv`].
     pub fn write_csv_row(&self, out: &mut impl Write, i: usize) -> std::io::Result<()> {
-        let mut line = python_repr(self.time[i]);
+        let mut line = Vec::new();
+        self.push_csv_row(&mut line, i);
+        out.write_all(&line)
+    }
+
+    /// Row `i` (0-based) of [`Self::write_csv`], appended to `line` (formatted in place).
+    pub fn push_csv_row(&self, line: &mut Vec<u8>, i: usize) {
+        push_python_repr(line, self.time[i]);
         for c in &self.columns {
-            line.push(',');
+            line.push(b',');
             match &c.values {
-                Values::Real(v) => line.push_str(&python_repr(v[i])),
-                Values::Integer(v) => line.push_str(&v[i].to_string()),
-                Values::Boolean(v) => line.push_str(if v[i] { "True" } else { "False" }),
+                Values::Real(v) => push_python_repr(line, v[i]),
+                Values::Integer(v) => push_i32(line, v[i]),
+                Values::Boolean(v) => line.extend_from_slice(if v[i] { b"True" } else { b"False" }),
             }
         }
-        writeln!(out, "{line}")
+        line.push(b'\n');
     }
+
+    /// Make room for `rows` more rows in every column.
+    fn reserve(&mut self, rows: usize) {
+        self.time.reserve(rows);
+        for c in &mut self.columns {
+            match &mut c.values {
+                Values::Real(v) => v.reserve(rows),
+                Values::Integer(v) => v.reserve(rows),
+                Values::Boolean(v) => v.reserve(rows),
+            }
+        }
+    }
+}
+
+/// The decimal digits of `n`, as Python's `str(int)`.
+fn push_i32(line: &mut Vec<u8>, n: i32) {
+    if n < 0 {
+        line.push(b'-');
+    }
+    let mut m = n.unsigned_abs();
+    let mut digits = [0u8; 10];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (m % 10) as u8;
+        m /= 10;
+        if m == 0 {
+            break;
+        }
+    }
+    line.extend_from_slice(&digits[i..]);
 }
 
 /// Receives the result after each recorded row, to put the row on disk at once: what was
@@ -81,24 +137,35 @@ impl RowSink for () {
     fn row_recorded(&mut self, _: &SimulationResult) {}
 }
 
-/// Writes the CSV of [`SimulationResult::write_csv`] row by row, flushing each: the header
-/// with the first row, so that nothing is written (no file created, with
+/// Writes the CSV of [`SimulationResult::write_csv`] as rows are recorded: the header with
+/// the first row, so that nothing is written (no file created, with
 /// [`CsvRows::create_on_first_row`]) when the simulation fails before recording anything.
+/// Rows are formatted in place into a buffer that the crash handler writes out if an FMU
+/// crashes the process ([`PendingOutput`]), and handed to `out` when it is full and at the
+/// end: what was recorded survives a crash without a system call per row. `out` should not
+/// buffer on its own (a `File`, or stdout, which flushes at each newline).
 /// A write error is kept for [`CsvRows::finish`] and stops further writes.
-pub struct CsvRows<W: Write> {
+pub struct CsvRows<W: Write + AsRawFd> {
     out: Option<W>,
     open: Option<Box<dyn FnOnce() -> std::io::Result<W>>>,
+    pending: Option<PendingOutput>,
+    line: Vec<u8>,
     header_written: bool,
     rows_written: usize,
     error: Option<std::io::Error>,
 }
 
-impl<W: Write> CsvRows<W> {
+/// Bytes of rows kept before they are handed to the output.
+const PENDING_BYTES: usize = 1 << 16;
+
+impl<W: Write + AsRawFd> CsvRows<W> {
     /// Write to `out`.
     pub fn new(out: W) -> Self {
         CsvRows {
             out: Some(out),
             open: None,
+            pending: None,
+            line: Vec::new(),
             header_written: false,
             rows_written: 0,
             error: None,
@@ -110,6 +177,8 @@ impl<W: Write> CsvRows<W> {
         CsvRows {
             out: None,
             open: Some(Box::new(open)),
+            pending: None,
+            line: Vec::new(),
             header_written: false,
             rows_written: 0,
             error: None,
@@ -125,10 +194,47 @@ impl<W: Write> CsvRows<W> {
     /// rows), flush, and give the first error.
     pub fn finish(mut self, result: &SimulationResult) -> std::io::Result<()> {
         self.write_pending(result);
+        self.hand_on();
         match self.error {
             Some(e) => Err(e),
             None => Ok(()),
         }
+    }
+
+    /// Give the buffered rows to the output.
+    fn hand_on(&mut self) {
+        let (Some(out), Some(pending)) = (&mut self.out, &mut self.pending) else {
+            return;
+        };
+        if self.error.is_some() {
+            return;
+        }
+        let outcome = out.write_all(pending.contents()).and_then(|()| out.flush());
+        pending.clear();
+        if let Err(e) = outcome {
+            self.error = Some(e);
+        }
+    }
+
+    /// Append `self.line` to the buffer (handing the buffer on first when it is full).
+    fn keep_line(&mut self) {
+        let fits = self
+            .pending
+            .as_ref()
+            .is_some_and(|p| p.fits(self.line.len()));
+        if !fits {
+            self.hand_on();
+        }
+        let pending = self.pending.as_mut().expect("opened before rows are kept");
+        if pending.fits(self.line.len()) {
+            pending.push(&self.line);
+        } else if let (Some(out), None) = (&mut self.out, &self.error) {
+            // Longer than the whole buffer: straight out.
+            if let Err(e) = out.write_all(&self.line).and_then(|()| out.flush()) {
+                self.error = Some(e);
+            }
+        }
+        self.line.clear();
     }
 
     fn write_pending(&mut self, result: &SimulationResult) {
@@ -145,26 +251,30 @@ impl<W: Write> CsvRows<W> {
                 None => return,
             }
         }
-        let Some(out) = &mut self.out else { return };
-        let mut outcome = Ok(());
-        if !self.header_written {
-            outcome = result.write_csv_header(out);
-            self.header_written = outcome.is_ok();
+        if self.pending.is_none() {
+            let fd = self.out.as_ref().expect("opened above").as_raw_fd();
+            self.pending = Some(PendingOutput::new(fd, PENDING_BYTES));
         }
-        let outcome = outcome
-            .and_then(|()| {
-                (self.rows_written..result.time.len())
-                    .try_for_each(|row| result.write_csv_row(out, row))
-            })
-            .and_then(|()| out.flush());
-        match outcome {
-            Ok(()) => self.rows_written = result.time.len(),
-            Err(e) => self.error = Some(e),
+        if !self.header_written {
+            result.push_csv_header(&mut self.line);
+            self.keep_line();
+            self.header_written = true;
+        }
+        for row in self.rows_written..result.time.len() {
+            result.push_csv_row(&mut self.line, row);
+            self.keep_line();
+        }
+        self.rows_written = result.time.len();
+        let pending = self.pending.as_ref().expect("made above");
+        pending.publish();
+        if !pending.registered() {
+            // The crash handler would not see the buffer: every row to the output at once.
+            self.hand_on();
         }
     }
 }
 
-impl<W: Write> RowSink for CsvRows<W> {
+impl<W: Write + AsRawFd> RowSink for CsvRows<W> {
     fn row_recorded(&mut self, result: &SimulationResult) {
         self.write_pending(result);
     }
@@ -281,6 +391,11 @@ impl Recorder {
         recorder.buffer_integer = vec![0; recorder.integers.1.len()];
         recorder.buffer_boolean = vec![false; recorder.booleans.1.len()];
         Ok(recorder)
+    }
+
+    /// Make room for `rows` more samples (so that recording allocates nothing per step).
+    pub fn reserve(&mut self, rows: usize) {
+        self.result.reserve(rows);
     }
 
     /// Get the values at `time` and append a row.
