@@ -62,6 +62,7 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
     let titles = [
         "== Closed loop: five submarines",
         "== Scaling: wall time per simulated second",
+        "== Scaling, particle plant: wall time per simulated second",
         "== Plant: cost per vehicle per physics step",
         "== FMU: one fmi2DoStep of the controller",
         "== Master against fmpy",
@@ -85,13 +86,17 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
     assert_eq!(rows(titles[0], &["FMU", "native"]), 2, "{stdout}");
     assert_eq!(rows(titles[1], &["2", "4"]), 2, "{stdout}");
     assert!(stdout.contains("fitted growth"), "{stdout}");
-    assert_eq!(rows(titles[2], &["rapier"]), 5, "{stdout}");
-    let floor_rows = section(titles[2])
+    assert_eq!(rows(titles[2], &["5", "16"]), 2, "{stdout}");
+    assert!(section(titles[2])
+        .iter()
+        .any(|l| l.contains("fitted growth")));
+    assert_eq!(rows(titles[3], &["rapier"]), 5, "{stdout}");
+    let floor_rows = section(titles[3])
         .iter()
         .filter(|l| l.starts_with("RK4 floor, same force model"))
         .count();
     assert_eq!(floor_rows, 1, "{stdout}");
-    assert_eq!(rows(titles[3], &["4", "15"]), 6, "{stdout}");
+    assert_eq!(rows(titles[4], &["4", "15"]), 6, "{stdout}");
     // fmpy either ran (both FMUs, identical CSVs) or the section says why not.
     let fmpy_ran = stdout.matches("identical CSV").count() == 2;
     assert!(fmpy_ran || stdout.contains("SKIPPED"), "{stdout}");

@@ -26,6 +26,9 @@ pub const SCENARIO: &str = "models/scenarios/fig4_2_parallel_sub.toml";
 /// The group sizes of the scaling series.
 pub const GROUP_SIZES: [usize; 6] = [2, 4, 8, 16, 32, 64];
 
+/// The group sizes of the particle scaling series.
+pub const PARTICLE_GROUP_SIZES: [usize; 5] = [5, 16, 64, 256, 1024];
+
 /// The scenario at `path`, or a message that says where to run from.
 pub fn load_scenario(path: &Path) -> Result<Scenario, String> {
     if !path.is_file() {
@@ -57,6 +60,47 @@ fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> Result<(f64, f64), 
     })?;
     let whole = seconds_since(start);
     Ok((report.summary.wall_time_s, whole))
+}
+
+/// Wall seconds of `harness run` as a process (this executable), timed from outside: start,
+/// load the scenario, build and instantiate, fly, write timeseries.csv, summary.json and the
+/// plots with the default logging, exit. The scenario is `source` (its text) with `duration`.
+fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> Result<f64, String> {
+    let dir = tempfile::tempdir().map_err(|e| format!("temporary directory: {e}"))?;
+    let text = std::fs::read_to_string(source).map_err(|e| format!("{}: {e}", source.display()))?;
+    let mut doc: toml::Table =
+        toml::from_str(&text).map_err(|e| format!("{}: {e}", source.display()))?;
+    doc.insert("duration".into(), toml::Value::Float(duration));
+    let scenario = dir.path().join("scenario.toml");
+    std::fs::write(&scenario, doc.to_string())
+        .map_err(|e| format!("{}: {e}", scenario.display()))?;
+    let exe = std::env::current_exe().map_err(|e| format!("this executable: {e}"))?;
+    let start = Instant::now();
+    let out = Command::new(&exe)
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .arg("--quiet")
+        .arg("--controller")
+        .arg(match backend {
+            Backend::Fmu => "fmu",
+            Backend::Native => "native",
+        })
+        .arg("--fmu")
+        .arg(fmu)
+        .output()
+        .map_err(|e| format!("{}: {e}", exe.display()))?;
+    let seconds = seconds_since(start);
+    if !out.status.success() {
+        return Err(format!(
+            "`harness run {}` failed ({}): {}",
+            source.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(seconds)
 }
 
 /// Loop and whole-run seconds of one backend's runs.
@@ -95,8 +139,8 @@ fn measure_both(
     Ok((fmu_runs, native_runs))
 }
 
-/// The five-submarine section.
-pub fn section(base: &Scenario, fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
+/// The five-submarine section. `source` is the scenario's file (the process runs read it).
+pub fn section(base: &Scenario, source: &Path, fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
     let mut scenario = base.clone();
     scenario.duration = sizes.closed_loop_duration;
     let mut table = Table::new(
@@ -107,12 +151,28 @@ pub fn section(base: &Scenario, fmu: &Path, sizes: &Sizes) -> Result<Table, Stri
             "loop wall s",
             "x real time",
             "whole run s",
+            "process s",
+            "process x real time",
         ],
     );
     let mut medians = Vec::new();
     let (fmu_runs, native_runs) = measure_both(&scenario, fmu, sizes.repeat)?;
-    for (runs, label) in [(fmu_runs, "FMU"), (native_runs, "native")] {
+    // The process runs, alternating too (after one warm-up of each).
+    let mut process = [Vec::new(), Vec::new()];
+    for round in 0..=sizes.repeat.max(1) {
+        for (i, backend) in [Backend::Fmu, Backend::Native].into_iter().enumerate() {
+            let seconds = fly_process(source, scenario.duration, backend, fmu)?;
+            if round > 0 {
+                process[i].push(seconds);
+            }
+        }
+    }
+    for ((runs, label), process) in [(fmu_runs, "FMU"), (native_runs, "native")]
+        .into_iter()
+        .zip(&process)
+    {
         let (loop_s, whole) = (Spread::of(&runs.loops), Spread::of(&runs.whole));
+        let process = Spread::of(process);
         medians.push(loop_s.median);
         table.row(vec![
             label.to_owned(),
@@ -120,6 +180,8 @@ pub fn section(base: &Scenario, fmu: &Path, sizes: &Sizes) -> Result<Table, Stri
             loop_s.show(""),
             loop_s.reciprocal(scenario.duration).show(""),
             whole.show(""),
+            process.show(""),
+            process.reciprocal(scenario.duration).show(""),
         ]);
     }
     let r = &scenario.rates;
@@ -137,12 +199,17 @@ pub fn section(base: &Scenario, fmu: &Path, sizes: &Sizes) -> Result<Table, Stri
         100.0 * (medians[0] / medians[1] - 1.0),
         medians[0] / medians[1]
     ));
-    table.note("runs alternate between FMU and native; loop: the scheduler as `harness run` times it, timeseries.csv included; whole run: also loading and instantiating the FMU and drawing the plots");
+    table.note("runs alternate between FMU and native; loop: the scheduler as `harness run` times it, timeseries.csv included; whole run: also loading and instantiating the FMU and drawing the plots; process: `harness run SCENARIO --quiet` started as a process and timed from outside, default logging (timeseries.csv, summary.json, every plot)");
     Ok(table)
 }
 
 /// `base` with `n` vehicles on a 3 m grid, courses spread over the circle, observers on.
 pub fn group_of(base: &Scenario, n: usize, duration: f64) -> Scenario {
+    group_with(base, n, duration, true)
+}
+
+/// [`group_of`] with the observer (3.9) on or off.
+pub fn group_with(base: &Scenario, n: usize, duration: f64, observer: bool) -> Scenario {
     let mut s = base.clone();
     s.name = format!("{}_n{n}", base.name);
     s.duration = duration;
@@ -162,7 +229,7 @@ pub fn group_of(base: &Scenario, n: usize, duration: f64) -> Scenario {
         })
         .collect();
     let mut assignments = base.controller.parameters[0].clone();
-    assignments.push(("use_observer".into(), ParamValue::Boolean(true)));
+    assignments.push(("use_observer".into(), ParamValue::Boolean(observer)));
     assignments.push(("observer_integrator".into(), ParamValue::Integer(2)));
     s.controller.parameters = vec![assignments; n];
     s
@@ -223,7 +290,61 @@ pub fn slots_of(path: &Path) -> Result<usize, String> {
 /// largest group) and native.
 pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
     let duration = sizes.scaling_duration;
-    let largest = sizes.group_sizes.iter().copied().max().unwrap_or(1);
+    let mut table = scaling_series(
+        "Scaling: wall time per simulated second against the group size N",
+        sizes.group_sizes,
+        large_fmu,
+        sizes.repeat,
+        |n| (group_of(base, n, duration), duration),
+    )?;
+    table.note(format!(
+        "{duration} s simulated per run at the default rates, FMU and native runs alternating; fig4_2_parallel_sub's parameters with the observer (3.9) on (exact discretisation); vehicles on a 3 m grid; FMU {} for every N; target: N = 64 at least 50x real time",
+        large_fmu.display()
+    ));
+    Ok(table)
+}
+
+/// The particle scenario of the particle scaling table.
+pub const PARTICLE_SCENARIO: &str = "models/scenarios/fig2_2_parallel_particle.toml";
+
+/// Simulated seconds per run of the particle series at group size `n`: `longest` up to
+/// N = 64, then less in proportion, so that each run takes about as long (at least 1 s).
+pub fn particle_duration(longest: f64, n: usize) -> f64 {
+    (longest * 64.0 / n.max(64) as f64).max(longest.min(1.0))
+}
+
+/// The particle scaling section: `sizes.particle_sizes` second-order particles (2.5) with the
+/// parallel law (2.6) and the full state (no observer), FMU `large_fmu` and native.
+pub fn particle_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
+    let longest = sizes.particle_duration;
+    let mut table = scaling_series(
+        "Scaling, particle plant: wall time per simulated second against the group size N",
+        sizes.particle_sizes,
+        large_fmu,
+        sizes.repeat,
+        |n| {
+            let duration = particle_duration(longest, n);
+            (group_with(base, n, duration, false), duration)
+        },
+    )?;
+    table.note(format!(
+        "fig2_2_parallel_particle's law and rates (physics 200 Hz, control and log 20 Hz), observer off: every vehicle steers by the courses of all the others, O(N^2) per control period; {longest} s simulated per run up to N = 64, then 64 / N as much (at least 1 s); vehicles on a 3 m grid; FMU {} for every N; default logging (timeseries.csv) and the plots",
+        large_fmu.display()
+    ));
+    Ok(table)
+}
+
+/// Runs at each group size of `groups` (the scenario and its duration from `scenario_for`),
+/// FMU and native alternating, as a table of wall time per simulated second with the fitted
+/// growth exponents.
+fn scaling_series(
+    title: &str,
+    groups: &[usize],
+    large_fmu: &Path,
+    repeat: usize,
+    scenario_for: impl Fn(usize) -> (Scenario, f64),
+) -> Result<Table, String> {
+    let largest = groups.iter().copied().max().unwrap_or(1);
     let slots = slots_of(large_fmu)?;
     if slots + 1 < largest {
         return Err(format!(
@@ -233,9 +354,10 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Resu
         ));
     }
     let mut table = Table::new(
-        "Scaling: wall time per simulated second against the group size N",
+        title,
         &[
             "N",
+            "simulated s",
             "FMU ms per simulated s",
             "FMU x real time",
             "native ms per simulated s",
@@ -244,15 +366,16 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Resu
     );
     let mut fmu_points = Vec::new();
     let mut native_points = Vec::new();
-    for &n in sizes.group_sizes {
-        let scenario = group_of(base, n, duration);
-        let (fmu_runs, native_runs) = measure_both(&scenario, large_fmu, sizes.repeat)?;
+    for &n in groups {
+        let (scenario, duration) = scenario_for(n);
+        let (fmu_runs, native_runs) = measure_both(&scenario, large_fmu, repeat)?;
         let (fmu_loop, native_loop) = (Spread::of(&fmu_runs.loops), Spread::of(&native_runs.loops));
         let per_s = |s: Spread| s.scaled(1e3 / duration);
         fmu_points.push((n as f64, fmu_loop.median / duration));
         native_points.push((n as f64, native_loop.median / duration));
         table.row(vec![
             n.to_string(),
+            significant(duration),
             per_s(fmu_loop).show(""),
             fmu_loop.reciprocal(duration).show(""),
             per_s(native_loop).show(""),
@@ -263,16 +386,16 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Resu
         let tail: Vec<(f64, f64)> = points.iter().copied().filter(|p| p.0 >= from).collect();
         fit_power_law(&tail).map_or("n/a".to_owned(), |(p, _)| format!("{p:.2}"))
     };
+    let from = groups
+        .get(groups.len().saturating_sub(4))
+        .copied()
+        .unwrap_or(1) as f64;
     table.note(format!(
-        "fitted growth, wall time ~ N^p (least squares on log-log, all N): FMU p = {}, native p = {}; from N = 8 on: FMU p = {}, native p = {}",
+        "fitted growth, wall time ~ N^p (least squares on log-log, all N): FMU p = {}, native p = {}; from N = {from} on: FMU p = {}, native p = {}",
         exponent(&fmu_points, 0.0),
         exponent(&native_points, 0.0),
-        exponent(&fmu_points, 8.0),
-        exponent(&native_points, 8.0),
-    ));
-    table.note(format!(
-        "{duration} s simulated per run at the default rates, FMU and native runs alternating; fig4_2_parallel_sub's parameters with the observer (3.9) on (exact discretisation); vehicles on a 3 m grid; FMU {} for every N; target: N = 64 at least 50x real time",
-        large_fmu.display()
+        exponent(&fmu_points, from),
+        exponent(&native_points, from),
     ));
     Ok(table)
 }

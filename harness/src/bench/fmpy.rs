@@ -6,7 +6,10 @@
 //!
 //! Timed on both sides: opening the FMU (unzip, model description, dlopen), instantiating
 //! and the whole co-simulation loop with input interpolation and recording. Not timed:
-//! reading the input CSV, writing the result, starting Python and importing fmpy.
+//! reading the input CSV, writing the result, starting Python and importing fmpy. And
+//! `harness simulate` as a process, timed from outside from start to exit (reading the input
+//! CSV and writing the result CSV included), against the same fmpy figure; its CSV file is
+//! compared with fmpy's too.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -240,6 +243,52 @@ fn run_harness(
     Ok((seconds, last.expect("at least one run")))
 }
 
+/// Time `harness simulate` as a process (this executable) on `case`, from outside: start,
+/// read the input CSV, simulate, write the result CSV to `out`, exit. One warm-up run, then
+/// `repeat` timed ones.
+fn run_harness_process(
+    case: &Case,
+    input: &Path,
+    out: &Path,
+    stop_time: f64,
+    repeat: usize,
+) -> Result<Vec<f64>, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("this executable: {e}"))?;
+    let mut command = Command::new(&exe);
+    command
+        .arg("simulate")
+        .arg(&case.fmu)
+        .arg("--input-file")
+        .arg(input)
+        .arg("--output-file")
+        .arg(out)
+        .args(["--start-time", "0", "--stop-time"])
+        .arg(python_repr(stop_time))
+        .arg("--output-interval")
+        .arg(python_repr(case.output_interval));
+    for (name, value, _) in &case.start_values {
+        command.arg("--start-value").arg(format!("{name}={value}"));
+    }
+    let mut once = || {
+        let start = Instant::now();
+        let result = command
+            .output()
+            .map_err(|e| format!("{}: {e}", exe.display()))?;
+        let seconds = seconds_since(start);
+        if !result.status.success() {
+            return Err(format!(
+                "`harness simulate {}` failed ({}): {}",
+                case.fmu.display(),
+                result.status,
+                String::from_utf8_lossy(&result.stderr)
+            ));
+        }
+        Ok(seconds)
+    };
+    once()?;
+    (0..repeat.max(1)).map(|_| once()).collect()
+}
+
 /// The master-against-fmpy section. `None` for the Python: skipped with the reason.
 pub fn section(
     controller: &Path,
@@ -254,8 +303,10 @@ pub fn section(
             "FMU",
             "steps",
             "harness s",
+            "harness process s",
             "fmpy s",
             "fmpy / harness",
+            "fmpy / process",
             "outputs",
         ],
     );
@@ -329,6 +380,18 @@ pub fn section(
         let ours = String::from_utf8(ours).map_err(|e| e.to_string())?;
         let theirs = std::fs::read_to_string(&fmpy_csv)
             .map_err(|e| format!("{}: {e}", fmpy_csv.display()))?;
+        let process_csv = dir.path().join(format!("process{k}.csv"));
+        let process_s = run_harness_process(case, &input, &process_csv, stop_time, sizes.repeat)?;
+        let written = std::fs::read_to_string(&process_csv)
+            .map_err(|e| format!("{}: {e}", process_csv.display()))?;
+        if written != theirs {
+            return Err(format!(
+                "MISMATCH: the CSV `harness simulate` wrote and fmpy's write_csv differ on {} ({}); first difference at {}",
+                case.fmu.display(),
+                case.label,
+                first_difference(&written, &theirs)
+            ));
+        }
         if ours != theirs {
             return Err(format!(
                 "MISMATCH: harness simulate and fmpy's simulate_fmu gave different outputs on {} ({}); first difference at {}",
@@ -339,13 +402,16 @@ pub fn section(
         }
         let rows = ours.lines().count() - 1;
         let harness = Spread::of(&harness_s);
+        let process = Spread::of(&process_s);
         let fmpy = Spread::of(&fmpy_s);
         table.row(vec![
             case.label.to_owned(),
             (rows - 1).to_string(),
             harness.show(""),
+            process.show(""),
             fmpy.show(""),
             format!("{:.0}", fmpy.median / harness.median),
+            format!("{:.0}", fmpy.median / process.median),
             format!("identical CSV, {} columns", result.columns.len() + 1),
         ]);
     }
@@ -354,9 +420,9 @@ pub fn section(
         python.display(),
         sizes.repeat
     ));
-    table.note("timed: open the FMU, instantiate, the co-simulation loop with input interpolation and recording of every output; not timed: reading the input CSV, writing the result, Python start-up");
+    table.note("harness s and fmpy s: open the FMU, instantiate, the co-simulation loop with input interpolation and recording of every output (not reading the input CSV, writing the result or starting Python); harness process s: `harness simulate FMU --input-file IN --output-file OUT ...` timed from outside, start to exit (reading the input CSV and writing the result included), against the same fmpy figure");
     table.note(format!(
-        "input table: one row every {row_every} steps; the CSVs written by the harness and by fmpy's write_csv were compared byte for byte; target: fmpy / harness >= 100"
+        "input table: one row every {row_every} steps; the CSVs written by the harness (in memory and by the process) and by fmpy's write_csv were compared byte for byte; target: fmpy / harness >= 100, both ways"
     ));
     Ok(table)
 }

@@ -1,8 +1,9 @@
 //! `harness bench`: how fast everything runs on this machine, as figures to compare.
 //!
 //! Sections (each figure a median over repeated runs, with min and max):
-//! - [`closed_loop`]: five submarines for 200 s through `harness run`'s engine, FMU and
-//!   native controllers; and the scaling with the group size N;
+//! - [`closed_loop`]: five submarines for 200 s through `harness run`'s engine and as a
+//!   `harness run` process, FMU and native controllers; the scaling with the group size N;
+//!   and the particle plant's scaling from 5 to 1024 vehicles;
 //! - [`plant`]: the rapier fleet's cost per vehicle-step against an RK4 floor ([`rk4`]);
 //! - [`fmu_step`]: one `fmi2DoStep` of the controller FMU through the importer;
 //! - [`fmpy`]: `harness simulate` against fmpy's `simulate_fmu`, outputs checked identical.
@@ -36,10 +37,12 @@ pub const END_MARKER: &str = "<!-- harness bench: figures end -->";
 /// The sections, in the order they run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Section {
-    /// Five submarines, 200 s, FMU and native controllers.
+    /// Five submarines, 200 s, FMU and native controllers, in-process and as a process.
     ClosedLoop,
     /// Wall time per simulated second for N = 2 to 64 vehicles.
     Scaling,
+    /// The same for N = 5 to 1024 particles (observer off).
+    Particles,
     /// Cost per vehicle-step of the rapier fleet against the RK4 floor.
     Plant,
     /// Cost of one fmi2DoStep of the controller FMU.
@@ -50,9 +53,10 @@ pub enum Section {
 
 impl Section {
     /// Every section.
-    pub const ALL: [Section; 5] = [
+    pub const ALL: [Section; 6] = [
         Section::ClosedLoop,
         Section::Scaling,
+        Section::Particles,
         Section::Plant,
         Section::Fmu,
         Section::Fmpy,
@@ -112,6 +116,11 @@ pub struct Sizes {
     pub scaling_duration: f64,
     /// The group sizes of the scaling series.
     pub group_sizes: &'static [usize],
+    /// Simulated seconds per particle run up to N = 64 (less beyond:
+    /// [`closed_loop::particle_duration`]).
+    pub particle_duration: f64,
+    /// The group sizes of the particle series.
+    pub particle_sizes: &'static [usize],
 }
 
 impl Sizes {
@@ -124,6 +133,8 @@ impl Sizes {
         closed_loop_duration: 200.0,
         scaling_duration: 20.0,
         group_sizes: &closed_loop::GROUP_SIZES,
+        particle_duration: 20.0,
+        particle_sizes: &closed_loop::PARTICLE_GROUP_SIZES,
     };
     /// The smoke run.
     pub const QUICK: Sizes = Sizes {
@@ -134,6 +145,8 @@ impl Sizes {
         closed_loop_duration: 2.0,
         scaling_duration: 0.5,
         group_sizes: &[2, 4],
+        particle_duration: 0.5,
+        particle_sizes: &[5, 16],
     };
 
     fn from_args(args: &BenchArgs) -> Result<Sizes, String> {
@@ -258,12 +271,20 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     } else {
         None
     };
+    let scenario_path = args
+        .scenario
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(closed_loop::SCENARIO));
     let scenario = if needs(Section::ClosedLoop) || needs(Section::Scaling) {
-        let path = args
-            .scenario
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(closed_loop::SCENARIO));
-        Some(closed_loop::load_scenario(&path).map_err(anyhow::Error::msg)?)
+        Some(closed_loop::load_scenario(&scenario_path).map_err(anyhow::Error::msg)?)
+    } else {
+        None
+    };
+    let particles = if needs(Section::Particles) {
+        Some(
+            closed_loop::load_scenario(Path::new(closed_loop::PARTICLE_SCENARIO))
+                .map_err(anyhow::Error::msg)?,
+        )
     } else {
         None
     };
@@ -288,26 +309,21 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let result = match section {
             Section::ClosedLoop => closed_loop::section(
                 scenario.as_ref().expect("loaded"),
+                &scenario_path,
                 controller.as_deref().expect("checked"),
                 &sizes,
             ),
+            Section::Particles => {
+                let largest = sizes.particle_sizes.iter().copied().max().unwrap_or(1);
+                let default_fmu = controller.as_deref().expect("checked");
+                large_controller(default_fmu, None, largest).and_then(|fmu| {
+                    closed_loop::particle_section(particles.as_ref().expect("loaded"), &fmu, &sizes)
+                })
+            }
             Section::Scaling => {
                 let largest = sizes.group_sizes.iter().copied().max().unwrap_or(1);
                 let default_fmu = controller.as_deref().expect("checked");
-                let large = match &args.fmu_64 {
-                    Some(p) if p.is_file() => Ok(p.clone()),
-                    Some(p) => Err(format!("{}: no such FMU", p.display())),
-                    None if closed_loop::slots_of(default_fmu).unwrap_or(0) + 1 >= largest => {
-                        Ok(default_fmu.to_path_buf())
-                    }
-                    None => closed_loop::large_fmu(
-                        default_fmu,
-                        &target_dir()
-                            .join("fmu")
-                            .join(format!("FormationController{largest}.fmu")),
-                        largest,
-                    ),
-                };
+                let large = large_controller(default_fmu, args.fmu_64.as_deref(), largest);
                 large.and_then(|fmu| {
                     closed_loop::scaling_section(scenario.as_ref().expect("loaded"), &fmu, &sizes)
                 })
@@ -358,6 +374,29 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         println!("figures written to {}", path.display());
     }
     Ok(())
+}
+
+/// The controller FMU for groups of `largest`: `given`, else the default one when it has the
+/// slots, else `<target dir>/fmu/FormationController<largest>.fmu`, packed when missing.
+fn large_controller(
+    default_fmu: &Path,
+    given: Option<&Path>,
+    largest: usize,
+) -> Result<PathBuf, String> {
+    match given {
+        Some(p) if p.is_file() => Ok(p.to_path_buf()),
+        Some(p) => Err(format!("{}: no such FMU", p.display())),
+        None if closed_loop::slots_of(default_fmu).unwrap_or(0) + 1 >= largest => {
+            Ok(default_fmu.to_path_buf())
+        }
+        None => closed_loop::large_fmu(
+            default_fmu,
+            &target_dir()
+                .join("fmu")
+                .join(format!("FormationController{largest}.fmu")),
+            largest,
+        ),
+    }
 }
 
 /// The command that reproduces these figures (paths as given).

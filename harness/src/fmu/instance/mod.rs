@@ -108,6 +108,8 @@ impl Drop for Component {
 /// Dropping it calls `fmi2FreeInstance` (once no [`FmuState`] of it is left).
 pub struct Instance {
     pub(super) component: Arc<Component>,
+    /// Booleans converted to `fmi2Boolean` for a call, reused (no allocation per call).
+    booleans: Vec<fmi2Boolean>,
 }
 
 pub(super) fn same_len(instance: &str, vrs: usize, values: usize) -> Result<(), FmuError> {
@@ -118,24 +120,6 @@ pub(super) fn same_len(instance: &str, vrs: usize, values: usize) -> Result<(), 
             instance: instance.to_owned(),
             message: format!("{vrs} value references but {values} values"),
         })
-    }
-}
-
-/// Booleans converted to `fmi2Boolean` on the stack by [`Instance::set_boolean`] and
-/// [`Instance::get_boolean`]; longer lists go to the heap.
-pub const BOOLEANS_ON_STACK: usize = 256;
-
-/// `len` `fmi2Boolean`s: the stack array when it is long enough, else `heap` resized.
-fn booleans_buffer<'a>(
-    stack: &'a mut [fmi2Boolean; BOOLEANS_ON_STACK],
-    heap: &'a mut Vec<fmi2Boolean>,
-    len: usize,
-) -> &'a mut [fmi2Boolean] {
-    if len <= BOOLEANS_ON_STACK {
-        &mut stack[..len]
-    } else {
-        heap.resize(len, fmi2False);
-        heap
     }
 }
 
@@ -182,6 +166,7 @@ impl Instance {
             });
         }
         Ok(Instance {
+            booleans: Vec::new(),
             component: Arc::new(Component {
                 raw,
                 lock: Mutex::new(()),
@@ -359,36 +344,38 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2SetBoolean`. Up to [`BOOLEANS_ON_STACK`] values are converted on the stack (no
-    /// allocation per call).
+    /// `fmi2SetBoolean` (converted in a buffer the instance keeps: no allocation per call).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         same_len(self.name(), vrs.len(), values.len())?;
-        let mut on_stack = [fmi2False; BOOLEANS_ON_STACK];
-        let mut on_heap = Vec::new();
-        let ints = booleans_buffer(&mut on_stack, &mut on_heap, values.len());
-        for (i, &b) in ints.iter_mut().zip(values) {
-            *i = if b { fmi2True } else { fmi2False };
-        }
+        let mut ints = std::mem::take(&mut self.booleans);
+        ints.clear();
+        ints.extend(values.iter().map(|&b| if b { fmi2True } else { fmi2False }));
         // SAFETY: both arrays have vrs.len() elements.
-        self.call("fmi2SetBoolean", |f, c| unsafe {
+        let outcome = self.call("fmi2SetBoolean", |f, c| unsafe {
             (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), ints.as_ptr())
-        })?;
+        });
+        self.booleans = ints;
+        outcome?;
         Ok(())
     }
 
-    /// `fmi2GetBoolean` (on the stack as [`Self::set_boolean`]).
+    /// `fmi2GetBoolean` (through the instance's buffer, as [`Self::set_boolean`]).
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
         same_len(self.name(), vrs.len(), values.len())?;
-        let mut on_stack = [fmi2False; BOOLEANS_ON_STACK];
-        let mut on_heap = Vec::new();
-        let ints = booleans_buffer(&mut on_stack, &mut on_heap, vrs.len());
+        let mut ints = std::mem::take(&mut self.booleans);
+        ints.clear();
+        ints.resize(vrs.len(), fmi2False);
         // SAFETY: both arrays have vrs.len() elements; ints is writable.
-        self.call("fmi2GetBoolean", |f, c| unsafe {
+        let outcome = self.call("fmi2GetBoolean", |f, c| unsafe {
             (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr())
-        })?;
-        for (v, &i) in values.iter_mut().zip(ints.iter()) {
-            *v = i != fmi2False;
+        });
+        if outcome.is_ok() {
+            for (v, &i) in values.iter_mut().zip(ints.iter()) {
+                *v = i != fmi2False;
+            }
         }
+        self.booleans = ints;
+        outcome?;
         Ok(())
     }
 

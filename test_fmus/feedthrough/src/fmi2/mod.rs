@@ -472,9 +472,12 @@ pub unsafe extern "C" fn fmi2DoStep(
     // SAFETY: forwarded contract.
     unsafe {
         entry(c, "fmi2DoStep", |inst| {
-            inst.debug(format!(
-                "fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})"
-            ));
+            // Formatted only when logging is on: it is most of a step's cost otherwise.
+            if inst.logging_on {
+                inst.debug(format!(
+                    "fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})"
+                ));
+            }
             if !(h > 0.0 && h.is_finite()) {
                 return inst.error(format!(
                     "fmi2DoStep: communicationStepSize {h} must be positive and finite"
