@@ -152,6 +152,7 @@ fn schedule(latency: u32, total_ticks: u64) -> Schedule {
             speed: 2.0,
         }],
         neighbour_log_hz: None,
+        neighbour_rows: Vec::new(),
     }
 }
 
@@ -367,6 +368,35 @@ fn the_neighbour_log_has_its_own_ticks() {
     assert!(samples.iter().all(|s| s.neighbour_log));
     let logged: Vec<u64> = samples.iter().filter(|s| s.log).map(|s| s.tick).collect();
     assert_eq!(logged, (0..=5).map(|i| 20 * i).collect::<Vec<_>>());
+    // Vehicle 1's rows are left out where it has no neighbour rows, except on the neighbour
+    // log's ticks; vehicle 0's are always there.
+    let sparse = Schedule {
+        neighbour_rows: vec![true, false, true],
+        ..schedule(0, 100)
+    };
+    let mut rows = Vec::new();
+    let mut plant = MockPlant {
+        n: 3,
+        steps: 0,
+        log: Rc::default(),
+        fail_at_step: None,
+    };
+    let mut bank = MockBank {
+        log: Rc::default(),
+        inputs: Rc::default(),
+    };
+    fly(
+        &mut plant,
+        &mut bank,
+        &sparse,
+        &mut |s| {
+            rows.push((s.rows[0].neighbours.len(), s.rows[1].neighbours.len()));
+            Ok(())
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(rows.iter().all(|&r| r == (3, 0)), "{rows:?}");
     // Without it, only the log ticks, none marked for the neighbour log.
     let (_, plain, _, result) = run(0, 100, None);
     result.unwrap();

@@ -14,8 +14,10 @@
 //!    before that: zero turn rate and elevator, the vehicle's `thrust` parameter) are handed
 //!    to the plant and held; on an autopilot tick the onboard yaw-rate loops update their
 //!    rudders from the held turn-rate commands and the gyros;
-//! 4. **log**: on a log tick, a [`Sample`] of the true states, measurements, commands in
-//!    force (the ones the vehicle acts on: [`Plant::acting_command`]), actuators, estimates and true relative quantities;
+//! 4. **log**: on a log tick (and on a tick of the neighbour log, [`Schedule::neighbour_log_hz`]),
+//!    a [`Sample`] of the true states, measurements, commands in force (the ones the vehicle
+//!    acts on: [`Plant::acting_command`]), actuators, estimates and true relative quantities
+//!    (for the vehicles [`Schedule::neighbour_rows`] names, all of them on a neighbour-log tick);
 //! 5. **plant**: one physics step over [t, t + 1/physics_hz).
 //!
 //! The last tick (t = duration) measures and logs but neither steps the controllers nor the
@@ -53,6 +55,11 @@ pub struct Schedule {
     /// The rate of the per-neighbour log (`neighbours.csv`), Hz; `None`: not written. Its
     /// ticks are sampled too ([`Sample::neighbour_log`]), besides the log rate's.
     pub neighbour_log_hz: Option<u32>,
+    /// Per controlled vehicle, whether every logged sample carries its neighbour rows (the
+    /// metrics' estimate errors need them where the vehicle observes); missing: yes. On a
+    /// tick of the neighbour log every vehicle's are there. Leaving them out where nothing
+    /// reads them saves O(N^2) work per log tick.
+    pub neighbour_rows: Vec<bool>,
 }
 
 /// Fly the loop to the end or to the first failure. `on_sample` receives every logged
@@ -141,6 +148,7 @@ pub fn fly(
                 &latest,
                 &in_force,
                 &virtual_states,
+                &|k| neighbour_log || schedule.neighbour_rows.get(k).copied().unwrap_or(true),
             );
             sample.log = log;
             sample.neighbour_log = neighbour_log;
@@ -233,6 +241,7 @@ fn make_sample(
     latest: &[Outputs],
     in_force: &[ControlCommand],
     virtual_states: &[TrueState],
+    with_neighbours: &dyn Fn(usize) -> bool,
 ) -> Sample {
     let n = plant.vehicles();
     let truths: Vec<TrueState> = (0..n)
@@ -243,6 +252,7 @@ fn make_sample(
     let mut rows = Vec::with_capacity(truths.len());
     for k in 0..n {
         let out = &latest[k];
+        let slots = if with_neighbours(k) { slots } else { 0 };
         let neighbours = (0..slots)
             .map(|j| {
                 let index = neighbour_index(k, j);

@@ -241,6 +241,8 @@ pub(crate) fn schedule(scenario: &Scenario, params: &[Params]) -> Schedule {
             .log
             .neighbours
             .then_some(scenario.log.neighbours_hz),
+        // The metrics read the neighbour rows of the observing vehicles only.
+        neighbour_rows: params.iter().map(|p| p.use_observer).collect(),
     }
 }
 
