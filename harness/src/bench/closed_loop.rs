@@ -116,6 +116,15 @@ fn measure_both(
     fmu: &Path,
     repeat: usize,
 ) -> Result<(Timings, Timings), String> {
+    measure(scenario, Some(fmu), repeat).map(|(f, n)| (f.expect("with an FMU"), n))
+}
+
+/// [`measure_both`], or the native runs only without an FMU.
+fn measure(
+    scenario: &Scenario,
+    fmu: Option<&Path>,
+    repeat: usize,
+) -> Result<(Option<Timings>, Timings), String> {
     let mut fmu_runs = Timings {
         loops: Vec::new(),
         whole: Vec::new(),
@@ -124,19 +133,28 @@ fn measure_both(
         loops: Vec::new(),
         whole: Vec::new(),
     };
-    fly(scenario, Backend::Fmu, fmu)?;
-    fly(scenario, Backend::Native, fmu)?;
+    let backends: &[Backend] = if fmu.is_some() {
+        &[Backend::Fmu, Backend::Native]
+    } else {
+        &[Backend::Native]
+    };
+    // The native runs do not open the FMU; any path will do for them.
+    let path = fmu.unwrap_or(Path::new(""));
+    for &backend in backends {
+        fly(scenario, backend, path)?;
+    }
     for _ in 0..repeat.max(1) {
-        for (backend, runs) in [
-            (Backend::Fmu, &mut fmu_runs),
-            (Backend::Native, &mut native_runs),
-        ] {
-            let (l, w) = fly(scenario, backend, fmu)?;
+        for &backend in backends {
+            let runs = match backend {
+                Backend::Fmu => &mut fmu_runs,
+                Backend::Native => &mut native_runs,
+            };
+            let (l, w) = fly(scenario, backend, path)?;
             runs.loops.push(l);
             runs.whole.push(w);
         }
     }
-    Ok((fmu_runs, native_runs))
+    Ok((fmu.is_some().then_some(fmu_runs), native_runs))
 }
 
 /// The five-submarine section. `source` is the scenario's file (the process runs read it).
@@ -294,6 +312,7 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Resu
         "Scaling: wall time per simulated second against the group size N",
         sizes.group_sizes,
         large_fmu,
+        false,
         sizes.repeat,
         |n| (group_of(base, n, duration), duration),
     )?;
@@ -303,6 +322,9 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Resu
     ));
     Ok(table)
 }
+
+/// The largest group the controller FMU can be packed for (`pack --max-vehicles`).
+pub const MAX_FMU_GROUP: usize = 1000;
 
 /// The particle scenario of the particle scaling table.
 pub const PARTICLE_SCENARIO: &str = "models/scenarios/fig2_2_parallel_particle.toml";
@@ -314,13 +336,15 @@ pub fn particle_duration(longest: f64, n: usize) -> f64 {
 }
 
 /// The particle scaling section: `sizes.particle_sizes` second-order particles (2.5) with the
-/// parallel law (2.6) and the full state (no observer), FMU `large_fmu` and native.
+/// parallel law (2.6) and the full state (no observer), FMU `large_fmu` (for the groups it
+/// holds: the FMU is packed for at most [`MAX_FMU_GROUP`]) and native.
 pub fn particle_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
     let longest = sizes.particle_duration;
     let mut table = scaling_series(
         "Scaling, particle plant: wall time per simulated second against the group size N",
         sizes.particle_sizes,
         large_fmu,
+        true,
         sizes.repeat,
         |n| {
             let duration = particle_duration(longest, n);
@@ -341,12 +365,13 @@ fn scaling_series(
     title: &str,
     groups: &[usize],
     large_fmu: &Path,
+    native_beyond_fmu: bool,
     repeat: usize,
     scenario_for: impl Fn(usize) -> (Scenario, f64),
 ) -> Result<Table, String> {
     let largest = groups.iter().copied().max().unwrap_or(1);
     let slots = slots_of(large_fmu)?;
-    if slots + 1 < largest {
+    if slots + 1 < largest && !native_beyond_fmu {
         return Err(format!(
             "{} serves groups of up to {} vehicles, the scaling needs {largest} (pack it with --max-vehicles {largest})",
             large_fmu.display(),
@@ -368,16 +393,30 @@ fn scaling_series(
     let mut native_points = Vec::new();
     for &n in groups {
         let (scenario, duration) = scenario_for(n);
-        let (fmu_runs, native_runs) = measure_both(&scenario, large_fmu, repeat)?;
-        let (fmu_loop, native_loop) = (Spread::of(&fmu_runs.loops), Spread::of(&native_runs.loops));
+        let fmu = (n <= slots + 1).then_some(large_fmu);
+        let (fmu_runs, native_runs) = measure(&scenario, fmu, repeat)?;
+        let native_loop = Spread::of(&native_runs.loops);
         let per_s = |s: Spread| s.scaled(1e3 / duration);
-        fmu_points.push((n as f64, fmu_loop.median / duration));
         native_points.push((n as f64, native_loop.median / duration));
+        let (fmu_ms, fmu_rate) = match fmu_runs {
+            Some(runs) => {
+                let fmu_loop = Spread::of(&runs.loops);
+                fmu_points.push((n as f64, fmu_loop.median / duration));
+                (
+                    per_s(fmu_loop).show(""),
+                    fmu_loop.reciprocal(duration).show(""),
+                )
+            }
+            None => (
+                format!("n/a (the FMU holds {} at most)", slots + 1),
+                "n/a".to_owned(),
+            ),
+        };
         table.row(vec![
             n.to_string(),
             significant(duration),
-            per_s(fmu_loop).show(""),
-            fmu_loop.reciprocal(duration).show(""),
+            fmu_ms,
+            fmu_rate,
             per_s(native_loop).show(""),
             native_loop.reciprocal(duration).show(""),
         ]);

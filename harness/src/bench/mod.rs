@@ -315,6 +315,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             ),
             Section::Particles => {
                 let largest = sizes.particle_sizes.iter().copied().max().unwrap_or(1);
+                let largest = largest.min(closed_loop::MAX_FMU_GROUP);
                 let default_fmu = controller.as_deref().expect("checked");
                 large_controller(default_fmu, None, largest).and_then(|fmu| {
                     closed_loop::particle_section(particles.as_ref().expect("loaded"), &fmu, &sizes)
