@@ -333,10 +333,8 @@ fn too_few_neighbour_slots_is_an_error_naming_the_fix() {
     assert!(e.message.contains("--max-vehicles 4"), "{}", e.message);
 }
 
-#[test]
-fn the_neighbour_log_has_its_own_ticks() {
-    // Log at 10 Hz, neighbours at 40 Hz over 0.5 s at 200 Hz: a sample every 5 ticks, every
-    // fourth of them a log tick.
+/// The samples of a three-vehicle mock run on `schedule`.
+fn samples_of(schedule: &Schedule) -> Vec<Sample> {
     let mut plant = MockPlant {
         n: 3,
         steps: 0,
@@ -347,15 +345,11 @@ fn the_neighbour_log_has_its_own_ticks() {
         log: Rc::default(),
         inputs: Rc::default(),
     };
-    let mut samples: Vec<Sample> = Vec::new();
-    let s = Schedule {
-        neighbour_log_hz: Some(40),
-        ..schedule(0, 100)
-    };
+    let mut samples = Vec::new();
     fly(
         &mut plant,
         &mut bank,
-        &s,
+        schedule,
         &mut |s| {
             samples.push(s.clone());
             Ok(())
@@ -363,6 +357,17 @@ fn the_neighbour_log_has_its_own_ticks() {
         &mut |_| {},
     )
     .unwrap();
+    samples
+}
+
+#[test]
+fn the_neighbour_log_has_its_own_ticks() {
+    // Log at 10 Hz, neighbours at 40 Hz over 0.5 s at 200 Hz: a sample every 5 ticks, every
+    // fourth of them a log tick.
+    let samples = samples_of(&Schedule {
+        neighbour_log_hz: Some(40),
+        ..schedule(0, 100)
+    });
     let ticks: Vec<u64> = samples.iter().map(|s| s.tick).collect();
     assert_eq!(ticks, (0..=20).map(|i| 5 * i).collect::<Vec<_>>());
     assert!(samples.iter().all(|s| s.neighbour_log));
@@ -370,36 +375,23 @@ fn the_neighbour_log_has_its_own_ticks() {
     assert_eq!(logged, (0..=5).map(|i| 20 * i).collect::<Vec<_>>());
     // Vehicle 1's rows are left out where it has no neighbour rows, except on the neighbour
     // log's ticks; vehicle 0's are always there.
-    let sparse = Schedule {
+    let sparse = samples_of(&Schedule {
         neighbour_rows: vec![true, false, true],
         ..schedule(0, 100)
-    };
-    let mut rows = Vec::new();
-    let mut plant = MockPlant {
-        n: 3,
-        steps: 0,
-        log: Rc::default(),
-        fail_at_step: None,
-    };
-    let mut bank = MockBank {
-        log: Rc::default(),
-        inputs: Rc::default(),
-    };
-    fly(
-        &mut plant,
-        &mut bank,
-        &sparse,
-        &mut |s| {
-            rows.push((s.rows[0].neighbours.len(), s.rows[1].neighbours.len()));
-            Ok(())
-        },
-        &mut |_| {},
-    )
-    .unwrap();
+    });
+    let rows: Vec<(usize, usize)> = sparse
+        .iter()
+        .map(|s| (s.rows[0].neighbours.len(), s.rows[1].neighbours.len()))
+        .collect();
     assert!(rows.iter().all(|&r| r == (3, 0)), "{rows:?}");
+    let both = samples_of(&Schedule {
+        neighbour_rows: vec![true, false, true],
+        neighbour_log_hz: Some(10),
+        ..schedule(0, 100)
+    });
+    assert!(both.iter().all(|s| s.rows[1].neighbours.len() == 3));
     // Without it, only the log ticks, none marked for the neighbour log.
-    let (_, plain, _, result) = run(0, 100, None);
-    result.unwrap();
+    let plain = samples_of(&schedule(0, 100));
     assert!(plain.iter().all(|s| s.log && !s.neighbour_log));
     assert_eq!(plain.len(), 6);
 }

@@ -143,22 +143,33 @@ fn measure(fmu: &Fmu, case: Case, steps: usize) -> Result<(f64, f64), String> {
     let mut valid = vec![false; wiring.valid.len()];
     let mut outputs = vec![0.0; wiring.reals_out.len()];
     instance.enter_initialization_mode().map_err(fail)?;
+    // Every slot once (the unused ones invalid), then per period only the slots in use, as
+    // the closed loop's FMU bank exchanges them.
     inputs_at(0.0, case.neighbours, wiring.slots, &mut reals, &mut valid);
     instance.set_real(&wiring.reals_in, &reals).map_err(fail)?;
     instance.set_boolean(&wiring.valid, &valid).map_err(fail)?;
     instance.exit_initialization_mode().map_err(fail)?;
+    let used_reals = 6 + 3 * case.neighbours;
+    let used_outputs = wiring.reals_out.len() - 5 * (wiring.slots - case.neighbours);
     let mut in_step = 0.0;
     let start = Instant::now();
     for n in 0..steps {
         let t = n as f64 * CONTROL_DT;
-        inputs_at(t, case.neighbours, wiring.slots, &mut reals, &mut valid);
-        instance.set_real(&wiring.reals_in, &reals).map_err(fail)?;
-        instance.set_boolean(&wiring.valid, &valid).map_err(fail)?;
+        inputs_at(t, case.neighbours, case.neighbours, &mut reals, &mut valid);
+        instance
+            .set_real(&wiring.reals_in[..used_reals], &reals[..used_reals])
+            .map_err(fail)?;
+        instance
+            .set_boolean(&wiring.valid[..case.neighbours], &valid[..case.neighbours])
+            .map_err(fail)?;
         let step_start = Instant::now();
         instance.do_step(t, CONTROL_DT, true).map_err(fail)?;
         in_step += seconds_since(step_start);
         instance
-            .get_real(&wiring.reals_out, &mut outputs)
+            .get_real(
+                &wiring.reals_out[..used_outputs],
+                &mut outputs[..used_outputs],
+            )
             .map_err(fail)?;
     }
     let period = seconds_since(start);
@@ -210,6 +221,6 @@ pub fn section(fmu_path: &Path, sizes: &Sizes) -> Result<Table, String> {
         neighbour_slots(fmu.model_description()),
         sizes.repeat
     ));
-    table.note("a period sets every Real input and the valid flags of all slots (unused slots invalid), steps, and gets every Real output");
+    table.note("a period sets the own Real inputs and those of the neighbour slots in use with their valid flags, steps, and gets the scalar outputs and those of the slots in use, as the closed loop's FMU bank does (the unused slots are set invalid once, at initialisation)");
     Ok(table)
 }
