@@ -6,11 +6,13 @@
 //! - [`run`]: `harness run`, closed-loop scenarios ([`scenario`], [`metrics`], [`output`]);
 //! - [`report`]: `harness report`, every scenario and sweep into one HTML page;
 //! - [`sweep`]: `harness sweep`, Monte-Carlo and gain sweeps, one CSV row per run;
-//! - [`crash`]: the handler that reports an FMU crashing the process as that FMU's error.
+//! - [`crash`]: the handler that reports an FMU crashing the process as that FMU's error;
+//! - [`interrupt`]: SIGINT and SIGTERM stop `run` and `sweep` at the next tick.
 pub mod bench;
 pub mod crash;
 pub mod fmu;
 pub mod info;
+pub mod interrupt;
 pub mod metrics;
 pub mod output;
 pub mod report;

@@ -2,7 +2,9 @@
 //! subcommand is a module of the library.
 //!
 //! Exit status: 0 success, 1 an error (named on stderr), 2 a command line mistake, 3 an FMU
-//! crashed the process ([`harness::crash`]).
+//! crashed the process ([`harness::crash`]), 130/143 `run` or `sweep` stopped by
+//! SIGINT/SIGTERM ([`harness::interrupt`]); a closed stdout or stderr ends the process by
+//! SIGPIPE, quietly.
 
 use std::process::ExitCode;
 
@@ -34,6 +36,14 @@ enum Command {
 fn main() -> ExitCode {
     harness::crash::install();
     let cli = Cli::parse();
+    // `run` and `sweep` stop at the next tick on SIGINT/SIGTERM and exit 130/143; the other
+    // commands die of them (and of SIGPIPE on a closed output), removing the unpacked FMUs.
+    if matches!(cli.command, Command::Run(_) | Command::Sweep(_)) {
+        harness::interrupt::install();
+        harness::crash::clean_up_on(&[libc::SIGPIPE]);
+    } else {
+        harness::crash::clean_up_on(&[libc::SIGPIPE, libc::SIGINT, libc::SIGTERM]);
+    }
     let result = match &cli.command {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
@@ -42,9 +52,15 @@ fn main() -> ExitCode {
         Command::Report(args) => harness::report::execute(args).map_err(anyhow::Error::msg),
         Command::Bench(args) => harness::bench::run(args),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
+    let interrupted = harness::interrupt::signal();
+    match (result, interrupted) {
+        (Err(e), Some(signal)) => {
+            eprintln!("harness: {e:#}");
+            ExitCode::from(harness::interrupt::exit_status(signal))
+        }
+        (Ok(()), Some(signal)) => ExitCode::from(harness::interrupt::exit_status(signal)),
+        (Ok(()), None) => ExitCode::SUCCESS,
+        (Err(e), None) => {
             eprintln!("harness: {e:#}");
             ExitCode::FAILURE
         }

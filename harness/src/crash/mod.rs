@@ -77,6 +77,46 @@ pub fn install() {
     });
 }
 
+/// Signals that end the process by their default action (SIGPIPE on a closed stdout or
+/// stderr; SIGINT and SIGTERM in the commands that do not stop their loops on them, see
+/// [`crate::interrupt`]): remove the unpacked FMU directories first, then die of the signal
+/// as the default action would (so `harness simulate X.fmu | head -1` ends quietly, as CLI
+/// tools do, and leaves no `harness-fmu-*` directory behind).
+pub fn clean_up_on(signals: &[c_int]) {
+    // SAFETY: as in `install`; `die_cleanly` is async-signal-safe.
+    unsafe {
+        let mut action: libc::sigaction = std::mem::zeroed();
+        let handler: extern "C" fn(c_int) = die_cleanly;
+        action.sa_sigaction = handler as usize;
+        action.sa_flags = libc::SA_ONSTACK;
+        libc::sigfillset(&mut action.sa_mask);
+        for signal in signals {
+            libc::sigaction(*signal, &action, std::ptr::null_mut());
+        }
+    }
+}
+
+extern "C" fn die_cleanly(signal: c_int) {
+    if HANDLING.swap(true, Ordering::SeqCst) {
+        loop {
+            // SAFETY: pause has no preconditions.
+            unsafe { libc::pause() };
+        }
+    }
+    // SAFETY: HANDLING makes this thread the only one removing directories; signal, raise
+    // and sigprocmask are async-signal-safe.
+    unsafe {
+        cleanup::remove_registered();
+        libc::signal(signal, libc::SIG_DFL);
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, signal);
+        libc::pthread_sigmask(libc::SIG_UNBLOCK, &set, std::ptr::null_mut());
+        libc::raise(signal);
+        libc::_exit(128 + signal);
+    }
+}
+
 /// Whether [`install`] has run.
 pub fn installed() -> bool {
     PREVIOUS.get().is_some()

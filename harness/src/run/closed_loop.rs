@@ -93,6 +93,10 @@ pub fn fly(
     for tick in 0..=schedule.total_ticks {
         let t = rates.time(tick);
         let fail = |message: String| LoopError { time: t, message };
+        if crate::interrupt::requested() {
+            // SIGINT or SIGTERM: stop here; every sample before t is already logged.
+            return Err(fail(crate::interrupt::message(t)));
+        }
         let last = tick == schedule.total_ticks;
         if tick % mocap_every == 0 {
             measured = plant.measure(t);

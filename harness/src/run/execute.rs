@@ -13,7 +13,7 @@ use super::backend::{ControlCommand, ControllerBank, Plant};
 use super::closed_loop::{fly, Schedule};
 use crate::metrics::{FormationKind, MetricsConfig, MetricsSummary, Recorder};
 use crate::output::summary::Rates as SummaryRates;
-use crate::output::{plots, RunFailure, Summary, TimeseriesWriter};
+use crate::output::{plots, OutputDir, RunFailure, Summary, TimeseriesWriter};
 use crate::scenario::{params, ParticleOrder, PlantConfig, Scenario};
 
 /// Why a run did not finish. `out_dir` is set when partial output was written there.
@@ -28,8 +28,11 @@ pub struct RunError {
 impl std::fmt::Display for RunError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.time {
-            Some(t) => write!(f, "run stopped at simulated t = {t} s: {}", self.message)?,
-            None => write!(f, "{}", self.message)?,
+            // An interrupt's message says when already.
+            Some(t) if !self.message.starts_with("interrupted at t = ") => {
+                write!(f, "run stopped at simulated t = {t} s: {}", self.message)?
+            }
+            _ => write!(f, "{}", self.message)?,
         }
         if let Some(dir) = &self.out_dir {
             write!(f, " (output so far in {})", dir.display())?;
@@ -92,14 +95,26 @@ pub fn run_with(
     out_dir: &Path,
     show_progress: bool,
 ) -> Result<RunReport, RunError> {
-    std::fs::create_dir_all(out_dir).map_err(|e| {
+    let slots = scenario.vehicles() - 1 + scenario.virtual_vehicles.len();
+    // A setup mistake writes nothing: the checks that need no output come first.
+    if controllers.capacity() < slots {
+        return Err(RunError::setup(too_few_slots(
+            controllers.capacity(),
+            scenario,
+        )));
+    }
+    let mut dir = OutputDir::prepare(out_dir).map_err(|e| {
         RunError::setup(format!(
-            "cannot create the output directory {}: {e}",
+            "cannot prepare the output directory {}: {e}",
             out_dir.display()
         ))
     })?;
     let csv_path = out_dir.join("timeseries.csv");
-    let slots = scenario.vehicles() - 1 + scenario.virtual_vehicles.len();
+    let summary_path = out_dir.join("summary.json");
+    for path in [&csv_path, &summary_path] {
+        dir.claim(path)
+            .map_err(|e| RunError::setup(format!("cannot write in {}: {e}", out_dir.display())))?;
+    }
     let mut writer = TimeseriesWriter::create(&csv_path, slots)
         .map_err(|e| RunError::setup(format!("cannot write {}: {e}", csv_path.display())))?;
     let mut recorder = Recorder::new(metrics_config(scenario, params));
@@ -180,7 +195,6 @@ pub fn run_with(
         },
         error: failure,
     };
-    let summary_path = out_dir.join("summary.json");
     let mut files = vec![csv_path.clone(), summary_path.clone()];
     let wrote_summary = summary.write(&summary_path);
     let partial = |message: String, time: Option<f64>| RunError {
@@ -201,7 +215,17 @@ pub fn run_with(
         ));
     }
     match plots::write_all(out_dir, &recorder, scenario.vehicles()) {
-        Ok(written) => files.extend(written),
+        Ok(written) => {
+            for path in &written {
+                if let Err(e) = dir.claim(path) {
+                    return Err(partial(
+                        format!("cannot write in {}: {e}", out_dir.display()),
+                        None,
+                    ));
+                }
+            }
+            files.extend(written)
+        }
         Err(e) => return Err(partial(format!("cannot draw the plots: {e}"), None)),
     }
     if let Err(e) = result {
@@ -212,6 +236,19 @@ pub fn run_with(
         summary,
         files,
     })
+}
+
+/// The error when the controllers have fewer neighbour slots than `scenario` needs.
+pub(crate) fn too_few_slots(capacity: usize, scenario: &Scenario) -> String {
+    let slots = scenario.vehicles() - 1 + scenario.virtual_vehicles.len();
+    format!(
+        "the controllers have {capacity} neighbour slots but every vehicle of {} has {slots} neighbours \
+         ({} controlled, {} virtual); repack the FMU with `--max-vehicles {}`",
+        scenario.source.display(),
+        scenario.vehicles(),
+        scenario.virtual_vehicles.len(),
+        slots + 1
+    )
 }
 
 /// The loop's schedule for `scenario`: its rates, length and latency, and every vehicle's

@@ -87,6 +87,20 @@ impl FmuBank {
         let capacity = (1..)
             .take_while(|j| md.variable(&format!("nbr[{j}].x")).is_some())
             .count();
+        if capacity == 0 {
+            return Err(RunError::setup(format!(
+                "{}: this is not the formation controller: no variable `nbr[1].x` (the FMU is model {:?})",
+                path.display(),
+                md.model_name
+            )));
+        }
+        if capacity < super::setup::neighbour_slots(scenario) {
+            return Err(RunError::setup(format!(
+                "{}: {}",
+                path.display(),
+                super::execute::too_few_slots(capacity, scenario)
+            )));
+        }
         let input = |name: &str, ty| lookup(md, name, ty, Causality::Input, path);
         let output = |name: &str| lookup(md, name, VariableType::Real, Causality::Output, path);
         let mut refs = References {

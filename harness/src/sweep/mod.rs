@@ -133,6 +133,10 @@ pub fn run_plan(
         range.len(),
         options.jobs,
         |i| {
+            if crate::interrupt::requested() {
+                // Interrupted: runs not started yet are left out of the table.
+                return None;
+            }
             let run = plan.run(range.start + i);
             let flight = match plan.scenario(&run) {
                 Err(e) => fly::Flight {
@@ -150,10 +154,15 @@ pub fn run_plan(
                     flight
                 }
             };
-            Row::new(plan, run, flight)
+            Some(Row::new(plan, run, flight))
         },
         |i, result| {
-            let row = result.unwrap_or_else(|e| {
+            let row = match result {
+                Ok(None) => return,
+                Ok(Some(row)) => Ok(row),
+                Err(e) => Err(e),
+            };
+            let row = row.unwrap_or_else(|e| {
                 let run = plan.run(range.start + i);
                 Row::new(
                     plan,
@@ -266,6 +275,14 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
                 String::new()
             }
         );
+    }
+    if let Some(signal) = crate::interrupt::signal() {
+        return Err(format!(
+            "interrupted by {}: {} of {} run(s) in the table (an interrupted run's error column says when)",
+            crate::interrupt::name(signal),
+            result.rows.len(),
+            plan.len()
+        ));
     }
     if result.failed > 0 {
         return Err(format!(
