@@ -36,16 +36,29 @@ pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
     if let Some(tool) = &md.generation_tool {
         field(&mut out, "Generation tool", tool);
     }
+    // fmpy's names and order of the interfaces ("FMI Type" in `fmpy info`).
+    let mut types = Vec::new();
+    if md.model_exchange.is_some() {
+        types.push("Model Exchange");
+    }
+    if md.has_co_simulation {
+        types.push("Co-Simulation");
+    }
+    field(&mut out, "FMI type", &types.join(", "));
     field(
         &mut out,
         "Interfaces",
-        if md.model_exchange.is_some() {
-            "CoSimulation, ModelExchange"
-        } else {
-            "CoSimulation"
+        match (md.has_co_simulation, md.model_exchange.is_some()) {
+            (true, true) => "CoSimulation, ModelExchange",
+            (true, false) => "CoSimulation",
+            _ => "ModelExchange",
         },
     );
-    field(&mut out, "Model identifier", &cs.model_identifier);
+    let identifier = match &md.model_exchange {
+        Some(me) if !md.has_co_simulation => me,
+        _ => &cs.model_identifier,
+    };
+    field(&mut out, "Model identifier", identifier);
     field(
         &mut out,
         "Platforms",
@@ -79,19 +92,37 @@ pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
         ),
     ];
     let on: Vec<&str> = flags.iter().filter(|(_, v)| *v).map(|(n, _)| *n).collect();
+    if md.has_co_simulation {
+        field(
+            &mut out,
+            "Capabilities",
+            &if on.is_empty() {
+                "none".to_owned()
+            } else {
+                on.join(", ")
+            },
+        );
+        field(
+            &mut out,
+            "maxOutputDerivativeOrder",
+            &cs.max_output_derivative_order.to_string(),
+        );
+    } else {
+        field(
+            &mut out,
+            "Co-simulation",
+            "not supported (Model Exchange only): `harness simulate` and `harness run` need a co-simulation FMU",
+        );
+    }
     field(
         &mut out,
-        "Capabilities",
-        &if on.is_empty() {
-            "none".to_owned()
-        } else {
-            on.join(", ")
-        },
+        "Continuous states",
+        &md.derivatives.len().to_string(),
     );
     field(
         &mut out,
-        "maxOutputDerivativeOrder",
-        &cs.max_output_derivative_order.to_string(),
+        "Event indicators",
+        &md.number_of_event_indicators.to_string(),
     );
     match &md.default_experiment {
         None => field(&mut out, "Default experiment", "none"),

@@ -52,7 +52,7 @@ fn opens_the_feedthrough_fmu_and_reads_its_description() {
         ),
         (Some(0.0), Some(2.0), None, Some(0.1))
     );
-    assert_eq!(md.variables.len(), 11);
+    assert_eq!(md.variables.len(), 12);
     // ModelStructure/Outputs, 0-based: the 4th, 6th, 8th, 10th and 11th variables.
     assert_eq!(md.outputs, vec![3, 5, 7, 9, 10]);
     assert_eq!(md.initial_unknowns, md.outputs);

@@ -49,7 +49,7 @@ fn finite(name: &'static str, value: f64) -> Result<(), ParamError> {
     } else {
         Err(ParamError {
             name,
-            message: format!("{name} must be a finite number, got {value}"),
+            message: format!("{name} must be a finite number, got {value:?}"),
         })
     }
 }
@@ -61,7 +61,7 @@ fn positive(name: &'static str, value: f64) -> Result<(), ParamError> {
     } else {
         Err(ParamError {
             name,
-            message: format!("{name} must be > 0, got {value}"),
+            message: format!("{name} must be > 0, got {value:?}"),
         })
     }
 }
@@ -73,12 +73,37 @@ fn non_negative(name: &'static str, value: f64) -> Result<(), ParamError> {
     } else {
         Err(ParamError {
             name,
-            message: format!("{name} must be >= 0, got {value}"),
+            message: format!("{name} must be >= 0, got {value:?}"),
         })
     }
 }
 
 impl Params {
+    /// The estimator these parameters fly, for messages: the observer kind and, for the
+    /// kinds built on (3.9), the integrator in use, with what is known to make it diverge.
+    pub fn observer_in_use(&self) -> String {
+        if !self.use_observer {
+            return "no observer (use_observer = false)".into();
+        }
+        let integrator = match self.observer_integrator {
+            ObserverIntegrator::Euler => {
+                "forward Euler (observer_integrator = 1), unstable for large K2 h"
+            }
+            ObserverIntegrator::Exact => {
+                "the exact discretisation (observer_integrator = 2), stable for all K1, K2 > 0"
+            }
+        };
+        match self.observer_kind {
+            ObserverKind::Thesis => format!("the observer (3.9) integrated by {integrator}"),
+            ObserverKind::OwnTurnFeedForward => {
+                format!("the own-turn feed-forward observer integrated by {integrator}")
+            }
+            ObserverKind::Ekf => {
+                "the Kalman filter (observer_kind = 3, discretised exactly)".into()
+            }
+        }
+    }
+
     /// Refuse values out of range, naming the parameter by its FMU name.
     ///
     /// Every real must be finite; `Kp`, `K1`, `K2` (Theorems 1 to 5 need them positive),
@@ -111,7 +136,7 @@ impl Params {
             return Err(ParamError {
                 name: "elevator_limit",
                 message: format!(
-                    "elevator_limit must be <= 1 (normalised command), got {}",
+                    "elevator_limit must be <= 1 (normalised command), got {:?}",
                     self.elevator_limit
                 ),
             });
@@ -120,7 +145,7 @@ impl Params {
         if self.thrust > 1.0 {
             return Err(ParamError {
                 name: "thrust",
-                message: format!("thrust must be <= 1, got {}", self.thrust),
+                message: format!("thrust must be <= 1, got {:?}", self.thrust),
             });
         }
         positive("turn_rate_limit", self.turn_rate_limit)?;

@@ -263,10 +263,10 @@ impl Instance {
                         // only finite numbers and fmi2DeSerializeFMUstate reads it back.
                         controller.reset();
                         return Err(format!(
-                            "output {} = {x} at t = {t}: the controller diverged (the Euler \
-                             observer is unstable for large K2 h); the instance is now in the \
-                             error state",
-                            v.name
+                            "output {} = {x} at t = {t}: the controller diverged (estimator: \
+                             {}); the instance is now in the error state",
+                            v.name,
+                            self.values.params.observer_in_use()
                         ));
                     }
                 }

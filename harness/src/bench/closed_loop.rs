@@ -171,7 +171,7 @@ pub fn group_of(base: &Scenario, n: usize, duration: f64) -> Scenario {
 /// The controller FMU for groups of up to `max_vehicles` at `out`: used as it is when it is
 /// newer than `reference` (the default FMU), else packed by
 /// `$CARGO run --release -p controller_fmu --bin pack -- --out OUT --max-vehicles N` from the
-/// current directory (the project root).
+/// project root.
 pub fn large_fmu(reference: &Path, out: &Path, max_vehicles: usize) -> Result<PathBuf, String> {
     let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
     if let (Some(ours), Some(theirs)) = (modified(out), modified(reference)) {
@@ -186,6 +186,7 @@ pub fn large_fmu(reference: &Path, out: &Path, max_vehicles: usize) -> Result<Pa
     );
     eprintln!("harness bench: packing the FMU for {max_vehicles} vehicles: {how}");
     let status = Command::new(&cargo)
+        .current_dir(crate::scenario::project_root())
         .args([
             "run",
             "--release",

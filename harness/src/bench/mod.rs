@@ -152,15 +152,23 @@ impl Sizes {
     }
 }
 
-/// `$CARGO_TARGET_DIR` when set, else `target`: where the pack binaries put `fmu/`.
+/// Where the pack binaries put `fmu/`: `$CARGO_TARGET_DIR` when set (relative to the project
+/// root when relative), else `<project root>/target`.
 pub fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .filter(|d| !d.is_empty())
-        .map_or_else(|| PathBuf::from("target"), PathBuf::from)
+    let fmu = crate::scenario::default_fmu_path();
+    fmu.parent()
+        .and_then(Path::parent)
+        .map_or_else(|| PathBuf::from("target"), Path::to_path_buf)
 }
 
-/// An FMU the sections need: it must exist, or the message says how to make it.
-fn require_fmu(given: Option<&Path>, default_name: &str, how: &str) -> Result<PathBuf, String> {
+/// An FMU the sections need: the one given (it must exist), else the default one under the
+/// target directory, packed with `package`'s `bin` when missing.
+fn require_fmu(
+    given: Option<&Path>,
+    default_name: &str,
+    package: &str,
+    bin: &str,
+) -> Result<PathBuf, String> {
     let path = given.map_or_else(
         || target_dir().join("fmu").join(default_name),
         Path::to_path_buf,
@@ -170,10 +178,8 @@ fn require_fmu(given: Option<&Path>, default_name: &str, how: &str) -> Result<Pa
     } else if given.is_some() {
         Err(format!("{}: no such FMU", path.display()))
     } else {
-        Err(format!(
-            "{} is missing: make it with `{how}` (or pass its path)",
-            path.display()
-        ))
+        crate::run::setup::pack_missing(&path, package, bin)?;
+        Ok(path)
     }
 }
 
@@ -239,7 +245,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             require_fmu(
                 args.fmu.as_deref(),
                 "FormationController.fmu",
-                "cargo run --release -p controller_fmu --bin pack",
+                "controller_fmu",
+                "pack",
             )
             .map_err(anyhow::Error::msg)?,
         )
@@ -251,7 +258,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             require_fmu(
                 args.feedthrough.as_deref(),
                 "Feedthrough.fmu",
-                "cargo run --release -p feedthrough_fmu --bin pack_feedthrough",
+                "feedthrough_fmu",
+                "pack_feedthrough",
             )
             .map_err(anyhow::Error::msg)?,
         )
@@ -262,7 +270,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let path = args
             .scenario
             .clone()
-            .unwrap_or_else(|| PathBuf::from(closed_loop::SCENARIO));
+            .unwrap_or_else(|| crate::scenario::project_root().join(closed_loop::SCENARIO));
         Some(closed_loop::load_scenario(&path).map_err(anyhow::Error::msg)?)
     } else {
         None
@@ -326,6 +334,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         };
         match result {
             Ok(table) => {
+                if let Some(why) = table.skipped() {
+                    eprintln!("harness bench: the {section:?} section is skipped: {why}");
+                }
                 println!("{}", table.to_text());
                 tables.push(table);
             }

@@ -34,6 +34,11 @@ impl Table {
         self.notes.push(text.into());
     }
 
+    /// Why the section was skipped (its `SKIPPED: ` note), if it was.
+    pub fn skipped(&self) -> Option<&str> {
+        self.notes.iter().find_map(|n| n.strip_prefix("SKIPPED: "))
+    }
+
     /// Aligned plain text for a terminal.
     pub fn to_text(&self) -> String {
         let mut widths: Vec<usize> = self.headers.iter().map(|h| h.chars().count()).collect();

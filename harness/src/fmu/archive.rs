@@ -9,6 +9,49 @@ use tempfile::TempDir;
 
 use super::FmuError;
 
+/// The largest `modelDescription.xml` read, bytes (40 MiB). fmpy gives up near 44 MB;
+/// a description this large is a damaged or hostile archive, not a model, and refusing it
+/// keeps `harness info` from reading a zip bomb into memory.
+pub const MAX_MODEL_DESCRIPTION_BYTES: u64 = 40 << 20;
+
+/// The default cap on everything one FMU unpacks to, bytes (1 GiB); see [`max_unpacked_bytes`].
+pub const DEFAULT_MAX_UNPACKED_BYTES: u64 = 1 << 30;
+
+/// The environment variable that overrides [`DEFAULT_MAX_UNPACKED_BYTES`]: a number of
+/// bytes, optionally with a suffix K, M or G (powers of 1024), e.g. `4G`.
+pub const MAX_UNPACKED_ENV: &str = "HARNESS_MAX_UNPACKED";
+
+/// The cap on the unpacked size of one FMU: `$HARNESS_MAX_UNPACKED` when set, else 1 GiB.
+/// Both the sizes the archive declares and the bytes it really inflates to count.
+pub fn max_unpacked_bytes() -> Result<u64, String> {
+    match std::env::var(MAX_UNPACKED_ENV) {
+        Err(_) => Ok(DEFAULT_MAX_UNPACKED_BYTES),
+        Ok(text) => parse_size(&text).ok_or_else(|| {
+            format!("{MAX_UNPACKED_ENV}={text:?} is not a size (bytes, or a number with K, M or G)")
+        }),
+    }
+}
+
+fn parse_size(text: &str) -> Option<u64> {
+    let t = text.trim();
+    let (digits, shift) = match t.char_indices().last()? {
+        (i, 'K' | 'k') => (&t[..i], 10),
+        (i, 'M' | 'm') => (&t[..i], 20),
+        (i, 'G' | 'g') => (&t[..i], 30),
+        _ => (t, 0),
+    };
+    digits.trim().parse::<u64>().ok()?.checked_mul(1 << shift)
+}
+
+/// `n` bytes for a message.
+fn size(n: u64) -> String {
+    if n >= 1 << 20 {
+        format!("{:.1} MiB", n as f64 / f64::from(1u32 << 20))
+    } else {
+        format!("{n} bytes")
+    }
+}
+
 /// Unpack `path` into a new temporary directory (removed when the returned value drops).
 ///
 /// Every entry name is checked before anything is written: absolute paths, `..` that leaves
@@ -20,6 +63,8 @@ pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
     };
     let mut zip = open_zip(path)?;
 
+    let limit = max_unpacked_bytes().map_err(&fail)?;
+    let mut declared = 0u64;
     let mut entries = Vec::with_capacity(zip.len());
     for i in 0..zip.len() {
         let entry = zip
@@ -33,7 +78,24 @@ pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
                 "refusing entry {name:?}: symbolic links are not allowed"
             )));
         }
+        declared = declared.saturating_add(entry.size());
+        if relative == Path::new("modelDescription.xml")
+            && entry.size() > MAX_MODEL_DESCRIPTION_BYTES
+        {
+            return Err(fail(format!(
+                "modelDescription.xml declares {}, more than the {} a model description may have",
+                size(entry.size()),
+                size(MAX_MODEL_DESCRIPTION_BYTES)
+            )));
+        }
         entries.push((i, relative, entry.is_dir()));
+    }
+    if declared > limit {
+        return Err(fail(format!(
+            "the archive declares {} unpacked, more than the limit of {} (set {MAX_UNPACKED_ENV}, e.g. {MAX_UNPACKED_ENV}=4G, to allow more)",
+            size(declared),
+            size(limit)
+        )));
     }
     if !entries
         .iter()
@@ -48,6 +110,7 @@ pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
         .prefix("harness-fmu-")
         .tempdir()
         .map_err(|e| fail(format!("cannot make a temporary directory: {e}")))?;
+    let mut remaining = limit;
     for (i, relative, is_dir) in entries {
         let target = dir.path().join(&relative);
         let write = |e: io::Error| fail(format!("cannot unpack {}: {e}", relative.display()));
@@ -62,7 +125,29 @@ pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
             .by_index(i)
             .map_err(|e| fail(format!("cannot read {}: {e}", relative.display())))?;
         let mut out = File::create(&target).map_err(write)?;
-        io::copy(&mut entry, &mut out).map_err(write)?;
+        // The declared sizes may lie: count what really comes out.
+        let is_description = relative == Path::new("modelDescription.xml");
+        let cap = if is_description {
+            remaining.min(MAX_MODEL_DESCRIPTION_BYTES)
+        } else {
+            remaining
+        };
+        let copied = io::copy(&mut io::Read::take(&mut entry, cap + 1), &mut out).map_err(write)?;
+        if is_description && copied > MAX_MODEL_DESCRIPTION_BYTES {
+            return Err(fail(format!(
+                "modelDescription.xml inflates beyond the {} a model description may have",
+                size(MAX_MODEL_DESCRIPTION_BYTES)
+            )));
+        }
+        if copied > remaining {
+            return Err(fail(format!(
+                "{} inflates beyond the limit of {} unpacked (its header declared {}); set {MAX_UNPACKED_ENV} to allow more",
+                relative.display(),
+                size(limit),
+                size(entry.size())
+            )));
+        }
+        remaining -= copied;
     }
     Ok(dir)
 }
@@ -92,9 +177,25 @@ pub fn read_model_description(path: &Path) -> Result<(String, Vec<String>), FmuE
         path: path.to_owned(),
         message,
     };
+    let too_large = |n: u64| {
+        md_error(format!(
+            "it is {} or more, larger than the {} a model description may have",
+            size(n),
+            size(MAX_MODEL_DESCRIPTION_BYTES)
+        ))
+    };
+    if entry.size() > MAX_MODEL_DESCRIPTION_BYTES {
+        return Err(too_large(entry.size()));
+    }
     let mut bytes = Vec::new();
-    io::Read::read_to_end(&mut entry, &mut bytes)
-        .map_err(|e| md_error(format!("cannot read it from the archive: {e}")))?;
+    io::Read::read_to_end(
+        &mut io::Read::take(&mut entry, MAX_MODEL_DESCRIPTION_BYTES + 1),
+        &mut bytes,
+    )
+    .map_err(|e| md_error(format!("cannot read it from the archive: {e}")))?;
+    if bytes.len() as u64 > MAX_MODEL_DESCRIPTION_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
     let xml = super::model_description::decode(&bytes).map_err(md_error)?;
     Ok((xml, platforms))
 }
@@ -177,6 +278,17 @@ fn checked_name(name: &str) -> Result<PathBuf, &'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sizes_take_binary_suffixes() {
+        assert_eq!(parse_size("1024"), Some(1024));
+        assert_eq!(parse_size("4G"), Some(4 << 30));
+        assert_eq!(parse_size(" 10 m "), Some(10 << 20));
+        assert_eq!(parse_size("2K"), Some(2048));
+        assert_eq!(parse_size("G"), None);
+        assert_eq!(parse_size("-1"), None);
+        assert_eq!(parse_size("99999999999G"), None);
+    }
 
     #[test]
     fn names_inside_the_directory_are_kept() {

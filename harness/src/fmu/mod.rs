@@ -149,15 +149,17 @@ impl Fmu {
     }
 
     /// Only parse the model description of the FMU at `path` (nothing unpacked or loaded),
-    /// with the platforms it has binaries for.
+    /// with the platforms it has binaries for. A Model-Exchange-only FMU is read too
+    /// (`has_co_simulation` false), for `harness info` to describe.
     pub fn read_model_description(
         path: &Path,
     ) -> Result<(ModelDescription, Vec<String>), FmuError> {
         let (xml, platforms) = archive::read_model_description(path)?;
-        let md = model_description::parse(&xml).map_err(|message| FmuError::ModelDescription {
-            path: path.to_owned(),
-            message,
-        })?;
+        let md =
+            model_description::parse_any(&xml).map_err(|message| FmuError::ModelDescription {
+                path: path.to_owned(),
+                message,
+            })?;
         Ok((md, platforms))
     }
 

@@ -7,8 +7,8 @@ use clap::{Args, ValueEnum};
 use super::setup::{run_scenario, RunOptions};
 use crate::scenario::{Backend, Scenario};
 
-/// The scenario run when none is named.
-pub const DEFAULT_SCENARIO: &str = "models/scenarios/default.toml";
+/// The scenario run when none is named (relative to the project root).
+pub use crate::scenario::DEFAULT_SCENARIO;
 
 /// `harness run [SCENARIO] [--out DIR]`: fly a closed-loop scenario.
 #[derive(Args, Debug, Clone)]
@@ -43,13 +43,17 @@ pub fn execute(args: &RunArgs) -> Result<(), String> {
     let path = args
         .scenario
         .clone()
-        .unwrap_or_else(|| PathBuf::from(DEFAULT_SCENARIO));
+        .unwrap_or_else(|| crate::scenario::project_root().join(DEFAULT_SCENARIO));
     if args.scenario.is_none() && !path.exists() {
         return Err(format!(
-            "no scenario given and {DEFAULT_SCENARIO} is not here: run from the project root, or name a scenario file"
+            "no scenario given and {} is not there: run inside the project, or name a scenario file",
+            path.display()
         ));
     }
     let scenario = Scenario::from_file(&path).map_err(|e| e.to_string())?;
+    for warning in &scenario.warnings {
+        eprintln!("harness: warning: {warning}");
+    }
     let options = RunOptions {
         out_dir: args.out.clone(),
         backend: args.controller.map(|b| match b {

@@ -89,27 +89,39 @@ pub fn build_plant(scenario: &Scenario, params: &[Params]) -> Result<Box<dyn Pla
 }
 
 /// When `path` is the default FMU and it is missing, build and pack it with
-/// `$CARGO run --release -p controller_fmu --bin pack` (the README's first command must work
-/// on a fresh clone). Any other missing FMU is the user's to supply.
+/// `$CARGO run --release -p controller_fmu --bin pack`, from the project root (the README's
+/// first command must work on a fresh clone, from any directory of it). Any other missing
+/// FMU is the user's to supply.
 pub fn ensure_default_fmu(path: &Path) -> Result<(), RunError> {
     if path.exists() || path != default_fmu_path() {
         return Ok(());
     }
+    pack_missing(path, "controller_fmu", "pack").map_err(RunError::setup)
+}
+
+/// Pack the FMU of `package` with its pack binary `bin` into `path` (which is missing):
+/// `$CARGO run --release -p PACKAGE --bin BIN -- --out PATH`, run from the project root,
+/// saying so on stderr. The error says what to run by hand.
+pub fn pack_missing(path: &Path, package: &str, bin: &str) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let how = "cargo run --release -p controller_fmu --bin pack";
+    let root = crate::scenario::project_root();
+    let how = format!("cargo run --release -p {package} --bin {bin}");
     eprintln!(
-        "harness: {} is missing; building it with `{how}`",
-        path.display()
+        "harness: {} is missing; building it with `{how}` in {}",
+        path.display(),
+        root.display()
     );
     let status = Command::new(&cargo)
-        .args(["run", "--release", "-p", "controller_fmu", "--bin", "pack"])
+        .current_dir(&root)
+        .args(["run", "--release", "-p", package, "--bin", bin, "--", "--out"])
+        .arg(path)
         .status()
-        .map_err(|e| RunError::setup(format!("the controller FMU {} is missing and `{how}` could not start ({e}); run it from the project root", path.display())))?;
+        .map_err(|e| format!("{} is missing and `{how}` could not start ({e}); run it in the project, or pass the FMU's path", path.display()))?;
     if !status.success() || !path.exists() {
-        return Err(RunError::setup(format!(
-            "the controller FMU {} is missing and `{how}` did not make it ({status}); run that from the project root, or pass --fmu PATH",
+        return Err(format!(
+            "{} is missing and `{how}` did not make it ({status}); run that in the project, or pass the FMU's path",
             path.display()
-        )));
+        ));
     }
     Ok(())
 }

@@ -1,15 +1,13 @@
 //! From the file as written to a checked [`Scenario`]: every rule, each error naming its key.
 
-use std::path::PathBuf;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::file::{self, PlantKind};
 use super::{
-    default_fmu_path, params, ControllerConfig, InitialCondition, MocapSettings, ParticleOrder,
-    PlantConfig, RadioSettings, Rates, Scenario, ScenarioError, SourceMap, ThesisFigure,
-    VirtualSpec,
+    default_fmu_path, default_vehicle_path, params, relative_to, ControllerConfig,
+    InitialCondition, MocapSettings, ParticleOrder, PlantConfig, RadioSettings, Rates, Scenario,
+    ScenarioError, SourceMap, ThesisFigure, VirtualSpec,
 };
 
 pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenario, ScenarioError> {
@@ -45,6 +43,20 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
             ),
         ));
     }
+    let ticks = steps.round();
+    if ticks > MAX_TICKS {
+        return Err(map.error_at(
+            "rates.physics_hz",
+            format!(
+                "{} s at {} Hz is {} physics steps; more than {} cannot finish in a reasonable time (lower the rate or the duration)",
+                raw.duration,
+                rates.physics_hz,
+                number(ticks),
+                number(MAX_TICKS)
+            ),
+        ));
+    }
+    let mut warnings = Vec::new();
     let plant = check_plant(&raw, map)?;
     let particle = matches!(plant, PlantConfig::Particle { .. });
     if particle && raw.mocap.is_some() {
@@ -65,6 +77,65 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
     };
     let initial = check_vehicles(&raw.vehicles, raw.seed, particle, map)?;
     let controller = check_controller(&raw.controller, initial.len(), map)?;
+    check_parameters(&raw.controller, &controller, particle, map)?;
+    let control_period = 1.0 / f64::from(rates.control_hz);
+    let delay = f64::from(controller.latency) * control_period;
+    if delay >= raw.duration {
+        return Err(map.error_at(
+            "controller.latency",
+            format!(
+                "{} control periods are {} s, as long as the run or longer ({} s): no command would ever act",
+                controller.latency,
+                number(delay),
+                raw.duration
+            ),
+        ));
+    }
+    if delay > 0.5 * raw.duration {
+        warnings.push(map.error_at(
+            "controller.latency",
+            format!(
+                "the commands arrive {} s late, more than half of the {} s run",
+                number(delay),
+                raw.duration
+            ),
+        ));
+    }
+    if raw.duration < control_period {
+        warnings.push(map.error_at(
+            "duration",
+            format!(
+                "{} s is shorter than one control period ({} s): the controllers never act",
+                raw.duration,
+                number(control_period)
+            ),
+        ));
+    }
+    if rates.mocap_hz < rates.control_hz {
+        warnings.push(map.error_at(
+            "rates.mocap_hz",
+            format!(
+                "motion capture at {} Hz is slower than the controllers at {} Hz: they see each sample several times",
+                rates.mocap_hz, rates.control_hz
+            ),
+        ));
+    }
+    if let (Some(max_depth), false) = (radio.and_then(|r| r.max_depth), particle) {
+        let deepest_setpoint = controller
+            .parameters
+            .iter()
+            .filter_map(|a| params::resolve(a).ok())
+            .map(|p| p.depth_setpoint)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if deepest_setpoint > max_depth {
+            warnings.push(map.error_at(
+                "radio.max_depth",
+                format!(
+                    "{max_depth} m is shallower than the depth setpoint {deepest_setpoint} m: the link is lost whenever a vehicle holds its depth"
+                ),
+            ));
+        }
+    }
     let mocap = match &raw.mocap {
         None => None,
         Some(m) => Some(check_mocap(m, map)?),
@@ -91,7 +162,58 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
         radio,
         virtual_vehicles,
         thesis,
+        warnings,
     })
+}
+
+/// More physics steps than this in one run is refused: at the fastest a step takes about a
+/// microsecond, so 1e9 steps are a quarter of an hour of the plant alone.
+const MAX_TICKS: f64 = 1e9;
+
+/// A number for a message: shortest round-trip form, exponent for very large or small ones
+/// (never 300 digits).
+pub(crate) fn number(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// Every vehicle's parameters resolve (types, enumerations, ranges), and a submarine's
+/// depth setpoint is below the surface; an error points at the line where the offending
+/// value was set: the vehicle's last override naming it, else `[controller.parameters]`.
+fn check_parameters(
+    c: &file::ControllerSection,
+    controller: &ControllerConfig,
+    particle: bool,
+    map: &SourceMap,
+) -> Result<(), ScenarioError> {
+    let key_of = |k: usize, name: &str| {
+        c.overrides
+            .iter()
+            .enumerate()
+            .rev()
+            .find(|(_, o)| o.vehicles.contains(&k) && o.parameters.contains_key(name))
+            .map(|(i, _)| format!("controller.override[{i}].parameters.{name}"))
+            .or_else(|| {
+                c.parameters
+                    .contains_key(name)
+                    .then(|| format!("controller.parameters.{name}"))
+            })
+            .unwrap_or_else(|| "controller.parameters".to_owned())
+    };
+    for (k, assignments) in controller.parameters.iter().enumerate() {
+        let p = params::resolve_naming(assignments).map_err(|(name, message)| {
+            map.error_at(&key_of(k, &name), format!("vehicle {k}: {message}"))
+        })?;
+        if !particle && p.depth_setpoint < 0.0 {
+            return Err(map.error_at(
+                &key_of(k, "depth_setpoint"),
+                format!(
+                    "vehicle {k}: depth_setpoint = {} m is above the surface (depths are positive down)",
+                    number(p.depth_setpoint)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `[thesis]`: `figure` and `claim` must say something.
@@ -182,8 +304,13 @@ fn check_plant(raw: &file::ScenarioFile, map: &SourceMap) -> Result<PlantConfig,
                 return Err(map.error_at("particle", "[particle] given but plant = \"submarine\""));
             }
             let (vehicle, tank) = match &raw.submarine {
-                Some(s) => (PathBuf::from(&s.vehicle), s.tank),
-                None => (PathBuf::from("models/albacore.toml"), false),
+                Some(s) => (
+                    s.vehicle
+                        .as_deref()
+                        .map_or_else(default_vehicle_path, |v| relative_to(map.file(), v)),
+                    s.tank,
+                ),
+                None => (default_vehicle_path(), false),
             };
             Ok(PlantConfig::Submarine { vehicle, tank })
         }
@@ -248,7 +375,31 @@ fn check_vehicles(
                                 map.error_at(&at(field), format!("must be finite, got {value}"))
                             );
                         }
+                        if value < 0.0 {
+                            return Err(map.error_at(
+                                &at(field),
+                                match field {
+                                    "depth" => format!(
+                                        "{value} m is above the surface (depths are positive down)"
+                                    ),
+                                    _ => {
+                                        format!("must be >= 0 m/s (the forward speed), got {value}")
+                                    }
+                                },
+                            ));
+                        }
                     }
+                }
+                if let Some(j) = out.iter().position(|o: &InitialCondition| {
+                    (o.x - e.x).hypot(o.y - e.y) < DUPLICATE_DISTANCE
+                }) {
+                    return Err(map.error_at(
+                        &format!("vehicles.initial[{i}]"),
+                        format!(
+                            "vehicle {i} starts at ({}, {}), where vehicle {j} starts: two vehicles cannot start at one point",
+                            e.x, e.y
+                        ),
+                    ));
                 }
                 out.push(InitialCondition {
                     x: e.x,
@@ -265,6 +416,9 @@ fn check_vehicles(
     };
     Ok(initial)
 }
+
+/// Two explicit starting points closer than this (m) are the same point.
+const DUPLICATE_DISTANCE: f64 = 1e-6;
 
 fn draw_random(
     b: &file::RandomBox,
@@ -300,6 +454,24 @@ fn draw_random(
         .speed
         .map(|r| range("vehicles.random.speed", r))
         .transpose()?;
+    for (key, r) in [
+        ("vehicles.random.depth", depth),
+        ("vehicles.random.speed", speed),
+    ] {
+        if let Some(r) = r.filter(|r| r[0] < 0.0) {
+            return Err(map.error_at(
+                key,
+                if key.ends_with("depth") {
+                    format!(
+                        "[{}, {}] reaches above the surface (depths are positive down)",
+                        r[0], r[1]
+                    )
+                } else {
+                    format!("[{}, {}]: a forward speed must be >= 0 m/s", r[0], r[1])
+                },
+            ));
+        }
+    }
     if particle {
         for (key, given) in [
             ("vehicles.random.depth", depth.is_some()),
@@ -396,7 +568,7 @@ fn check_controller(
         }
     }
     let fmu = match &c.fmu {
-        Some(p) => PathBuf::from(p),
+        Some(p) => relative_to(map.file(), p),
         None => default_fmu_path(),
     };
     Ok(ControllerConfig {

@@ -76,16 +76,13 @@ fn one() -> f64 {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SubmarineSection {
-    /// Vehicle parameter file (relative paths from the current directory).
-    #[serde(default = "default_vehicle")]
-    pub vehicle: String,
+    /// Vehicle parameter file.
+    /// Relative paths from the scenario file's directory; default: the project's
+    /// `models/albacore.toml`.
+    pub vehicle: Option<String>,
     /// Put the boats in the Neutral Buoyancy Research Facility tank (walls and floor).
     #[serde(default)]
     pub tank: bool,
-}
-
-fn default_vehicle() -> String {
-    "models/albacore.toml".to_owned()
 }
 
 /// `[vehicles]`: how many, and where they start.
@@ -145,8 +142,8 @@ pub struct ControllerSection {
     /// `"fmu"` (default) or `"native"`.
     #[serde(default)]
     pub backend: Backend,
-    /// Path of the controller FMU (default `target/fmu/FormationController.fmu`, under
-    /// `$CARGO_TARGET_DIR` when that is set).
+    /// Path of the controller FMU, relative to the scenario file's directory (default: the
+    /// project's `target/fmu/FormationController.fmu`, under `$CARGO_TARGET_DIR` when set).
     pub fmu: Option<String>,
     /// Extra delay of the commands, in whole control periods.
     #[serde(default)]

@@ -51,6 +51,8 @@ pub struct Scenario {
     pub virtual_vehicles: Vec<VirtualSpec>,
     /// The thesis figure the scenario reproduces (`[thesis]`), if any.
     pub thesis: Option<ThesisFigure>,
+    /// Legal but surprising settings, each naming its line and key (`harness run` prints them).
+    pub warnings: Vec<ScenarioError>,
 }
 
 /// `[thesis]`: the figure of the thesis a scenario reproduces. Documentation for readers and
@@ -188,11 +190,47 @@ impl Scenario {
     }
 }
 
-/// The default FMU path: `$CARGO_TARGET_DIR/fmu/FormationController.fmu` when that variable
-/// is set, else `target/fmu/FormationController.fmu`.
+/// The default FMU path, where `pack` puts it: `$CARGO_TARGET_DIR/fmu/FormationController.fmu`
+/// when that variable is set (relative to the project root when relative), else
+/// `<project root>/target/fmu/FormationController.fmu`.
 pub fn default_fmu_path() -> PathBuf {
+    let root = project_root();
     let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("target"));
+        .filter(|d| !d.is_empty())
+        .map_or_else(|| root.join("target"), |d| root.join(d));
     target.join(DEFAULT_FMU)
+}
+
+/// The default vehicle file of the submarine plant: the project's `models/albacore.toml`.
+pub fn default_vehicle_path() -> PathBuf {
+    project_root().join("models/albacore.toml")
+}
+
+/// The project root: the nearest directory at or above the working directory that holds
+/// `Cargo.toml` and `models/scenarios/default.toml` (so `harness` works from any
+/// subdirectory of the repository); else the source tree the binary was built from, when it
+/// is still there; else the working directory.
+pub fn project_root() -> PathBuf {
+    let is_root = |d: &Path| d.join("Cargo.toml").is_file() && d.join(DEFAULT_SCENARIO).is_file();
+    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+    if let Some(root) = cwd.ancestors().find(|d| is_root(d)) {
+        return root.to_path_buf();
+    }
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    if is_root(&built) {
+        return built.canonicalize().unwrap_or(built);
+    }
+    cwd
+}
+
+/// The scenario `harness run` flies when none is named, relative to the project root.
+pub const DEFAULT_SCENARIO: &str = "models/scenarios/default.toml";
+
+/// `path` as written in the file `origin`: relative paths are relative to its directory.
+pub fn relative_to(origin: &Path, path: &str) -> PathBuf {
+    let path = Path::new(path);
+    match origin.parent() {
+        Some(dir) if path.is_relative() => dir.join(path),
+        _ => path.to_path_buf(),
+    }
 }

@@ -148,12 +148,19 @@ pub fn apply(params: &mut Params, name: &str, value: ParamValue) -> Result<(), S
 /// The controller's defaults with `assignments` applied in order: the parameters the native
 /// backend flies, and those the FMU holds after the same assignments on its start values.
 pub fn resolve(assignments: &[(String, ParamValue)]) -> Result<Params, String> {
+    resolve_naming(assignments)
+        .map_err(|(name, message)| format!("controller parameter `{name}`: {message}"))
+}
+
+/// [`resolve`], the error as (the parameter at fault, what is wrong), so that a scenario
+/// error can point at the line where that parameter was set.
+pub fn resolve_naming(assignments: &[(String, ParamValue)]) -> Result<Params, (String, String)> {
     let mut params = Params::default();
     for (name, value) in assignments {
-        apply(&mut params, name, *value)?;
+        apply(&mut params, name, *value).map_err(|m| (name.clone(), m))?;
     }
     params
         .validate()
-        .map_err(|e| format!("controller parameter `{}`: {}", e.name, e.message))?;
+        .map_err(|e| (e.name.to_owned(), e.message))?;
     Ok(params)
 }

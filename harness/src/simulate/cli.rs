@@ -13,17 +13,17 @@ pub struct SimulateArgs {
     /// The FMU file.
     pub fmu: PathBuf,
     /// Start time (default: the DefaultExperiment's, else 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub start_time: Option<f64>,
     /// Stop time (default: the DefaultExperiment's, else start time + 1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub stop_time: Option<f64>,
     /// Output interval (default: the DefaultExperiment's stepSize, doubled until there are at
     /// most 1000 steps; without one, fmpy's automatic interval).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub output_interval: Option<f64>,
     /// Tolerance passed to fmi2SetupExperiment (default: the DefaultExperiment's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub relative_tolerance: Option<f64>,
     /// CSV file with the input signals (first column the time).
     #[arg(long)]

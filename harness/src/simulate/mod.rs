@@ -228,6 +228,13 @@ pub fn simulate_into(
         None => None,
     };
     let mut recorder = Recorder::new(md, options.output_variables.as_deref()).map_err(setup)?;
+    if !recorder.skipped_strings().is_empty() {
+        eprintln!(
+            "harness: {}: String variables are left out of the result, as fmpy does: {}",
+            fmu.path().display(),
+            recorder.skipped_strings().join(", ")
+        );
+    }
     let can_vary_step = md.co_simulation.can_handle_variable_communication_step_size;
 
     let name = md.co_simulation.model_identifier.clone();

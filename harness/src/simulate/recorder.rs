@@ -198,11 +198,14 @@ pub struct Recorder {
     buffer_real: Vec<f64>,
     buffer_integer: Vec<i32>,
     buffer_boolean: Vec<bool>,
+    /// String variables asked for (or outputs by default), left out of the result.
+    skipped_strings: Vec<String>,
 }
 
 impl Recorder {
     /// Record `names` (`None`: [`default_output_variables`]). A name the model does not have
-    /// or a String variable is an error; `time` is skipped as fmpy skips it.
+    /// is an error; `time` is skipped as fmpy skips it, and so are String variables (fmpy's
+    /// `Recorder` has no String column: see [`Recorder::skipped_strings`]).
     pub fn new(md: &ModelDescription, names: Option<&[String]>) -> Result<Recorder, String> {
         let wanted: Vec<String> = match names {
             Some(names) => {
@@ -229,6 +232,7 @@ impl Recorder {
             buffer_real: Vec::new(),
             buffer_integer: Vec::new(),
             buffer_boolean: Vec::new(),
+            skipped_strings: Vec::new(),
         };
         // Model order, as fmpy walks the model variables.
         for v in md
@@ -241,10 +245,8 @@ impl Recorder {
                 VariableType::Integer | VariableType::Enumeration => &mut recorder.integers,
                 VariableType::Boolean => &mut recorder.booleans,
                 VariableType::String => {
-                    return Err(format!(
-                        "the String variable {:?} cannot be recorded",
-                        v.name
-                    ))
+                    recorder.skipped_strings.push(v.name.clone());
+                    continue;
                 }
             };
             list.0.push(v.name.clone());
@@ -308,6 +310,11 @@ impl Recorder {
             }
         }
         Ok(())
+    }
+
+    /// The String variables that would have been recorded and are left out, in model order.
+    pub fn skipped_strings(&self) -> &[String] {
+        &self.skipped_strings
     }
 
     /// What was recorded so far.

@@ -52,21 +52,21 @@ pub struct SweepArgs {
     pub full: bool,
     /// Seeds: A..B (A to B - 1), A..=B (A to B), or one seed (required without --definition;
     /// with it, replaces the definition's seeds).
-    #[arg(long, value_name = "A..B", required_unless_present = "definition")]
-    pub seeds: Option<String>,
+    #[arg(long, value_name = "A..B", required_unless_present = "definition", value_parser = seeds_arg)]
+    pub seeds: Option<Seeds>,
     /// NAME=V1,V2,...: vary a controller parameter by its FMU name (K, K2, observer_kind,
     /// ...), `box_size` (side of the square start box, m), `duration`, or a dotted scenario
     /// key (mocap.position_noise_std, vehicles.random.min_separation, ...). Repeatable: the
     /// runs are the cartesian product, the first --set varying slowest and the seeds fastest.
-    #[arg(long = "set", value_name = "NAME=V1,V2")]
-    pub set: Vec<String>,
-    /// Worker threads (default: the number of cores).
-    #[arg(long, short)]
+    #[arg(long = "set", value_name = "NAME=V1,V2", value_parser = set_arg)]
+    pub set: Vec<Axis>,
+    /// Worker threads, at least 1 (default: the number of cores).
+    #[arg(long, short, value_parser = jobs_arg)]
     pub jobs: Option<usize>,
     /// Run only block I of M contiguous blocks of runs; `cat` of the M shards' CSVs in order
     /// is the table of the whole sweep (only shard 1 writes the header).
-    #[arg(long, value_name = "I/M")]
-    pub shard: Option<String>,
+    #[arg(long, value_name = "I/M", value_parser = shard_arg)]
+    pub shard: Option<Shard>,
     /// The CSV file (default: stdout).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -86,6 +86,42 @@ pub struct SweepArgs {
     /// No progress bar and no summary on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// The seeds of `--seeds`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Seeds(pub Vec<u64>);
+
+/// The message of a parser of `option`, without the `--option VALUE: ` it starts with (clap
+/// names the option and the value itself).
+fn bare(message: String, option: &str, text: &str) -> String {
+    message
+        .strip_prefix(&format!("{option} {text}: "))
+        .map(str::to_owned)
+        .unwrap_or(message)
+}
+
+// The command line's values are checked by clap, so a mistake exits with status 2.
+fn seeds_arg(text: &str) -> Result<Seeds, String> {
+    plan::parse_seeds(text)
+        .map(Seeds)
+        .map_err(|e| bare(e, "--seeds", text))
+}
+
+fn shard_arg(text: &str) -> Result<Shard, String> {
+    Shard::parse(text).map_err(|e| bare(e, "--shard", text))
+}
+
+fn set_arg(text: &str) -> Result<Axis, String> {
+    Axis::parse(text).map_err(|e| bare(e, "--set", text))
+}
+
+fn jobs_arg(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => Err("give at least one worker".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err("expected a number of worker threads (1, 2, ...)".into()),
+    }
 }
 
 /// How to run a plan.
@@ -226,11 +262,9 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
         ),
     };
     if let Some(s) = &args.seeds {
-        seeds = plan::parse_seeds(s)?;
+        seeds = s.0.clone();
     }
-    for arg in &args.set {
-        axes.push(Axis::parse(arg)?);
-    }
+    axes.extend(args.set.iter().cloned());
     let plan = Plan::new(&scenario, axes, seeds)?;
     let options = SweepOptions {
         fly: FlyOptions {
@@ -240,15 +274,8 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
             }),
             fmu: args.fmu.clone(),
         },
-        jobs: match args.jobs {
-            Some(0) => return Err("--jobs 0: give at least one worker".into()),
-            Some(n) => n,
-            None => pool::default_jobs(),
-        },
-        shard: match &args.shard {
-            Some(s) => Shard::parse(s)?,
-            None => Shard::ALL,
-        },
+        jobs: args.jobs.unwrap_or_else(pool::default_jobs),
+        shard: args.shard.unwrap_or(Shard::ALL),
         header: !args.no_header,
         keep_runs: args.keep_runs.clone(),
         progress: !args.quiet,

@@ -315,7 +315,8 @@ pub fn all(dir: &Path) -> Vec<Broken> {
                 x.replacen("<CoSimulation", "<ModelExchange", 1)
             }),
             "no <CoSimulation> element",
-            true,
+            // `harness info` describes a Model Exchange FMU (as fmpy does); simulate refuses it.
+            false,
         ),
         broken(
             "missing binary",

@@ -18,7 +18,7 @@ pub const DEFAULT_STEP_SIZE: f64 = 0.1;
 pub struct Variable {
     pub name: &'static str,
     pub value_reference: u32,
-    /// `Real`, `Integer` or `Boolean`.
+    /// `Real`, `Integer`, `Boolean` or `String`.
     pub ty: &'static str,
     pub causality: &'static str,
     pub variability: &'static str,
@@ -49,7 +49,7 @@ const fn var(
 
 /// Every variable, in the order of the model description (their 1-based index there is
 /// their position here plus one).
-pub const VARIABLES: [Variable; 11] = [
+pub const VARIABLES: [Variable; 12] = [
     var(
         "Float64_fixed_parameter",
         vr::FIXED_PARAMETER,
@@ -148,6 +148,15 @@ pub const VARIABLES: [Variable; 11] = [
         "discrete",
         None,
         "Float64_fixed_parameter + Float64_tunable_parameter at the left end of the last step",
+    ),
+    var(
+        "String_output",
+        vr::STRING_OUTPUT,
+        "String",
+        "output",
+        "discrete",
+        None,
+        "Always \"Feedthrough\" (fmpy and the harness leave String outputs out of results)",
     ),
 ];
 

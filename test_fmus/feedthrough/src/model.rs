@@ -14,7 +14,12 @@ pub mod vr {
     pub const BOOLEAN_INPUT: u32 = 9;
     pub const BOOLEAN_OUTPUT: u32 = 10;
     pub const PARAMETER_SUM: u32 = 11;
+    pub const STRING_OUTPUT: u32 = 12;
 }
+
+/// The value of `String_output`: fixed text, like the String variables of the Reference
+/// FMUs (importers that record only numbers leave it out).
+pub const STRING_OUTPUT_VALUE: &std::ffi::CStr = c"Feedthrough";
 
 /// Why a get or set of one value reference was refused.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -145,6 +150,20 @@ impl Feedthrough {
             _ => return Err(AccessError::Unknown { vr, ty: "Boolean" }),
         }
         Ok(())
+    }
+
+    pub fn get_string(&self, vr: u32) -> Result<&'static std::ffi::CStr, AccessError> {
+        match vr {
+            vr::STRING_OUTPUT => Ok(STRING_OUTPUT_VALUE),
+            _ => Err(AccessError::Unknown { vr, ty: "String" }),
+        }
+    }
+
+    pub fn set_string(&mut self, vr: u32, _value: &str) -> Result<(), AccessError> {
+        match vr {
+            vr::STRING_OUTPUT => Err(AccessError::NotSettable { vr }),
+            _ => Err(AccessError::Unknown { vr, ty: "String" }),
+        }
     }
 
     /// Is `vr` a fixed parameter, settable only before initialization ends?

@@ -11,7 +11,7 @@ mod parse;
 use std::collections::HashMap;
 use std::fmt;
 
-pub use parse::parse;
+pub use parse::{parse, parse_any};
 
 /// The text of a `modelDescription.xml` file. FMI 2.0 requires UTF-8: anything else is an
 /// error saying where the first bad byte is. A UTF-8 byte order mark is dropped.
@@ -67,6 +67,9 @@ pub struct ModelDescription {
     pub variable_naming_convention: String,
     pub number_of_event_indicators: u32,
     pub co_simulation: CoSimulation,
+    /// Whether there is a CoSimulation element (only [`parse_any`] gives false: a Model
+    /// Exchange FMU, `co_simulation` then all defaults).
+    pub has_co_simulation: bool,
     /// The model identifier of the ModelExchange element, when there is one.
     pub model_exchange: Option<String>,
     pub default_experiment: Option<DefaultExperiment>,

@@ -13,6 +13,19 @@ use super::{
 /// Parse the text of a `modelDescription.xml`. The error says where and what (the caller
 /// adds the file name).
 pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+    let md = parse_any(xml)?;
+    if !md.has_co_simulation {
+        return Err(
+            "there is no <CoSimulation> element: this FMU is Model Exchange only, and the harness simulates co-simulation FMUs"
+                .into(),
+        );
+    }
+    Ok(md)
+}
+
+/// [`parse`], accepting a Model-Exchange-only FMU too (`has_co_simulation` false, the
+/// co-simulation capabilities all off): what `harness info` describes.
+pub fn parse_any(xml: &str) -> Result<ModelDescription, String> {
     let doc = Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
     Parser { doc: &doc }.model_description()
 }
@@ -80,17 +93,19 @@ impl<'a, 'input> Parser<'a, 'input> {
         }
         let child = |name: &str| root.children().find(|n| n.has_tag_name(name));
 
-        let co_simulation =
-            match child("CoSimulation") {
-                Some(node) => self.co_simulation(node)?,
-                None => return Err(self.err(
-                    root,
-                    "there is no <CoSimulation> element: this FMU does not support co-simulation",
-                )),
-            };
         let model_exchange = child("ModelExchange")
             .map(|n| self.required(n, "modelIdentifier").map(str::to_owned))
             .transpose()?;
+        let (co_simulation, has_co_simulation) = match child("CoSimulation") {
+            Some(node) => (self.co_simulation(node)?, true),
+            None if model_exchange.is_some() => (CoSimulation::default(), false),
+            None => {
+                return Err(self.err(
+                    root,
+                    "there is no <CoSimulation> element (nor <ModelExchange>): this FMU does not support co-simulation",
+                ))
+            }
+        };
         let default_experiment = child("DefaultExperiment")
             .map(|n| -> Result<_, String> {
                 Ok(DefaultExperiment {
@@ -206,6 +221,7 @@ impl<'a, 'input> Parser<'a, 'input> {
                 .unsigned(root, "numberOfEventIndicators")?
                 .unwrap_or(0),
             co_simulation,
+            has_co_simulation,
             model_exchange,
             default_experiment,
             variables,

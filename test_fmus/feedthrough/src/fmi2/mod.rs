@@ -185,56 +185,26 @@ setter!(
     |v: fmi2Boolean| v != fmi2False
 );
 
-/// The model has no String variables: any value reference is unknown.
-///
-/// # Safety
-/// FMI 2.0 calling convention.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    _value: *mut fmi2String,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe { strings(c, "fmi2GetString", vr, nvr) }
-}
-
-/// # Safety
-/// FMI 2.0 calling convention.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    _value: *const fmi2String,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe { strings(c, "fmi2SetString", vr, nvr) }
-}
-
-unsafe fn strings(
-    c: fmi2Component,
-    call: &'static str,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-) -> fmi2Status {
-    // SAFETY: forwarded contract of the callers.
-    unsafe {
-        entry(c, call, |inst| {
-            if nvr == 0 {
-                return fmi2Status::OK;
-            }
-            if vr.is_null() {
-                return inst.error(format!("{call}: null value reference array"));
-            }
-            inst.error(format!(
-                "{call}: no String variable has value reference {}",
-                *vr
-            ))
-        })
+getter!(
+    fmi2GetString,
+    "fmi2GetString",
+    fmi2String,
+    get_string,
+    |v: &'static CStr| v.as_ptr()
+);
+setter!(
+    fmi2SetString,
+    "fmi2SetString",
+    fmi2String,
+    set_string,
+    |v: fmi2String| if v.is_null() {
+        ""
+    } else {
+        // A non-null fmi2String is NUL-terminated and outlives the call (the setter's
+        // unsafe block covers this).
+        CStr::from_ptr(v).to_str().unwrap_or("")
     }
-}
+);
 
 /// # Safety
 /// Called by the importer with no arguments.
