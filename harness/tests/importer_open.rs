@@ -53,8 +53,8 @@ fn opens_the_feedthrough_fmu_and_reads_its_description() {
         (Some(0.0), Some(2.0), None, Some(0.1))
     );
     assert_eq!(md.variables.len(), 12);
-    // ModelStructure/Outputs, 0-based: the 4th, 6th, 8th, 10th and 11th variables.
-    assert_eq!(md.outputs, vec![3, 5, 7, 9, 10]);
+    // ModelStructure/Outputs, 0-based: the 4th, 6th, 8th, 10th, 11th and 12th variables.
+    assert_eq!(md.outputs, vec![3, 5, 7, 9, 10, 11]);
     assert_eq!(md.initial_unknowns, md.outputs);
     let outputs: Vec<&str> = md.output_variables().map(|v| v.name.as_str()).collect();
     assert_eq!(
@@ -64,7 +64,8 @@ fn opens_the_feedthrough_fmu_and_reads_its_description() {
             "Float64_discrete_output",
             "Int32_output",
             "Boolean_output",
-            "Float64_parameter_sum"
+            "Float64_parameter_sum",
+            "String_output"
         ]
     );
 

@@ -127,15 +127,15 @@ fn aliases_may_hold_one_settable_variable_and_one_start_value() {
 #[test]
 fn model_structure_must_reference_existing_outputs() {
     let dir = tempfile::tempdir().unwrap();
-    // <Unknown index="40"/> is on line 74 (Outputs' fifth entry).
+    // <Unknown index="40"/> is on line 78 (Outputs' fifth entry).
     let e = open_err(&fixtures::structure_beyond_variables(dir.path()));
     assert!(
-        e.contains("modelDescription.xml: line 74: <Unknown>: index 40 is not one of the 11 ScalarVariables (they count from 1)"),
+        e.contains("modelDescription.xml: line 78: <Unknown>: index 40 is not one of the 12 ScalarVariables (they count from 1)"),
         "{e}"
     );
     let e = open_err(&fixtures::structure_lists_an_input(dir.path()));
     assert!(
-        e.contains("line 70: <Unknown>: Outputs lists index 3 (variable \"Float64_continuous_input\" on line 32), which is not an output (causality=\"input\")"),
+        e.contains("line 74: <Unknown>: Outputs lists index 3 (variable \"Float64_continuous_input\" on line 32), which is not an output (causality=\"input\")"),
         "{e}"
     );
     let path = with_model_description(feedthrough_fmu(), &dir.path().join("deps.fmu"), |xml| {
@@ -147,7 +147,7 @@ fn model_structure_must_reference_existing_outputs() {
     });
     let e = open_err(&path);
     assert!(
-        e.contains("index 99 is not one of the 11 ScalarVariables (they count from 1) (in dependencies \"3 99\")"),
+        e.contains("index 99 is not one of the 12 ScalarVariables (they count from 1) (in dependencies \"3 99\")"),
         "{e}"
     );
     let path = with_model_description(feedthrough_fmu(), &dir.path().join("derivs.fmu"), |xml| {

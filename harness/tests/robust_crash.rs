@@ -65,7 +65,7 @@ fn an_aborting_fmu_is_reported_and_the_rows_before_are_on_disk() {
     assert!(output.status.signal().is_none(), "not killed by the signal");
     let report = stderr
         .lines()
-        .find(|l| l.starts_with("harness: "))
+        .find(|l| l.starts_with("harness: ") && l.contains("crashed"))
         .unwrap_or_else(|| panic!("no report on stderr: {stderr}"));
     assert_eq!(
         report,

@@ -125,7 +125,7 @@ plant = "submarine"
 duration = {duration:?}
 [vehicles]
 count = 3
-initial = [{{ x = 0.0, y = 0.0, course = 0.0 }}, {{ x = 0.0, y = 0.0, course = 0.0 }}, {{ x = 0.0, y = 0.0, course = 0.0 }}]
+initial = [{{ x = 0.0, y = 0.0, course = 0.0 }}, {{ x = 1.0, y = 0.0, course = 0.0 }}, {{ x = 2.0, y = 0.0, course = 0.0 }}]
 [controller]
 backend = "native"
 [rates]

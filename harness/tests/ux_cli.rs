@@ -479,3 +479,43 @@ fn bench_says_when_it_skips_the_fmpy_section() {
         "{stderr}"
     );
 }
+
+#[test]
+fn the_divergence_message_names_the_integrator_in_use() {
+    let dir = tempfile::tempdir().unwrap();
+    // A neighbour that jumps to 1e308 m after 0.2 s: the estimates overflow whatever the
+    // integrator, and the message must name the one flown.
+    let input = dir.path().join("in.csv");
+    let mut csv = String::from(
+        "time,x,y,course,speed,turn_rate,depth,nbr[1].x,nbr[1].y,nbr[1].course,nbr[1].valid\n",
+    );
+    for i in 0..=10 {
+        let t = f64::from(i) * 0.05;
+        let far = if t >= 0.2 { "1e308" } else { "3.0" };
+        csv.push_str(&format!("{t},{t},0.0,0.0,1.0,0.0,1.0,{far},{far},0.0,1\n"));
+    }
+    std::fs::write(&input, csv).unwrap();
+    for (integrator, says) in [("1", "forward Euler"), ("2", "the exact discretisation")] {
+        let output = harness(
+            &[
+                "simulate".as_ref(),
+                controller_fmu().as_os_str(),
+                "--input-file".as_ref(),
+                input.as_os_str(),
+                "--stop-time".as_ref(),
+                "0.5".as_ref(),
+                "--output-interval".as_ref(),
+                "0.05".as_ref(),
+                "--start-value".as_ref(),
+                "use_observer=true".as_ref(),
+                "--start-value".as_ref(),
+                format!("observer_integrator={integrator}").as_ref(),
+            ],
+            dir.path(),
+        );
+        let stderr = text(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("the controller diverged"), "{stderr}");
+        assert!(stderr.contains(says), "integrator {integrator}: {stderr}");
+    }
+}

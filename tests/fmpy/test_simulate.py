@@ -193,6 +193,20 @@ def test_feedthrough_without_input(sim_feedthrough, tmp_path):
     _compare(sim_feedthrough, tmp_path, start_values={"Int32_input": "-5"})
 
 
+def test_string_outputs_are_left_out_as_fmpy_leaves_them_out(sim_feedthrough, tmp_path):
+    # The Feedthrough FMU has a String output; fmpy records no String column, by default or
+    # when asked for it, and neither does the harness (which says so on stderr).
+    assert "String_output" in [
+        v.name for v in read_model_description(str(sim_feedthrough)).modelVariables
+        if v.causality == "output"
+    ]
+    reference, _ = _compare(sim_feedthrough, tmp_path, stop_time=0.5)
+    assert "String_output" not in reference.dtype.names
+    reference, _ = _compare(sim_feedthrough, tmp_path, stop_time=0.5,
+                            output=["String_output", "Int32_output"])
+    assert list(reference.dtype.names) == ["time", "Int32_output"]
+
+
 # ---------------------------------------------------------------- controller FMU
 
 

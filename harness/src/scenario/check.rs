@@ -30,7 +30,10 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
     if !(raw.duration.is_finite() && raw.duration > 0.0) {
         return Err(map.error_at(
             "duration",
-            format!("must be a positive number of seconds, got {}", raw.duration),
+            format!(
+                "must be a positive number of seconds, got {}",
+                number(raw.duration)
+            ),
         ));
     }
     let steps = raw.duration * f64::from(rates.physics_hz);
@@ -39,7 +42,8 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
             "duration",
             format!(
                 "{} s is not a whole number of physics steps of 1/{} s",
-                raw.duration, rates.physics_hz
+                number(raw.duration),
+                rates.physics_hz
             ),
         ));
     }
@@ -49,7 +53,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
             "rates.physics_hz",
             format!(
                 "{} s at {} Hz is {} physics steps; more than {} cannot finish in a reasonable time (lower the rate or the duration)",
-                raw.duration,
+                number(raw.duration),
                 rates.physics_hz,
                 number(ticks),
                 number(MAX_TICKS)
@@ -87,7 +91,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
                 "{} control periods are {} s, as long as the run or longer ({} s): no command would ever act",
                 controller.latency,
                 number(delay),
-                raw.duration
+                number(raw.duration)
             ),
         ));
     }
@@ -97,7 +101,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
             format!(
                 "the commands arrive {} s late, more than half of the {} s run",
                 number(delay),
-                raw.duration
+                number(raw.duration)
             ),
         ));
     }
@@ -106,7 +110,7 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
             "duration",
             format!(
                 "{} s is shorter than one control period ({} s): the controllers never act",
-                raw.duration,
+                number(raw.duration),
                 number(control_period)
             ),
         ));
@@ -131,7 +135,9 @@ pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenar
             warnings.push(map.error_at(
                 "radio.max_depth",
                 format!(
-                    "{max_depth} m is shallower than the depth setpoint {deepest_setpoint} m: the link is lost whenever a vehicle holds its depth"
+                    "{} m is shallower than the depth setpoint {} m: the link is lost whenever a vehicle holds its depth",
+                    number(max_depth),
+                    number(deepest_setpoint)
                 ),
             ));
         }
@@ -173,7 +179,11 @@ const MAX_TICKS: f64 = 1e9;
 /// A number for a message: shortest round-trip form, exponent for very large or small ones
 /// (never 300 digits).
 pub(crate) fn number(v: f64) -> String {
-    format!("{v:?}")
+    if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 /// Every vehicle's parameters resolve (types, enumerations, ranges), and a submarine's
@@ -291,7 +301,7 @@ fn check_plant(raw: &file::ScenarioFile, map: &SourceMap) -> Result<PlantConfig,
             if !(p.speed.is_finite() && p.speed > 0.0) {
                 return Err(map.error_at(
                     "particle.speed",
-                    format!("must be a positive speed in m/s, got {}", p.speed),
+                    format!("must be a positive speed in m/s, got {}", number(p.speed)),
                 ));
             }
             Ok(PlantConfig::Particle {
@@ -360,9 +370,10 @@ fn check_vehicles(
                     ("turn_rate", e.turn_rate),
                 ] {
                     if !value.is_finite() {
-                        return Err(
-                            map.error_at(&at(field), format!("must be finite, got {value}"))
-                        );
+                        return Err(map.error_at(
+                            &at(field),
+                            format!("must be finite, got {}", number(value)),
+                        ));
                     }
                 }
                 for (field, value) in [("depth", e.depth), ("speed", e.speed)] {
@@ -371,19 +382,24 @@ fn check_vehicles(
                             return Err(map.error_at(&at(field), "applies to the submarine plant only (particles are planar, at the [particle] speed)"));
                         }
                         if !value.is_finite() {
-                            return Err(
-                                map.error_at(&at(field), format!("must be finite, got {value}"))
-                            );
+                            return Err(map.error_at(
+                                &at(field),
+                                format!("must be finite, got {}", number(value)),
+                            ));
                         }
                         if value < 0.0 {
                             return Err(map.error_at(
                                 &at(field),
                                 match field {
                                     "depth" => format!(
-                                        "{value} m is above the surface (depths are positive down)"
+                                        "{} m is above the surface (depths are positive down)",
+                                        number(value)
                                     ),
                                     _ => {
-                                        format!("must be >= 0 m/s (the forward speed), got {value}")
+                                        format!(
+                                            "must be >= 0 m/s (the forward speed), got {}",
+                                            number(value)
+                                        )
                                     }
                                 },
                             ));
@@ -397,7 +413,8 @@ fn check_vehicles(
                         &format!("vehicles.initial[{i}]"),
                         format!(
                             "vehicle {i} starts at ({}, {}), where vehicle {j} starts: two vehicles cannot start at one point",
-                            e.x, e.y
+                            number(e.x),
+                            number(e.y)
                         ),
                     ));
                 }
@@ -433,7 +450,8 @@ fn draw_random(
                 key,
                 format!(
                     "must be [min, max] with finite min <= max, got [{}, {}]",
-                    r[0], r[1]
+                    number(r[0]),
+                    number(r[1])
                 ),
             ));
         }
@@ -586,7 +604,10 @@ fn check_mocap(m: &file::MocapSection, map: &SourceMap) -> Result<MocapSettings,
         ("mocap.dropout_mean_duration", m.dropout_mean_duration),
     ] {
         if !(value.is_finite() && value >= 0.0) {
-            return Err(map.error_at(key, format!("must be finite and >= 0, got {value}")));
+            return Err(map.error_at(
+                key,
+                format!("must be finite and >= 0, got {}", number(value)),
+            ));
         }
     }
     if !(0.0..=1.0).contains(&m.dropout_probability) {

@@ -5,7 +5,7 @@
 //! name = "estimators"                 # the section and the CSV's name
 //! title = "Estimator comparison"
 //! description = "..."
-//! scenario = "scenarios/estimators_parallel_sub.toml"
+//! scenario = "models/sweeps/scenarios/estimators_parallel_sub.toml"
 //! seeds = "1..4"                      # the default size (as --seeds)
 //! full_seeds = "1..21"                # with --full
 //! compare = "observer_kind"           # the setting compared side by side in the report
@@ -18,8 +18,7 @@
 //! "mocap.position_noise_std" = [0.0, 0.01]
 //! ekf_position_noise = [0.001, 0.01]
 //! ```
-//! `scenario` is relative to the definition file's directory, as paths inside a scenario
-//! are relative to the scenario file's.
+//! Paths are relative to the current directory (the project root), like scenario files.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -114,7 +113,7 @@ impl Definition {
             name: raw.name,
             title: raw.title,
             description: raw.description,
-            scenario: crate::scenario::relative_to(path, &raw.scenario),
+            scenario: PathBuf::from(raw.scenario),
             seeds,
             full_seeds,
             compare: raw.compare,

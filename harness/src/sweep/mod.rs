@@ -92,28 +92,17 @@ pub struct SweepArgs {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Seeds(pub Vec<u64>);
 
-/// The message of a parser of `option`, without the `--option VALUE: ` it starts with (clap
-/// names the option and the value itself).
-fn bare(message: String, option: &str, text: &str) -> String {
-    message
-        .strip_prefix(&format!("{option} {text}: "))
-        .map(str::to_owned)
-        .unwrap_or(message)
-}
-
 // The command line's values are checked by clap, so a mistake exits with status 2.
 fn seeds_arg(text: &str) -> Result<Seeds, String> {
-    plan::parse_seeds(text)
-        .map(Seeds)
-        .map_err(|e| bare(e, "--seeds", text))
+    plan::parse_seeds(text).map(Seeds)
 }
 
 fn shard_arg(text: &str) -> Result<Shard, String> {
-    Shard::parse(text).map_err(|e| bare(e, "--shard", text))
+    Shard::parse(text)
 }
 
 fn set_arg(text: &str) -> Result<Axis, String> {
-    Axis::parse(text).map_err(|e| bare(e, "--set", text))
+    Axis::parse(text)
 }
 
 fn jobs_arg(text: &str) -> Result<usize, String> {

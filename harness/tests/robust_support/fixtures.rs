@@ -80,7 +80,7 @@ pub fn settable_aliases(dir: &Path) -> PathBuf {
     })
 }
 
-/// ModelStructure/Outputs referencing the 40th of 11 variables.
+/// ModelStructure/Outputs referencing the 40th of 12 variables.
 pub fn structure_beyond_variables(dir: &Path) -> PathBuf {
     edit_md(dir, "structure_beyond.fmu", |xml| {
         xml.replacen("<Unknown index=\"11\"/>", "<Unknown index=\"40\"/>", 1)
@@ -386,7 +386,7 @@ pub fn all(dir: &Path) -> Vec<Broken> {
         broken(
             "ModelStructure beyond the variables",
             structure_beyond_variables(dir),
-            "index 40 is not one of the 11 ScalarVariables",
+            "index 40 is not one of the 12 ScalarVariables",
             true,
         ),
         broken(

@@ -28,7 +28,7 @@ pub fn scenario_text(name: &str, seed: Option<u64>, edits: &[(&str, &str)]) -> S
     let mut text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
     let vehicle = workspace().join("models/albacore.toml");
     text = text.replace(
-        "vehicle = \"models/albacore.toml\"",
+        "vehicle = \"../albacore.toml\"",
         &format!("vehicle = {:?}", vehicle.to_str().unwrap()),
     );
     if let Some(seed) = seed {

@@ -252,6 +252,7 @@ mod tests {
                 "Real" => model.get_real(v.value_reference).is_ok(),
                 "Integer" => model.get_integer(v.value_reference).is_ok(),
                 "Boolean" => model.get_boolean(v.value_reference).is_ok(),
+                "String" => model.get_string(v.value_reference).is_ok(),
                 _ => false,
             };
             assert!(readable, "{} is not readable by its type", v.name);
@@ -288,6 +289,8 @@ mod tests {
         for v in VARIABLES {
             assert!(xml.contains(&format!("name=\"{}\"", v.name)));
         }
-        assert_eq!(xml.matches("<Unknown index=").count(), 2 * 5);
+        // Six outputs, each in Outputs and InitialUnknowns.
+        assert_eq!(xml.matches("<Unknown index=").count(), 2 * 6);
+        assert!(xml.contains("<String/>"));
     }
 }
