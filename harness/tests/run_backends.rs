@@ -4,35 +4,12 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use harness::run::setup::{run_scenario, RunOptions};
 use harness::scenario::{Backend, Scenario};
 
-use support::workspace;
-
-/// The packed FMU where `pack` puts it, built when missing.
-pub fn controller_fmu() -> PathBuf {
-    let root = workspace();
-    let target =
-        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |d| root.join(d));
-    let fmu = target.join("fmu/FormationController.fmu");
-    if !fmu.exists() {
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let status = Command::new(cargo)
-            .current_dir(&root)
-            .args(["run", "--release", "-p", "controller_fmu", "--bin", "pack"])
-            .status()
-            .unwrap();
-        assert!(
-            status.success() && fmu.exists(),
-            "could not pack {}",
-            fmu.display()
-        );
-    }
-    fmu
-}
+use support::controller_fmu;
 
 const SCENARIO: &str = r#"
 name = "backends"

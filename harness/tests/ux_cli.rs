@@ -14,7 +14,7 @@ use std::process::{Command, Output};
 
 use importer_support::{feedthrough_fmu, with_model_description};
 use robust_support::Sandbox;
-use support::workspace;
+use support::{controller_fmu, workspace};
 
 fn harness(args: &[&OsStr], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_harness"))
@@ -26,24 +26,6 @@ fn harness(args: &[&OsStr], cwd: &Path) -> Output {
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// The packed controller FMU (packed by cargo when missing).
-fn controller_fmu() -> PathBuf {
-    let root = workspace();
-    let target =
-        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |d| root.join(d));
-    let fmu = target.join("fmu/FormationController.fmu");
-    if !fmu.exists() {
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let status = Command::new(cargo)
-            .current_dir(&root)
-            .args(["run", "--release", "-p", "controller_fmu", "--bin", "pack"])
-            .status()
-            .unwrap();
-        assert!(status.success() && fmu.exists());
-    }
-    fmu
 }
 
 #[test]

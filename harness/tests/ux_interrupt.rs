@@ -9,25 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use support::workspace;
-
-/// The packed controller FMU (packed by cargo when missing).
-fn controller_fmu() -> PathBuf {
-    let root = workspace();
-    let target =
-        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |d| root.join(d));
-    let fmu = target.join("fmu/FormationController.fmu");
-    if !fmu.exists() {
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let status = Command::new(cargo)
-            .current_dir(&root)
-            .args(["run", "--release", "-p", "controller_fmu", "--bin", "pack"])
-            .status()
-            .unwrap();
-        assert!(status.success() && fmu.exists());
-    }
-    fmu
-}
+use support::{controller_fmu, workspace};
 
 /// A long particle run through the FMU backend (so an unpacked FMU sits in `$TMPDIR`).
 fn long_scenario(dir: &Path, fmu: &Path) -> PathBuf {

@@ -1,5 +1,6 @@
-//! Shared by the harness's integration tests: the workspace root, a native run of a scenario
-//! read back from its `summary.json`, and the rows of a `timeseries.csv`.
+//! Shared by the harness's integration tests: the workspace root, the packed controller FMU,
+//! a native run of a scenario read back from its `summary.json`, and the rows of a
+//! `timeseries.csv`.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -13,6 +14,28 @@ pub fn workspace() -> PathBuf {
         .parent()
         .unwrap()
         .to_path_buf()
+}
+
+/// The packed controller FMU where `pack` puts it, packed by cargo when missing.
+pub fn controller_fmu() -> PathBuf {
+    let root = workspace();
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |d| root.join(d));
+    let fmu = target.join("fmu/FormationController.fmu");
+    if !fmu.exists() {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let status = std::process::Command::new(cargo)
+            .current_dir(&root)
+            .args(["run", "--release", "-p", "controller_fmu", "--bin", "pack"])
+            .status()
+            .unwrap();
+        assert!(
+            status.success() && fmu.exists(),
+            "could not pack {}",
+            fmu.display()
+        );
+    }
+    fmu
 }
 
 /// Fly `scenario` with the native controllers into `dir`; its `summary.json`.
