@@ -89,8 +89,9 @@ pub fn build_plant(scenario: &Scenario, params: &[Params]) -> Result<Box<dyn Pla
 }
 
 /// When `path` is the default FMU and it is missing, build and pack it with
-/// `$CARGO run --release -p controller_fmu --bin pack` (the README's first command must work
-/// on a fresh clone). Any other missing FMU is the user's to supply.
+/// `$CARGO run --release -p controller_fmu --bin pack`, from the project root (the README's
+/// first command must work on a fresh clone, from any directory of it). Any other missing
+/// FMU is the user's to supply.
 pub fn ensure_default_fmu(path: &Path) -> Result<(), RunError> {
     ensure_packed(
         path,
@@ -102,8 +103,8 @@ pub fn ensure_default_fmu(path: &Path) -> Result<(), RunError> {
 }
 
 /// When `path` is `default` and missing, pack it with `$CARGO run --release -p PACKAGE
-/// --bin pack`; `what` names it in messages, `option` is the command-line option that names
-/// another one.
+/// --bin pack -- --out PATH` from the project root; `what` names it in messages, `option` is
+/// the command-line option that names another one.
 pub fn ensure_packed(
     path: &Path,
     default: &Path,
@@ -114,21 +115,33 @@ pub fn ensure_packed(
     if path.exists() || path != default {
         return Ok(());
     }
+    pack_missing(path, package, "pack")
+        .map_err(|e| RunError::setup(format!("{what}: {e}; or pass {option} PATH")))
+}
+
+/// Pack the FMU of `package` with its pack binary `bin` into `path` (which is missing):
+/// `$CARGO run --release -p PACKAGE --bin BIN -- --out PATH`, run from the project root,
+/// saying so on stderr. The error says what to run by hand.
+pub fn pack_missing(path: &Path, package: &str, bin: &str) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let how = format!("cargo run --release -p {package} --bin pack");
+    let root = crate::scenario::project_root();
+    let how = format!("cargo run --release -p {package} --bin {bin}");
     eprintln!(
-        "harness: {} is missing; building it with `{how}`",
-        path.display()
+        "harness: {} is missing; building it with `{how}` in {}",
+        path.display(),
+        root.display()
     );
     let status = Command::new(&cargo)
-        .args(["run", "--release", "-p", package, "--bin", "pack"])
+        .current_dir(&root)
+        .args(["run", "--release", "-p", package, "--bin", bin, "--", "--out"])
+        .arg(path)
         .status()
-        .map_err(|e| RunError::setup(format!("{what} {} is missing and `{how}` could not start ({e}); run it from the project root", path.display())))?;
+        .map_err(|e| format!("{} is missing and `{how}` could not start ({e}); run it in the project, or pass the FMU's path", path.display()))?;
     if !status.success() || !path.exists() {
-        return Err(RunError::setup(format!(
-            "{what} {} is missing and `{how}` did not make it ({status}); run that from the project root, or pass {option} PATH",
+        return Err(format!(
+            "{} is missing and `{how}` did not make it ({status}); run that in the project, or pass the FMU's path",
             path.display()
-        )));
+        ));
     }
     Ok(())
 }

@@ -233,6 +233,13 @@ pub fn simulate_into(
     if grid.is_finite() && grid >= 0.0 {
         recorder.reserve((grid as usize).saturating_add(2).min(1 << 22));
     }
+    if !recorder.skipped_strings().is_empty() {
+        eprintln!(
+            "harness: {}: String variables are left out of the result, as fmpy does: {}",
+            fmu.path().display(),
+            recorder.skipped_strings().join(", ")
+        );
+    }
     let can_vary_step = md.co_simulation.can_handle_variable_communication_step_size;
 
     let name = md.co_simulation.model_identifier.clone();

@@ -52,21 +52,21 @@ pub struct SweepArgs {
     pub full: bool,
     /// Seeds: A..B (A to B - 1), A..=B (A to B), or one seed (required without --definition;
     /// with it, replaces the definition's seeds).
-    #[arg(long, value_name = "A..B", required_unless_present = "definition")]
-    pub seeds: Option<String>,
+    #[arg(long, value_name = "A..B", required_unless_present = "definition", value_parser = seeds_arg)]
+    pub seeds: Option<Seeds>,
     /// NAME=V1,V2,...: vary a controller parameter by its FMU name (K, K2, observer_kind,
     /// ...), `box_size` (side of the square start box, m), `duration`, or a dotted scenario
     /// key (mocap.position_noise_std, vehicles.random.min_separation, ...). Repeatable: the
     /// runs are the cartesian product, the first --set varying slowest and the seeds fastest.
-    #[arg(long = "set", value_name = "NAME=V1,V2")]
-    pub set: Vec<String>,
-    /// Worker threads (default: the number of cores).
-    #[arg(long, short)]
+    #[arg(long = "set", value_name = "NAME=V1,V2", value_parser = set_arg)]
+    pub set: Vec<Axis>,
+    /// Worker threads, at least 1 (default: the number of cores).
+    #[arg(long, short, value_parser = jobs_arg)]
     pub jobs: Option<usize>,
     /// Run only block I of M contiguous blocks of runs; `cat` of the M shards' CSVs in order
     /// is the table of the whole sweep (only shard 1 writes the header).
-    #[arg(long, value_name = "I/M")]
-    pub shard: Option<String>,
+    #[arg(long, value_name = "I/M", value_parser = shard_arg)]
+    pub shard: Option<Shard>,
     /// The CSV file (default: stdout).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -86,6 +86,31 @@ pub struct SweepArgs {
     /// No progress bar and no summary on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// The seeds of `--seeds`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Seeds(pub Vec<u64>);
+
+// The command line's values are checked by clap, so a mistake exits with status 2.
+fn seeds_arg(text: &str) -> Result<Seeds, String> {
+    plan::parse_seeds(text).map(Seeds)
+}
+
+fn shard_arg(text: &str) -> Result<Shard, String> {
+    Shard::parse(text)
+}
+
+fn set_arg(text: &str) -> Result<Axis, String> {
+    Axis::parse(text)
+}
+
+fn jobs_arg(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => Err("give at least one worker".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err("expected a number of worker threads (1, 2, ...)".into()),
+    }
 }
 
 /// How to run a plan.
@@ -133,6 +158,10 @@ pub fn run_plan(
         range.len(),
         options.jobs,
         |i| {
+            if crate::interrupt::requested() {
+                // Interrupted: runs not started yet are left out of the table.
+                return None;
+            }
             let run = plan.run(range.start + i);
             let flight = match plan.scenario(&run) {
                 Err(e) => fly::Flight {
@@ -150,10 +179,15 @@ pub fn run_plan(
                     flight
                 }
             };
-            Row::new(plan, run, flight)
+            Some(Row::new(plan, run, flight))
         },
         |i, result| {
-            let row = result.unwrap_or_else(|e| {
+            let row = match result {
+                Ok(None) => return,
+                Ok(Some(row)) => Ok(row),
+                Err(e) => Err(e),
+            };
+            let row = row.unwrap_or_else(|e| {
                 let run = plan.run(range.start + i);
                 Row::new(
                     plan,
@@ -217,11 +251,9 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
         ),
     };
     if let Some(s) = &args.seeds {
-        seeds = plan::parse_seeds(s)?;
+        seeds = s.0.clone();
     }
-    for arg in &args.set {
-        axes.push(Axis::parse(arg)?);
-    }
+    axes.extend(args.set.iter().cloned());
     let plan = Plan::new(&scenario, axes, seeds)?;
     let options = SweepOptions {
         fly: FlyOptions {
@@ -231,15 +263,8 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
             }),
             fmu: args.fmu.clone(),
         },
-        jobs: match args.jobs {
-            Some(0) => return Err("--jobs 0: give at least one worker".into()),
-            Some(n) => n,
-            None => pool::default_jobs(),
-        },
-        shard: match &args.shard {
-            Some(s) => Shard::parse(s)?,
-            None => Shard::ALL,
-        },
+        jobs: args.jobs.unwrap_or_else(pool::default_jobs),
+        shard: args.shard.unwrap_or(Shard::ALL),
         header: !args.no_header,
         keep_runs: args.keep_runs.clone(),
         progress: !args.quiet,
@@ -266,6 +291,14 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
                 String::new()
             }
         );
+    }
+    if let Some(signal) = crate::interrupt::signal() {
+        return Err(format!(
+            "interrupted by {}: {} of {} run(s) in the table (an interrupted run's error column says when)",
+            crate::interrupt::name(signal),
+            result.rows.len(),
+            plan.len()
+        ));
     }
     if result.failed > 0 {
         return Err(format!(

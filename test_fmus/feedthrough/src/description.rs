@@ -18,7 +18,7 @@ pub const DEFAULT_STEP_SIZE: f64 = 0.1;
 pub struct Variable {
     pub name: &'static str,
     pub value_reference: u32,
-    /// `Real`, `Integer` or `Boolean`.
+    /// `Real`, `Integer`, `Boolean` or `String`.
     pub ty: &'static str,
     pub causality: &'static str,
     pub variability: &'static str,
@@ -49,7 +49,7 @@ const fn var(
 
 /// Every variable, in the order of the model description (their 1-based index there is
 /// their position here plus one).
-pub const VARIABLES: [Variable; 11] = [
+pub const VARIABLES: [Variable; 12] = [
     var(
         "Float64_fixed_parameter",
         vr::FIXED_PARAMETER,
@@ -149,6 +149,15 @@ pub const VARIABLES: [Variable; 11] = [
         None,
         "Float64_fixed_parameter + Float64_tunable_parameter at the left end of the last step",
     ),
+    var(
+        "String_output",
+        vr::STRING_OUTPUT,
+        "String",
+        "output",
+        "discrete",
+        None,
+        "Always \"Feedthrough\" (fmpy and the harness leave String outputs out of results)",
+    ),
 ];
 
 /// The `modelDescription.xml` of the FMU, declaring `guid` (normally [`GUID`]; a different
@@ -243,6 +252,7 @@ mod tests {
                 "Real" => model.get_real(v.value_reference).is_ok(),
                 "Integer" => model.get_integer(v.value_reference).is_ok(),
                 "Boolean" => model.get_boolean(v.value_reference).is_ok(),
+                "String" => model.get_string(v.value_reference).is_ok(),
                 _ => false,
             };
             assert!(readable, "{} is not readable by its type", v.name);
@@ -279,6 +289,8 @@ mod tests {
         for v in VARIABLES {
             assert!(xml.contains(&format!("name=\"{}\"", v.name)));
         }
-        assert_eq!(xml.matches("<Unknown index=").count(), 2 * 5);
+        // Six outputs, each in Outputs and InitialUnknowns.
+        assert_eq!(xml.matches("<Unknown index=").count(), 2 * 6);
+        assert!(xml.contains("<String/>"));
     }
 }
