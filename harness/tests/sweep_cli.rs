@@ -414,3 +414,88 @@ fn last_half_figures_match_the_kept_timeseries() {
     }
     assert!(lo < hi && hi <= 1.0 + 1e-12);
 }
+
+/// Manual shards written with --out carry manifests; `harness sweep merge` checks them and
+/// gives the single-run table. The Slurm job script, without a cluster: --slurm-dry-run.
+#[test]
+fn shard_parts_merge_and_the_slurm_script_runs_each_shard() {
+    let single = ok(&sweep(&["--jobs", "2"]));
+    let dir = tempfile::tempdir().unwrap();
+    let parts: Vec<String> = (1..=3)
+        .map(|i| {
+            let file = dir.path().join(format!("p{i}.csv"));
+            let file = file.to_str().unwrap().to_owned();
+            ok(&sweep(&["--shard", &format!("{i}/3"), "--out", &file]));
+            assert!(std::path::Path::new(&format!("{file}.manifest.json")).exists());
+            file
+        })
+        .collect();
+    let merged = dir.path().join("merged.csv");
+    let merged = merged.to_str().unwrap();
+    let mut args = vec!["sweep", "merge", &parts[2], &parts[0], &parts[1]];
+    args.extend(["--out", merged]);
+    ok(&harness(&args));
+    assert_eq!(std::fs::read_to_string(merged).unwrap(), single);
+    // A part of another sweep (other seeds) is refused, naming both files.
+    let other = dir.path().join("other.csv");
+    let other = other.to_str().unwrap();
+    ok(&harness(&[
+        "sweep",
+        SCENARIO,
+        "--seeds",
+        "1..4",
+        "--set",
+        "K=-1,-0.5",
+        "--set",
+        "duration=9",
+        "--quiet",
+        "--shard",
+        "2/3",
+        "--out",
+        other,
+    ]));
+    let e = err(&harness(&[
+        "sweep", "merge", &parts[0], other, &parts[2], "--out", merged,
+    ]));
+    assert!(
+        e.contains("belong to different sweeps") && e.contains("other.csv"),
+        "{e}"
+    );
+
+    let out = sweep(&[
+        "--slurm",
+        "--shards",
+        "3",
+        "--out",
+        merged,
+        "--slurm-arg=--partition=short",
+        "--slurm-arg=--time=10",
+        "--slurm-dry-run",
+    ]);
+    let script = ok(&out);
+    for line in [
+        "#SBATCH --array=0-2\n",
+        "#SBATCH --partition=short\n",
+        "#SBATCH --time=10\n",
+        "shard=$((SLURM_ARRAY_TASK_ID + 1))\n",
+        "--jobs \"${SLURM_CPUS_PER_TASK:-1}\" --quiet --shard \"$shard/3\" --out \"$part\"\n",
+    ] {
+        assert!(script.contains(line), "{line} in\n{script}");
+    }
+    let scenario = workspace().join(SCENARIO);
+    assert!(
+        script.contains(&format!(
+            " sweep {} --seeds 1..4 --set K=-1,-0.5 --set duration=8 ",
+            scenario.display()
+        )),
+        "{script}"
+    );
+    assert!(!std::path::Path::new(merged)
+        .with_extension("csv.slurm")
+        .exists());
+    // --slurm needs --out; --shards more than the runs is refused.
+    let out = sweep(&["--slurm"]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = err(&sweep(&["--slurm", "--shards", "7", "--out", merged]));
+    assert!(e.contains("--shards 7: the sweep has 6 run(s)"), "{e}");
+}

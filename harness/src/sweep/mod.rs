@@ -4,13 +4,17 @@
 //! harness sweep SCENARIO --seeds A..B [--set NAME=V1,V2,...]... [--jobs N] [--shard I/M]
 //!               [--out FILE] [--no-header] [--keep-runs DIR] [--controller native|fmu]
 //! harness sweep --definition models/sweeps/estimators.toml [--full] ...
+//! harness sweep ... --slurm --out FILE [--shards M] [--work-dir DIR] [--slurm-arg=OPT]...
+//!               [--resume] [--slurm-dry-run]
+//! harness sweep merge PART... --out FILE
 //! ```
 //!
 //! - [`plan`]: the runs (cartesian product of the settings and the seeds, numbered; shards);
 //! - [`settings`]: what `--set` accepts (controller parameters by FMU name, `box_size`,
 //!   `duration`, dotted scenario keys);
 //! - [`definition`]: sweep definition files of `models/sweeps/`;
-//! - [`fly`]: one run in memory; [`table`]: the CSV; [`pool`]: the worker threads.
+//! - [`fly`]: one run in memory; [`table`]: the CSV; [`pool`]: the worker threads;
+//! - [`part`]: a shard's CSV with its manifest, and the merge; [`slurm`]: the job array.
 //!
 //! Rows come out in run order whatever `--jobs` is, and carry no wall-clock figures, so the
 //! same sweep gives the same bytes. A run that fails fills its `error` column and the sweep
@@ -18,9 +22,11 @@
 
 pub mod definition;
 pub mod fly;
+pub mod part;
 pub mod plan;
 pub mod pool;
 pub mod settings;
+pub mod slurm;
 pub mod table;
 
 use std::fs::File;
@@ -28,7 +34,7 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::Args;
+use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::run::cli::BackendArg;
@@ -40,7 +46,10 @@ use table::{Row, TableWriter};
 
 /// `harness sweep`.
 #[derive(Args, Debug, Clone)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
     /// The base scenario (TOML); or give --definition.
     #[arg(required_unless_present = "definition", conflicts_with = "definition")]
     pub scenario: Option<PathBuf>,
@@ -64,8 +73,9 @@ pub struct SweepArgs {
     #[arg(long, short)]
     pub jobs: Option<usize>,
     /// Run only block I of M contiguous blocks of runs; `cat` of the M shards' CSVs in order
-    /// is the table of the whole sweep (only shard 1 writes the header).
-    #[arg(long, value_name = "I/M")]
+    /// is the table of the whole sweep (only shard 1 writes the header). With --out, a
+    /// manifest FILE.manifest.json is written beside it for `harness sweep merge`.
+    #[arg(long, value_name = "I/M", conflicts_with = "slurm")]
     pub shard: Option<String>,
     /// The CSV file (default: stdout).
     #[arg(long, value_name = "FILE")]
@@ -84,6 +94,64 @@ pub struct SweepArgs {
     #[arg(long, value_name = "FMU")]
     pub fmu: Option<PathBuf>,
     /// No progress bar and no summary on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Run the sweep as one Slurm job array (one shard per array task) and merge the parts
+    /// into --out, byte for byte the table one machine writes.
+    #[arg(long, requires = "out")]
+    pub slurm: bool,
+    /// With --slurm: the number of shards (array tasks); default one per 4 runs, at most 1000.
+    #[arg(long, value_name = "M", requires = "slurm")]
+    pub shards: Option<usize>,
+    /// With --slurm: the directory of the parts, logs and job script, on a file system the
+    /// nodes share (default: FILE.slurm beside --out).
+    #[arg(long, value_name = "DIR", requires = "slurm")]
+    pub work_dir: Option<PathBuf>,
+    /// With --slurm: one more sbatch option, e.g. --slurm-arg=--partition=short,
+    /// --slurm-arg=--time=30, --slurm-arg=--mem=2G (repeatable).
+    #[arg(
+        long = "slurm-arg",
+        value_name = "OPT",
+        requires = "slurm",
+        allow_hyphen_values = true
+    )]
+    pub slurm_args: Vec<String>,
+    /// With --slurm: print the job script instead of submitting it.
+    #[arg(long, requires = "slurm")]
+    pub slurm_dry_run: bool,
+    /// With --slurm: keep the complete parts of this sweep in the work directory and submit
+    /// only the other shards.
+    #[arg(long, requires = "slurm")]
+    pub resume: bool,
+    /// With --slurm: seconds between two squeue polls.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 2.0,
+        requires = "slurm",
+        hide = true
+    )]
+    pub slurm_poll: f64,
+}
+
+/// `harness sweep merge`.
+#[derive(Subcommand, Debug, Clone)]
+pub enum SweepAction {
+    /// Merge the parts of a sharded sweep (`--shard I/M --out PART`) into one table, after
+    /// checking that they are every shard of one sweep, once, each complete.
+    Merge(MergeArgs),
+}
+
+/// `harness sweep merge PART... --out FILE`.
+#[derive(Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// The part files, in any order (each with its PART.manifest.json beside it).
+    #[arg(required = true, value_name = "PART")]
+    pub parts: Vec<PathBuf>,
+    /// The merged table.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// No summary on stderr.
     #[arg(long, short)]
     pub quiet: bool,
 }
@@ -115,14 +183,7 @@ pub fn run_plan(
     out: impl Write,
 ) -> Result<SweepResult, String> {
     let started = Instant::now();
-    let backend_of =
-        |s: &crate::scenario::Scenario| options.fly.backend.unwrap_or(s.controller.backend);
-    // Build the default FMU once, before the workers need it.
-    let first = plan.scenario(&plan.run(0)).ok();
-    if let Some(s) = first.filter(|s| backend_of(s) == Backend::Fmu) {
-        let path = options.fly.fmu.clone().unwrap_or(s.controller.fmu.clone());
-        ensure_default_fmu(&path).map_err(|e| e.to_string())?;
-    }
+    prepare_fmu(plan, &options.fly)?;
     let range = options.shard.range(plan.len());
     let mut writer = TableWriter::new(out, plan, options.header && options.shard.index == 1)
         .map_err(|e| format!("cannot write the CSV: {e}"))?;
@@ -189,6 +250,18 @@ pub fn run_plan(
     })
 }
 
+/// Build the default FMU once, before the workers (or the cluster's tasks) need it.
+fn prepare_fmu(plan: &Plan, fly: &FlyOptions) -> Result<(), String> {
+    let first = plan.scenario(&plan.run(0)).ok();
+    let uses_fmu =
+        |s: &crate::scenario::Scenario| fly.backend.unwrap_or(s.controller.backend) == Backend::Fmu;
+    if let Some(s) = first.filter(uses_fmu) {
+        let path = fly.fmu.clone().unwrap_or(s.controller.fmu.clone());
+        ensure_default_fmu(&path).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 fn progress_bar(len: u64, enabled: bool) -> ProgressBar {
     if !(enabled && std::io::stderr().is_terminal()) {
         return ProgressBar::hidden();
@@ -203,6 +276,9 @@ fn progress_bar(len: u64, enabled: bool) -> ProgressBar {
 
 /// Run the subcommand; the error is the message for the user.
 pub fn execute(args: &SweepArgs) -> Result<(), String> {
+    if let Some(SweepAction::Merge(merge)) = &args.action {
+        return execute_merge(merge);
+    }
     let mut axes = Vec::new();
     let (scenario, mut seeds) = match &args.definition {
         Some(file) => {
@@ -244,12 +320,36 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
         keep_runs: args.keep_runs.clone(),
         progress: !args.quiet,
     };
+    if args.slurm {
+        return execute_slurm(args, &plan, &options);
+    }
     let result = match &args.out {
         Some(path) => {
+            // A part of a sharded sweep: its manifest is written once the rows are complete.
+            let sweep = match args.shard {
+                Some(_) => {
+                    part::forget(path)?;
+                    Some(part::fingerprint(&plan, &options.fly, options.header)?)
+                }
+                None => None,
+            };
             let file =
                 File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-            run_plan(&plan, &options, std::io::BufWriter::new(file))
-                .map_err(|e| format!("{}: {e}", path.display()))?
+            let result = run_plan(&plan, &options, std::io::BufWriter::new(file))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            if let Some(sweep) = &sweep {
+                part::write_manifest(
+                    path,
+                    &part::Finished {
+                        sweep,
+                        shard: options.shard,
+                        runs: plan.len(),
+                        header: options.header && options.shard.index == 1,
+                        failed_runs: result.failed,
+                    },
+                )?;
+            }
+            result
         }
         None => run_plan(&plan, &options, std::io::stdout().lock())?,
     };
@@ -267,12 +367,125 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
             }
         );
     }
-    if result.failed > 0 {
+    failed_runs(result.failed, result.rows.len())
+}
+
+/// `--slurm`: the sweep as a job array, merged into `--out`.
+fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> Result<(), String> {
+    let out = args.out.clone().expect("clap requires --out with --slurm");
+    let absolute =
+        |p: &std::path::Path| std::path::absolute(p).map_err(|e| format!("{}: {e}", p.display()));
+    let runs = plan.len();
+    let shards = match args.shards {
+        Some(0) => return Err("--shards 0: give at least one shard".into()),
+        Some(m) if m > runs => {
+            return Err(format!(
+                "--shards {m}: the sweep has {runs} run(s); give at most {runs}"
+            ))
+        }
+        Some(m) => m,
+        None => slurm::default_shards(runs),
+    };
+    let work_dir = match &args.work_dir {
+        Some(dir) => absolute(dir)?,
+        None => {
+            let mut name = absolute(&out)?.into_os_string();
+            name.push(".slurm");
+            PathBuf::from(name)
+        }
+    };
+    let exe = std::env::current_exe()
+        .map_err(|e| format!("cannot find the harness binary to run on the nodes: {e}"))?;
+    let mut command: Vec<String> = vec![exe.to_string_lossy().into_owned(), "sweep".into()];
+    let mut push_path = |flag: Option<&str>, p: &std::path::Path| -> Result<(), String> {
+        command.extend(flag.map(str::to_owned));
+        command.push(absolute(p)?.to_string_lossy().into_owned());
+        Ok(())
+    };
+    match (&args.definition, &args.scenario) {
+        (Some(d), _) => push_path(Some("--definition"), d)?,
+        (None, Some(s)) => push_path(None, s)?,
+        (None, None) => unreachable!("clap requires a scenario or a definition"),
+    }
+    if let Some(fmu) = &args.fmu {
+        push_path(Some("--fmu"), fmu)?;
+    }
+    if let Some(keep) = &args.keep_runs {
+        push_path(Some("--keep-runs"), keep)?;
+    }
+    if args.full {
+        command.push("--full".into());
+    }
+    if let Some(seeds) = &args.seeds {
+        command.extend(["--seeds".into(), seeds.clone()]);
+    }
+    for set in &args.set {
+        command.extend(["--set".into(), set.clone()]);
+    }
+    if let Some(backend) = args.controller {
+        let name = match backend {
+            BackendArg::Fmu => "fmu",
+            BackendArg::Native => "native",
+        };
+        command.extend(["--controller".into(), name.into()]);
+    }
+    if let Some(jobs) = args.jobs {
+        command.extend(["--jobs".into(), jobs.to_string()]);
+    }
+    if args.no_header {
+        command.push("--no-header".into());
+    }
+    if !(args.slurm_poll.is_finite() && args.slurm_poll > 0.0) {
         return Err(format!(
-            "{} of {} run(s) failed; their rows carry the error",
-            result.failed,
-            result.rows.len()
+            "--slurm-poll {}: give a positive number of seconds",
+            args.slurm_poll
         ));
+    }
+    let job = slurm::SlurmJob {
+        out,
+        work_dir,
+        shards,
+        runs,
+        sweep: part::fingerprint(plan, &options.fly, options.header)?,
+        task_command: command,
+        jobs_given: args.jobs.is_some(),
+        sbatch_args: args.slurm_args.clone(),
+        poll: std::time::Duration::from_secs_f64(args.slurm_poll),
+        quiet: args.quiet,
+    };
+    if !args.slurm_dry_run {
+        prepare_fmu(plan, &options.fly)?;
+    }
+    let Some(merged) = slurm::run(&job, args.resume, args.slurm_dry_run)? else {
+        return Ok(());
+    };
+    failed_runs(merged.failed_runs, merged.runs)
+}
+
+fn failed_runs(failed: usize, runs: usize) -> Result<(), String> {
+    if failed > 0 {
+        return Err(format!(
+            "{failed} of {runs} run(s) failed; their rows carry the error"
+        ));
+    }
+    Ok(())
+}
+
+/// `harness sweep merge`.
+fn execute_merge(args: &MergeArgs) -> Result<(), String> {
+    let merged = part::merge(&args.parts, &args.out)?;
+    if !args.quiet {
+        eprintln!(
+            "harness sweep merge: {} run(s) from {} shard(s) into {}{}",
+            merged.runs,
+            merged.shards,
+            args.out.display(),
+            if merged.failed_runs > 0 {
+                format!(", {} failed (see the error column)", merged.failed_runs)
+            } else {
+                String::new()
+            }
+        );
     }
     Ok(())
 }
