@@ -1,9 +1,27 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust tests (release mode: long simulations), then the
-# fmpy checks in tests/fmpy against the packed FMUs. Installs fmpy 0.3.32 into .venv when it
-# is missing. Under CI=true a missing fmpy is a failure, never a skip.
+# fmpy checks in tests/fmpy against the packed FMUs. Installs fmpy 0.3.32 into .venv, and
+# Debian's chromium (the replay test), when they are missing; the Slurm test installs
+# slurm-wlm and munge itself. Under CI=true a missing fmpy, browser or Slurm is a failure,
+# never a skip.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+# Headless Chromium for the replay test (harness/tests/run_replay.rs): Debian's package.
+if ! command -v chromium >/dev/null 2>&1; then
+    echo "== installing chromium (Debian package) for the replay test"
+    if [ "$(id -u)" = 0 ] && apt-get update -qq &&
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium; then
+        :
+    elif [ "${CI:-}" = "true" ]; then
+        echo "test.sh: chromium could not be installed; under CI=true that is a failure" >&2
+        exit 1
+    else
+        echo "test.sh: chromium could not be installed: the replay test skips its browser part" >&2
+    fi
+fi
+# The Slurm test (harness/tests/sweep_slurm.rs) brings up its own one-node cluster with
+# scripts/local-slurm.sh, which installs slurm-wlm and munge when they are missing.
 
 echo "== cargo test (release)"
 cargo test --release --workspace

@@ -107,6 +107,10 @@ fn the_page_has_every_scenario_its_claim_plots_and_errors() {
         assert!(out.join("good_run").join(plot).is_file(), "{plot}");
     }
     assert!(out.join("good_run/summary.json").is_file());
+    // Its replay is linked too; the failing run wrote none.
+    assert!(page.contains("<a href=\"good_run/replay.html\">Replay the run</a>"));
+    assert!(out.join("good_run/replay.html").is_file());
+    assert!(!page.contains("failing_run/replay.html"));
     assert!(out.join("good_run/timeseries.csv").is_file());
     // The errors, named.
     let failing = &page[page.find("<section id=\"failing_run\">").unwrap()..];

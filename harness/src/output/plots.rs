@@ -1,21 +1,66 @@
 //! SVG plots of a run (plotters): overhead trajectories with x to the right and y up, as in
 //! figures 2.2 to 4.6; order parameter; circle-centre spread; estimate errors as in
 //! figure 3.4; depth. Each is written only where it applies.
+//!
+//! Made to be read where the report shows them, 32em wide (about 512 px): every plot has the
+//! same size [`SIZE`], so plots side by side have the same height, and fonts and lines are
+//! sized for that scale (plotters writes a font of n px as `font-size` n / 1.24 into the SVG:
+//! tick labels of [`TICK_FONT`] are 19.4 px of a 720 px wide image, 13.8 px on the page). Vehicle k has one colour in every plot ([`super::palette`]); figures of the
+//! whole group (order parameter, spread) are drawn in black.
 
 use std::path::{Path, PathBuf};
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use super::palette::vehicle_color;
 use crate::metrics::{FormationKind, Recorder, ORDER_THRESHOLD, SPREAD_THRESHOLD};
 
 type PlotResult<T> = Result<T, Box<dyn std::error::Error>>;
 
-const SIZE: (u32, u32) = (800, 600);
+/// Every plot's size in px (4:3).
+const SIZE: (u32, u32) = (720, 540);
+const CAPTION_FONT: u32 = 28;
+const DESC_FONT: u32 = 26;
+const TICK_FONT: u32 = 24;
+const LEGEND_FONT: u32 = 23;
+const LINE_WIDTH: u32 = 3;
+/// Ticks per axis, at most.
+const TICKS: usize = 6;
 
-/// A named line over time.
+/// The charts of this module: f64 on both axes, drawn into an SVG.
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The mesh of a chart with the fonts above.
+fn mesh(chart: &mut Chart, x_desc: &str, y_desc: &str) -> PlotResult<()> {
+    chart
+        .configure_mesh()
+        .x_labels(TICKS)
+        .y_labels(TICKS)
+        .label_style(("sans-serif", TICK_FONT))
+        .axis_desc_style(("sans-serif", DESC_FONT))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()?;
+    Ok(())
+}
+
+/// The legend box of a chart.
+fn legend<'b>(chart: &mut Chart<'b, 'b>) -> PlotResult<()> {
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", LEGEND_FONT))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// A named line over time, in `color`; an empty label keeps it out of the legend.
 struct Line<'a> {
     label: String,
     values: &'a [f64],
+    color: RGBColor,
 }
 
 /// Write every plot that applies into `dir`; returns the files written.
@@ -37,6 +82,7 @@ pub fn write_all(dir: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
         &[Line {
             label: "|p_theta|".into(),
             values: &recorder.order,
+            color: BLACK,
         }],
         (recorder.config().formation == FormationKind::Parallel).then_some(ORDER_THRESHOLD),
         Some((0.0, 1.02)),
@@ -53,6 +99,7 @@ pub fn write_all(dir: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
             &[Line {
                 label: "spread".into(),
                 values: &recorder.center_spread,
+                color: BLACK,
             }],
             Some(SPREAD_THRESHOLD),
             None,
@@ -75,6 +122,7 @@ pub fn write_all(dir: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
             .map(|(k, d)| Line {
                 label: format!("vehicle {k}"),
                 values: d,
+                color: vehicle_color(k),
             })
             .collect();
         time_plot(
@@ -113,28 +161,25 @@ fn trajectories(path: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
     let ys = finite_range(recorder.paths.iter().flatten().map(|p| p[1]));
     let (x0, x1) = padded(xs);
     let (y0, y1) = padded(ys);
-    // Equal scales: widen the shorter axis so a circle looks round.
-    let (w, h) = (800.0, 800.0);
-    let span = (x1 - x0).max(y1 - y0);
+    // Equal scales: widen one axis so that a metre is as long on both and a circle looks
+    // round in the plot area (the image's size less the label areas and margins).
+    let (x_area, y_area, margin) = (66u32, 100u32, 15u32);
+    let plot_w = f64::from(SIZE.0 - y_area - 2 * margin);
+    let plot_h = f64::from(SIZE.1 - x_area - 2 * margin - CAPTION_FONT - 10);
+    let per_metre = (plot_w / (x1 - x0)).min(plot_h / (y1 - y0));
+    let (half_w, half_h) = (plot_w / per_metre / 2.0, plot_h / per_metre / 2.0);
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-    let root = SVGBackend::new(path, (w as u32, h as u32)).into_drawing_area();
+    let root = SVGBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption("Overhead trajectories", ("sans-serif", 22))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(
-            cx - span / 2.0..cx + span / 2.0,
-            cy - span / 2.0..cy + span / 2.0,
-        )?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .draw()?;
+        .caption("Overhead trajectories", ("sans-serif", CAPTION_FONT))
+        .margin(margin)
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area)
+        .build_cartesian_2d(cx - half_w..cx + half_w, cy - half_h..cy + half_h)?;
+    mesh(&mut chart, "x (m)", "y (m)")?;
     for (k, p) in recorder.paths.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
+        let color = vehicle_color(k);
         let label = if k < controlled {
             format!("vehicle {k}")
         } else {
@@ -146,26 +191,22 @@ fn trajectories(path: &Path, recorder: &Recorder, controlled: usize) -> PlotResu
             .map(|q| (q[0], q[1]))
             .collect();
         let style = if k < controlled {
-            color.stroke_width(2)
+            color.stroke_width(LINE_WIDTH)
         } else {
-            color.stroke_width(1)
+            color.mix(0.6).stroke_width(LINE_WIDTH - 1)
         };
         chart
             .draw_series(LineSeries::new(points.iter().copied(), style))?
             .label(label)
             .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(LINE_WIDTH))
             });
         if let (Some(first), Some(last)) = (points.first(), points.last()) {
-            chart.draw_series([Circle::new(*first, 4, color.filled())])?;
-            chart.draw_series([TriangleMarker::new(*last, 6, color.filled())])?;
+            chart.draw_series([Circle::new(*first, 5, color.filled())])?;
+            chart.draw_series([TriangleMarker::new(*last, 8, color.filled())])?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart)?;
     root.present()?;
     Ok(())
 }
@@ -205,68 +246,73 @@ fn draw_time_chart(
         ))
     });
     let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 20))
+        .caption(title, ("sans-serif", CAPTION_FONT))
         .margin(15)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
+        .x_label_area_size(66)
+        .y_label_area_size(100)
         .build_cartesian_2d(time[0]..t_end, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc(y_label)
-        .draw()?;
-    for (i, line) in lines.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
+    mesh(&mut chart, "time (s)", y_label)?;
+    let width = if lines.len() > 6 { 2 } else { LINE_WIDTH };
+    for line in lines {
+        let color = line.color;
         let points = time
             .iter()
             .zip(line.values)
             .filter(|(_, v)| v.is_finite())
             .map(|(&t, &v)| (t, v));
-        chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))?
-            .label(line.label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+        let series = chart.draw_series(LineSeries::new(points, color.stroke_width(width)))?;
+        if !line.label.is_empty() {
+            series.label(line.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(LINE_WIDTH))
             });
+        }
     }
     if let Some(level) = threshold {
         chart.draw_series(LineSeries::new(
             [(time[0], level), (t_end, level)],
-            BLACK.mix(0.5),
+            BLACK.mix(0.5).stroke_width(2),
         ))?;
     }
-    if lines.len() <= 12 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+    // A legend names two or more lines (the title names a single one).
+    let labelled = lines.iter().filter(|l| !l.label.is_empty()).count();
+    if (2..=12).contains(&labelled) {
+        legend(&mut chart)?;
     }
     Ok(())
 }
 
-/// One line per (observer k, neighbour j) pair.
+/// One line per (observer k, neighbour j) pair, in observer k's colour; the legend names
+/// each observer once.
 fn per_pair<'a>(pairs: &[(usize, usize)], errors: &'a [Vec<f64>]) -> Vec<Line<'a>> {
+    let mut named = Vec::new();
     pairs
         .iter()
         .zip(errors)
-        .map(|(&(k, j), v)| Line {
-            label: format!("{j} seen by {k}"),
+        .map(|(&(k, _), v)| Line {
+            label: if named.contains(&k) {
+                String::new()
+            } else {
+                named.push(k);
+                format!("seen by {k}")
+            },
             values: v,
+            color: vehicle_color(k),
         })
         .collect()
 }
 
 fn estimate_errors(path: &Path, recorder: &Recorder) -> PlotResult<()> {
-    let root = SVGBackend::new(path, (800, 900)).into_drawing_area();
+    let root = SVGBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE)?;
-    let (top, bottom) = root.split_vertically(450);
+    let (top, bottom) = root.split_vertically(SIZE.1 / 2);
     let position = per_pair(&recorder.pairs, &recorder.position_error);
-    let velocity = per_pair(&recorder.pairs, &recorder.velocity_error);
+    // The top chart's legend serves both.
+    let mut velocity = per_pair(&recorder.pairs, &recorder.velocity_error);
+    velocity.iter_mut().for_each(|l| l.label.clear());
     draw_time_chart(
         &top,
-        "Position estimate errors |r_hat - r| in B_k (fig. 3.4b)",
-        "error (m)",
+        "Position estimate errors (fig. 3.4b)",
+        "|r_hat - r| (m)",
         &recorder.time,
         &position,
         None,
@@ -274,8 +320,8 @@ fn estimate_errors(path: &Path, recorder: &Recorder) -> PlotResult<()> {
     )?;
     draw_time_chart(
         &bottom,
-        "Velocity estimate errors |v_hat - v| in B_k (fig. 3.4c)",
-        "error (m/s)",
+        "Velocity estimate errors (fig. 3.4c)",
+        "|v_hat - v| (m/s)",
         &recorder.time,
         &velocity,
         None,

@@ -133,6 +133,13 @@ fn entry_html(h: &mut String, e: &Entry) {
         }
         h.push_str("</div>\n");
     }
+    if let Some(replay) = &e.replay {
+        let _ = writeln!(
+            h,
+            "<p class=\"replay\"><a href=\"{}\">Replay the run</a>: the vehicles in motion, with the order parameter under them (one page, works offline).</p>",
+            escape(&href(replay))
+        );
+    }
     h.push_str("</section>\n");
 }
 

@@ -77,6 +77,8 @@ pub struct Entry {
     pub checks: Vec<checks::Check>,
     /// SVG files relative to the report directory.
     pub plots: Vec<String>,
+    /// The run's `replay.html` relative to the report directory, when it wrote one.
+    pub replay: Option<String>,
     pub error: Option<String>,
     pub wall_time_s: Option<f64>,
 }
@@ -220,6 +222,7 @@ fn fly(loaded: &Loaded, out: &Path, fmu_problem: Option<&str>) -> Entry {
         summary: None,
         checks: Vec::new(),
         plots: Vec::new(),
+        replay: None,
         error: None,
         wall_time_s: None,
     };
@@ -256,6 +259,10 @@ fn fly(loaded: &Loaded, out: &Path, fmu_problem: Option<&str>) -> Entry {
     }
     entry.wall_time_s = Some(started.elapsed().as_secs_f64());
     entry.plots = plots(out, &dir);
+    entry.replay = dir.join("replay.html").is_file().then(|| {
+        let relative = dir.strip_prefix(out).unwrap_or(&dir).join("replay.html");
+        relative.to_string_lossy().into_owned()
+    });
     entry
 }
 
@@ -313,6 +320,7 @@ pub fn execute(args: &ReportArgs) -> Result<(), String> {
                 summary: None,
                 checks: Vec::new(),
                 plots: Vec::new(),
+                replay: None,
                 error: Some(e),
                 wall_time_s: None,
             }))

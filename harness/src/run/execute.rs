@@ -1,5 +1,5 @@
 //! One run from start to finish: backends from the scenario, the loop, and the output
-//! directory (`timeseries.csv`, `summary.json`, plots). A failure mid-run keeps everything
+//! directory (`timeseries.csv`, `summary.json`, plots, `replay.html`). A failure mid-run keeps everything
 //! computed so far: the CSV is flushed and `summary.json` carries the error and its time.
 
 use std::io::IsTerminal;
@@ -13,7 +13,7 @@ use super::backend::{ControlCommand, ControllerBank, Plant};
 use super::closed_loop::{fly, Schedule};
 use crate::metrics::{FormationKind, MetricsConfig, MetricsSummary, Recorder};
 use crate::output::summary::Rates as SummaryRates;
-use crate::output::{plots, RunFailure, Summary, TimeseriesWriter};
+use crate::output::{plots, replay, RunFailure, Summary, TimeseriesWriter};
 use crate::scenario::{params, ParticleOrder, PlantConfig, Scenario};
 
 /// Why a run did not finish. `out_dir` is set when partial output was written there.
@@ -103,6 +103,7 @@ pub fn run_with(
     let mut writer = TimeseriesWriter::create(&csv_path, slots)
         .map_err(|e| RunError::setup(format!("cannot write {}: {e}", csv_path.display())))?;
     let mut recorder = Recorder::new(metrics_config(scenario, params));
+    let mut replay = replay::ReplayRecorder::default();
     let schedule = schedule(scenario, params);
 
     let started = Instant::now();
@@ -115,6 +116,7 @@ pub fn run_with(
         &mut |sample| {
             reached = sample.time;
             recorder.record(sample);
+            replay.record(sample);
             writer
                 .write(sample)
                 .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))
@@ -204,6 +206,16 @@ pub fn run_with(
         Ok(written) => files.extend(written),
         Err(e) => return Err(partial(format!("cannot draw the plots: {e}"), None)),
     }
+    let replay_path = out_dir.join("replay.html");
+    if replay.samples() > 0 {
+        replay::write(
+            &replay_path,
+            &replay,
+            &replay_info(scenario, recorder.config()),
+        )
+        .map_err(|e| partial(format!("cannot write {}: {e}", replay_path.display()), None))?;
+        files.push(replay_path);
+    }
     if let Err(e) = result {
         return Err(partial(e.message, Some(e.time)));
     }
@@ -212,6 +224,28 @@ pub fn run_with(
         summary,
         files,
     })
+}
+
+/// What the replay page shows beyond the samples: names, the formation, the hull, the tank.
+fn replay_info(scenario: &Scenario, metrics: &MetricsConfig) -> replay::ReplayInfo {
+    let (hull, tank_radius) = match &scenario.plant {
+        PlantConfig::Submarine { vehicle, tank } => (
+            plant::vehicle::VehicleParams::from_file(vehicle)
+                .ok()
+                .map(|v| (v.length, v.width)),
+            tank.then(|| plant::tank::TankSpec::default().radius),
+        ),
+        PlantConfig::Particle { .. } => (None, None),
+    };
+    replay::ReplayInfo {
+        title: scenario.name.clone(),
+        description: scenario.description.clone(),
+        vehicles: scenario.vehicles(),
+        circular: metrics.formation == FormationKind::Circular,
+        omega0: metrics.omega0.clone(),
+        hull,
+        tank_radius,
+    }
 }
 
 /// The loop's schedule for `scenario`: its rates, length and latency, and every vehicle's

@@ -288,12 +288,14 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Merged, String> {
                 next_run = m.end_run;
                 given.next();
             }
-            _ => return Err(format!(
+            _ => {
+                return Err(format!(
                 "shard {index}/{count} (runs {}..{}) is missing: none of the parts given is it{}",
                 expected.start,
                 expected.end,
                 like_sibling(&first.csv, index, count)
-            )),
+            ))
+            }
         }
     }
     debug_assert_eq!(next_run, runs);
