@@ -391,6 +391,11 @@ fn wait(job: &SlurmJob, id: &str, tasks: &[usize]) -> Result<(), String> {
     let terminal = std::io::stderr().is_terminal() && !job.quiet;
     let mut last_line = String::new();
     let mut errors = 0;
+    // A busy controller may not list a job the moment it is submitted: until squeue has
+    // shown a task of it (or 30 s passed), an empty queue is not taken as the end.
+    let submitted = Instant::now();
+    let mut seen = false;
+    let mut done = vec![false; job.shards];
     loop {
         let active = match active_tasks(id) {
             Ok(a) => {
@@ -406,12 +411,18 @@ fn wait(job: &SlurmJob, id: &str, tasks: &[usize]) -> Result<(), String> {
                 continue;
             }
         };
+        seen |= tasks.iter().any(|t| active.contains_key(t));
         let mut counts = [0usize; 4]; // pending, running, done, failed
         for &task in tasks {
             match active.get(&task).map(String::as_str) {
                 Some("PENDING") | Some("CONFIGURING") | Some("REQUEUED") => counts[0] += 1,
                 Some(_) => counts[1] += 1,
-                None if job.part_complete(task + 1) => counts[2] += 1,
+                None if done[task] || job.part_complete(task + 1) => {
+                    done[task] = true;
+                    counts[2] += 1;
+                }
+                // Not listed yet.
+                None if !seen => counts[0] += 1,
                 None => counts[3] += 1,
             }
         }
@@ -430,6 +441,13 @@ fn wait(job: &SlurmJob, id: &str, tasks: &[usize]) -> Result<(), String> {
                 eprintln!("{line}");
             }
             last_line = line;
+        }
+        if counts[2] == tasks.len() {
+            seen = true;
+        }
+        if !seen && submitted.elapsed().as_secs() >= 30 {
+            seen = true; // never listed: take the parts as they are
+            continue;
         }
         if counts[0] + counts[1] == 0 {
             break;
