@@ -1,7 +1,10 @@
-//! What a run leaves in its output directory: `timeseries.csv`, `summary.json` and SVG plots.
+//! What a run leaves in its output directory: `timeseries.csv`, `summary.json`, SVG plots and
+//! `replay.html`.
 
 pub mod decimate;
+pub mod palette;
 pub mod plots;
+pub mod replay;
 pub mod summary;
 pub mod timeseries;
 
