@@ -264,7 +264,8 @@ fn invariant_under_rotation_and_translation() {
 }
 
 /// The depth PI through the controller: positive (nose up) when deeper than the setpoint,
-/// integrating with the sample interval.
+/// integrating with the sample interval; at the reference speed 1.28 m/s of the schedule the
+/// gains apply as given, at twice it an eighth of them within a quarter of the limit.
 #[test]
 fn elevator_by_hand() {
     let params = Params {
@@ -273,9 +274,9 @@ fn elevator_by_hand() {
         depth_ki: 0.1,
         ..Params::default()
     };
-    let mut c = Controller::new(params, 0).unwrap();
+    let mut c = Controller::new(params.clone(), 0).unwrap();
     let mut inputs = Inputs {
-        own: own(0.0, 0.0, 0.0, 1.0, 0.0),
+        own: own(0.0, 0.0, 0.0, 1.28, 0.0),
         neighbours: vec![],
     };
     inputs.own.depth = 1.5;
@@ -293,4 +294,9 @@ fn elevator_by_hand() {
     )); // h = 1
     inputs.own.depth = -10.0;
     assert_eq!(c.step(1.6, &inputs).elevator_cmd, -0.5); // the default limit
+    inputs.own.speed = 2.56;
+    assert_eq!(c.step(1.7, &inputs).elevator_cmd, -0.125); // a quarter of it
+    let mut c = Controller::new(params, 0).unwrap();
+    inputs.own.depth = 1.5;
+    assert!(close(c.step(0.0, &inputs).elevator_cmd, 0.2 / 8.0, 1e-15));
 }

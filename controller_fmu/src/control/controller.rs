@@ -158,6 +158,7 @@ impl Controller {
                 kp: self.params.depth_kp,
                 ki: self.params.depth_ki,
                 limit: self.params.elevator_limit,
+                speed: own.speed,
             },
             own.depth,
             h,
@@ -303,7 +304,8 @@ impl Controller {
     ///
     /// Format, little-endian, version 2: magic `FCst`, u16 version, u32 capacity,
     /// u8 has-previous, f64 previous time, 6 f64 previous own inputs (x, y, course, speed,
-    /// turn_rate, depth), f64 depth integral, then per neighbour u8 valid, 3 f64
+    /// turn_rate, depth), f64 depth integral term (its contribution to the elevator
+    /// command, normalised), then per neighbour u8 valid, 3 f64
     /// (x, y, course), u8 tracked, 4 f64 estimate, 10 f64 covariance (upper triangle by
     /// rows: xx, xy, xs, xv, yy, ys, yv, ss, sv, vv; zeros when not tracked). Fixed length
     /// for a given capacity. (Version 1 had no covariance.)

@@ -1,27 +1,65 @@
-//! The depth PI of section 4.2: a plain P cannot hold depth against buoyancy, the integral
-//! finds the dive-plane offset.
+//! The depth controller of section 4.2: a PI on the depth error whose gains and output limit
+//! are scheduled on the measured speed, so that it holds depth over the whole thrust range
+//! (u_t = 0.02 to 1, about 0.6 to 4 m/s on the Albacore). The derivation, the loop transfer
+//! and the margins are in `docs/depth_control.md`.
 //!
-//! e = depth - depth_setpoint (positive when too deep; depth is positive down), and
-//! elevator_cmd = clamp(depth_kp e + depth_ki integral(e dt), +-elevator_limit). A positive
-//! command pitches the nose up (DESIGN.md signs), so a boat that is too deep rises.
-//! Anti-windup by conditional integration: the integral does not grow while the output is
-//! saturated in the direction the error pushes it, and its contribution is kept within the
-//! limit.
+//! e = depth - depth_setpoint (positive when too deep; depth is positive down). The dive
+//! planes' pitch moment grows with the dynamic pressure q1 ~ s^2 and the climb rate per radian
+//! of pitch with s, so the loop gain of a fixed PI grows about as s^3 (linearised (4.1)). With
+//! r = s_ref / max(s, s_min):
+//!
+//! elevator_cmd = clamp(r^3 (depth_kp e + depth_ki integral(e dt)), +- elevator_limit min(1, r^2))
+//!
+//! `depth_kp`, `depth_ki` and `elevator_limit` are therefore the values at the reference
+//! speed s_ref = [`REFERENCE_SPEED`] (the Albacore's steady speed at u_t = 0.1, where the thesis
+//! flies); the limit shrinks as r^2 above it so that the largest fin moment (and so the largest
+//! trimmed pitch) stays that of s_ref, and is `elevator_limit` below it. Below
+//! [`MIN_SCHEDULE_SPEED`] (a boat that stopped, e.g. in the radio failsafe of section 5.1, or
+//! one that is still speeding up) the schedule holds its value at that speed.
+//!
+//! The integral is kept as its contribution to the command (normalised elevator units): it
+//! grows by r^3 depth_ki e h per sample, so a change of speed does not jump the command.
+//! Anti-windup by conditional integration: it does not grow while the output is saturated in
+//! the direction the error pushes it, and it stays within the (scheduled) limit. A positive
+//! command pitches the nose up (DESIGN signs of (4.1)), so a boat that is too deep rises.
+
+/// The speed (m/s) at which `depth_kp`, `depth_ki` and `elevator_limit` apply unscaled: the
+/// Albacore's steady speed sqrt(2 * 35 * 0.1 / (998 * 0.0214 * 0.2)) = 1.28 m/s at u_t = 0.1.
+pub const REFERENCE_SPEED: f64 = 1.28;
+
+/// Below this measured speed (m/s) the schedule is held: r is at most 1.28 / 0.5 = 2.56, the
+/// gains at most 16.8 times their reference values.
+pub const MIN_SCHEDULE_SPEED: f64 = 0.5;
+
+/// The schedule at measured speed `speed` (m/s): (gain factor r^3, limit factor min(1, r^2)),
+/// r = REFERENCE_SPEED / max(|speed|, MIN_SCHEDULE_SPEED). A non-finite speed gives NaN.
+pub fn schedule(speed: f64) -> (f64, f64) {
+    let s = if speed.is_nan() {
+        f64::NAN
+    } else {
+        speed.abs().max(MIN_SCHEDULE_SPEED)
+    };
+    let r = REFERENCE_SPEED / s;
+    (r * r * r, (r * r).min(1.0))
+}
 
 /// The PI's dynamic state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DepthPi {
-    /// integral of (depth - setpoint) dt, m s.
+    /// The integral term's contribution to the command: the sum of r^3 depth_ki e h over the
+    /// samples (normalised elevator units).
     pub integral: f64,
 }
 
-/// The PI's gains and limit.
+/// The PI's gains and limit at the reference speed, and the measured speed.
 #[derive(Clone, Copy, Debug)]
 pub struct DepthGains {
     pub setpoint: f64,
     pub kp: f64,
     pub ki: f64,
     pub limit: f64,
+    /// Measured speed (m/s) the schedule uses.
+    pub speed: f64,
 }
 
 impl DepthPi {
@@ -29,20 +67,27 @@ impl DepthPi {
     /// h = 0 on the first sample and on a repeated call leaves the integral alone) and
     /// return the elevator command.
     pub fn update(&mut self, gains: &DepthGains, depth: f64, h: f64) -> f64 {
+        let (gain, limit_factor) = schedule(gains.speed);
+        let (kp, ki, limit) = (gain * gains.kp, gain * gains.ki, limit_factor * gains.limit);
+        if limit.is_nan() {
+            // A NaN speed (f64::clamp would panic on a NaN bound): NaN out, state kept.
+            return f64::NAN;
+        }
         let error = depth - gains.setpoint;
         if h > 0.0 {
-            let candidate = self.integral + error * h;
-            let unsaturated = gains.kp * error + gains.ki * candidate;
-            let pushes_further = unsaturated.abs() > gains.limit && unsaturated * error > 0.0;
+            let candidate = self.integral + ki * error * h;
+            let unsaturated = kp * error + candidate;
+            let pushes_further = unsaturated.abs() > limit && unsaturated * error > 0.0;
             if !pushes_further {
                 self.integral = candidate;
             }
-            if gains.ki > 0.0 {
-                let bound = gains.limit / gains.ki;
-                self.integral = self.integral.clamp(-bound, bound);
-            }
         }
-        (gains.kp * error + gains.ki * self.integral).clamp(-gains.limit, gains.limit)
+        if gains.ki > 0.0 {
+            self.integral = self.integral.clamp(-limit, limit);
+        } else {
+            self.integral = 0.0;
+        }
+        (kp * error + self.integral).clamp(-limit, limit)
     }
 }
 
@@ -55,6 +100,7 @@ mod tests {
         kp: 0.5,
         ki: 0.1,
         limit: 0.4,
+        speed: REFERENCE_SPEED,
     };
 
     #[test]
@@ -62,14 +108,50 @@ mod tests {
         let mut pi = DepthPi::default();
         // First sample: no integration. 0.2 m too deep -> 0.1, nose up.
         assert!((pi.update(&GAINS, 2.2, 0.0) - 0.1).abs() < 1e-15);
-        // Two steps of 0.5 s: integral 0.2, command 0.1 + 0.02.
+        // Two steps of 0.5 s: integral 0.1 * 0.2 = 0.02, command 0.1 + 0.02.
         pi.update(&GAINS, 2.2, 0.5);
         let u = pi.update(&GAINS, 2.2, 0.5);
-        assert!((pi.integral - 0.2).abs() < 1e-15);
+        assert!((pi.integral - 0.02).abs() < 1e-15);
         assert!((u - 0.12).abs() < 1e-15);
         // Too shallow: nose down.
         let mut pi = DepthPi::default();
         assert!(pi.update(&GAINS, 1.0, 0.0) < 0.0);
+    }
+
+    #[test]
+    fn the_schedule_by_hand() {
+        // Twice the reference speed: gains / 8, limit / 4.
+        let fast = DepthGains {
+            speed: 2.0 * REFERENCE_SPEED,
+            ..GAINS
+        };
+        let mut pi = DepthPi::default();
+        assert!((pi.update(&fast, 2.2, 0.0) - 0.1 / 8.0).abs() < 1e-15);
+        assert!((pi.update(&fast, 12.0, 0.0) - 0.1).abs() < 1e-15);
+        // Half the reference speed: gains * 8, the limit stays 0.4.
+        let slow = DepthGains {
+            speed: 0.64,
+            ..GAINS
+        };
+        assert!((pi.update(&slow, 2.02, 0.0) - 0.08).abs() < 1e-14);
+        assert_eq!(pi.update(&slow, 3.0, 0.0), 0.4);
+        // Stopped: held at 0.5 m/s, r = 2.56.
+        let stopped = DepthGains {
+            speed: 0.0,
+            ..GAINS
+        };
+        let r3 = 2.56_f64.powi(3);
+        assert!((pi.update(&stopped, 2.01, 0.0) - 0.005 * r3).abs() < 1e-14);
+        assert!(pi
+            .update(
+                &DepthGains {
+                    speed: f64::NAN,
+                    ..GAINS
+                },
+                2.1,
+                0.0
+            )
+            .is_nan());
     }
 
     #[test]

@@ -152,7 +152,7 @@ pub struct Outputs {
 }
 
 mod controller;
-mod depth;
+pub mod depth;
 pub mod kalman;
 pub mod laws;
 pub mod lti;

@@ -7,10 +7,12 @@ impl Default for Params {
     /// (off), thrust 0.1, and a turn-rate limit of 10 rad/s that never acts on the
     /// thesis's particle cases.
     ///
-    /// The depth PI gains are provisional (the thesis gives none, section 4.2):
-    /// `depth_kp` = 0.5 per metre, `depth_ki` = 0.05 per metre second, `elevator_limit` = 0.5
-    /// (22.5 degrees of the 45-degree full deflection of (4.1)), `depth_setpoint` = 2 m. They
-    /// are to be checked on the submarine plant.
+    /// The depth PI (the thesis gives no gains, section 4.2), values at the reference speed
+    /// 1.28 m/s of the speed schedule in `depth.rs`: `depth_kp` = 0.2 per metre,
+    /// `depth_ki` = 0.01 per metre second, `elevator_limit` = 0.5 (22.5 degrees of the
+    /// 45-degree full deflection of (4.1)), `depth_setpoint` = 2 m. Derived from the linearised
+    /// (4.1) in docs/depth_control.md (phase margin 56 degrees and gain margin 3.5 at
+    /// u_t = 0.1) and checked on the plant at u_t = 0.05 to 1.
     ///
     /// The Kalman kind's noise model (ours): `ekf_position_noise` = 1 cm per axis, a
     /// motion-capture tracker in a tank; `ekf_accel_noise` = 0.25 m^2/s^3, the spectral
@@ -34,8 +36,8 @@ impl Default for Params {
             schedule_slope: 9.99,
             schedule_offset: -10.0,
             depth_setpoint: 2.0,
-            depth_kp: 0.5,
-            depth_ki: 0.05,
+            depth_kp: 0.2,
+            depth_ki: 0.01,
             elevator_limit: 0.5,
             thrust: 0.1,
             turn_rate_limit: 10.0,
