@@ -234,3 +234,53 @@ fn bad_radio_values_name_file_line_and_key() {
         "radio.dropout_probability",
     );
 }
+
+/// Section 5.1's failsafe relies on the boat floating up: with a link that reaches only the
+/// top 9.5 cm of the water (6 mm below the 0.089 m at which the boat floats, its centre of
+/// mass below the surface), every loss ends with the boat afloat at the surface, and only then does the
+/// link come back and the boat dive again.
+#[test]
+fn a_boat_that_lost_the_link_floats_up_to_the_surface_and_gets_it_back_there() {
+    let (max_depth, duration) = (0.095, 60.0);
+    // The floating depth: the capsule hull (radius 0.0825 m, centre 1 cm above the centre of
+    // mass) displacing 1 / 1.005 of its volume; plant/tests/surface.rs solves it by hand.
+    let afloat = 0.0889;
+    let dir = tempfile::tempdir().unwrap();
+    run_native(
+        &scenario(&format!("[radio]\nmax_depth = {max_depth}"), duration),
+        dir.path(),
+    );
+    let all = rows(&dir.path().join("timeseries.csv"), &COLUMNS, number);
+    for k in 0..2 {
+        let own: Vec<&Vec<f64>> = all
+            .iter()
+            .filter(|(t, v, _)| *v == k && *t < duration)
+            .map(|(_, _, c)| c)
+            .collect();
+        // Never out of the water: the centre stays below the surface, the boat does not fly.
+        let shallowest = own.iter().map(|r| r[0]).fold(f64::MAX, f64::min);
+        assert!(shallowest > afloat - 0.02, "vehicle {k}: {shallowest}");
+        let (mut returns, mut i, mut dived) = (0, 1, 0.0_f64);
+        while i < own.len() {
+            if returns > 0 {
+                dived = dived.max(own[i][0]);
+            }
+            let (before, now) = (own[i - 1], own[i]);
+            // The link returns (thrust commanded again after a period without).
+            if before[2] == 0.0 && now[2] > 0.0 {
+                returns += 1;
+                assert!(now[0] <= max_depth, "vehicle {k} row {i}: {}", now[0]);
+                assert!(
+                    (now[0] - afloat).abs() < 0.0065,
+                    "vehicle {k} row {i}: {}",
+                    now[0]
+                );
+            }
+            i += 1;
+        }
+        println!("vehicle {k}: shallowest {shallowest:.4} m, deepest after the first return {dived:.4} m, link back {returns} times");
+        // Each time the boat heads for its 1 m setpoint it dives out of reach and floats back.
+        assert!(returns >= 3, "vehicle {k}: {returns}");
+        assert!(dived > max_depth, "vehicle {k} never dived again: {dived}");
+    }
+}

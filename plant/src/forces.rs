@@ -6,6 +6,26 @@
 //! u_r > 0 gives F_r along +b2 at the stern, a negative yaw moment, and the boat turns to port;
 //! u_e > 0 gives F_e along +b3 at the stern, a positive (nose-up) pitch moment, and a moving boat
 //! rises.
+//!
+//! The free surface is the plane z = 0 (depth 0; depth < 0 is above the water), in open water
+//! and in the tank alike. (4.1) is written for a hull under water; near the surface
+//! [`immersion`] cuts the hull (a capsule, [`VehicleParams::hull_capsule`], centred at the
+//! centre of buoyancy) into [`HULL_SLICES`] slices along b1 and finds, slice by slice in
+//! closed form, the part of each circular cross-section below the water (a circular segment):
+//! - buoyancy is rho V f g, f the submerged fraction of the capsule's volume (V stays the
+//!   vehicle file's displaced volume: the capsule is only the hull's shape), acting at the
+//!   centre of buoyancy moved by the centroid of the submerged part;
+//! - drag, fin forces and rotational damping are scaled by f (the part out of the water
+//!   feels no water; air is neglected);
+//! - the motion of a hull that pierces the surface makes waves, which (4.1) has no term for:
+//!   heave and pitch get a linear damping of ratio `surface_damping_ratio` against the
+//!   hydrostatic stiffness of the waterplane, c_h = 2 zeta sqrt(rho g A_wp m) on the vertical
+//!   velocity and c_p = 2 zeta sqrt(rho g I_wp I2) on the pitch rate, with A_wp and I_wp the
+//!   waterplane's area and its second moment about the hull centre (b2 axis). Both vanish
+//!   with the waterplane, so the terms fade in as the hull breaks the surface.
+//!
+//! A hull entirely below the surface takes the branch of (4.1) as written (f = 1 exactly,
+//! no surface terms): the forces deep down are bit for bit those without a surface.
 
 use crate::vehicle::VehicleParams;
 use rapier3d_f64::glamx::DVec3;
@@ -31,6 +51,8 @@ pub struct BodyKinematics {
     pub rates: DVec3,
     /// The inertial down direction g_z expressed in the body frame (unit vector).
     pub down: DVec3,
+    /// Depth of the centre of mass below the free surface z = 0 (m; negative above it).
+    pub depth: f64,
 }
 
 /// A force and a moment about the centre of mass, in the body frame.
@@ -84,6 +106,9 @@ pub struct WrenchTerms {
     pub elevator: Wrench,
     /// Rotational damping (not in (4.1)).
     pub damping: Wrench,
+    /// Heave and pitch damping of a hull that pierces the surface (not in (4.1); zero when
+    /// the hull is under water).
+    pub surface: Wrench,
 }
 
 impl WrenchTerms {
@@ -96,6 +121,7 @@ impl WrenchTerms {
             + self.rudder
             + self.elevator
             + self.damping
+            + self.surface
     }
 }
 
@@ -104,9 +130,143 @@ pub fn dynamic_pressure(water_density: f64, v: f64) -> f64 {
     0.5 * water_density * v * v.abs()
 }
 
-/// All terms of (4.1) and the rotational damping for `params` in state `kin` with actuator
-/// positions `act` (taken as given: clamping and limits are the actuator model's job).
+/// Slices of the hull's quadrature at the surface (midpoint rule along b1).
+pub const HULL_SLICES: usize = 48;
+
+/// How much of the hull is under water, from [`immersion`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Immersion {
+    /// Submerged fraction f of the hull's volume, 0 to 1.
+    pub fraction: f64,
+    /// Centroid of the submerged part relative to the hull centre (the centre of buoyancy of
+    /// the vehicle file), body frame (m); zero when fully submerged.
+    pub centroid: DVec3,
+    /// Waterplane area A_wp (m^2): the sum over slices of chord x slice length.
+    pub waterplane_area: f64,
+    /// Second moment of the waterplane about the hull centre along b1, I_wp (m^4).
+    pub waterplane_inertia: f64,
+}
+
+impl Immersion {
+    /// Entirely under water.
+    pub const SUBMERGED: Immersion = Immersion {
+        fraction: 1.0,
+        centroid: DVec3::ZERO,
+        waterplane_area: 0.0,
+        waterplane_inertia: 0.0,
+    };
+}
+
+/// Area and first moment (along the unit direction n) of the part {s > a} of a disk of
+/// radius r, s the coordinate along n from the centre: a circular segment.
+fn segment(r: f64, a: f64) -> (f64, f64) {
+    if a <= -r {
+        (std::f64::consts::PI * r * r, 0.0)
+    } else if a >= r {
+        (0.0, 0.0)
+    } else {
+        let c = (r * r - a * a).sqrt();
+        let area = r * r * (a / r).acos() - a * c;
+        (area, 2.0 / 3.0 * c * c * c)
+    }
+}
+
+/// The submerged part of the hull of `params` whose centre of mass is at `depth` (m) with the
+/// inertial down direction `down` in body axes. The hull is the capsule
+/// [`VehicleParams::hull_capsule`] centred at the centre of buoyancy, cut into [`HULL_SLICES`]
+/// disks across b1; each disk's wet part is a circular segment (closed form), its depth taken
+/// at the disk's centre line.
+pub fn immersion(params: &VehicleParams, depth: f64, down: DVec3) -> Immersion {
+    let (half_cylinder, radius) = params.hull_capsule();
+    let half = half_cylinder + radius;
+    let cb = DVec3::from_array(params.centre_of_buoyancy);
+    let centre_depth = depth + cb.dot(down);
+    // The deepest the surface can cut: every point of the capsule is within `half` of its
+    // centre along b1 and `radius` across.
+    if centre_depth > half {
+        return Immersion::SUBMERGED;
+    }
+    let across = DVec3::new(0.0, down.y, down.z);
+    let c = across.length();
+    let n = if c > 1e-12 { across / c } else { DVec3::Z };
+    let dx = 2.0 * half / HULL_SLICES as f64;
+    let (mut full, mut wet, mut moment) = (0.0, 0.0, DVec3::ZERO);
+    let (mut area_wp, mut inertia_wp) = (0.0, 0.0);
+    for i in 0..HULL_SLICES {
+        let x = -half + (i as f64 + 0.5) * dx;
+        let beyond = x.abs() - half_cylinder;
+        let r = if beyond > 0.0 {
+            (radius * radius - beyond * beyond).max(0.0).sqrt()
+        } else {
+            radius
+        };
+        full += std::f64::consts::PI * r * r * dx;
+        let d = centre_depth + x * down.x;
+        // Points of the disk at s along n are at depth d + s c: wet where s > -d / c.
+        let (area, first) = if c > 1e-12 {
+            segment(r, -d / c)
+        } else if d > 0.0 {
+            segment(r, -r)
+        } else {
+            (0.0, 0.0)
+        };
+        wet += area * dx;
+        moment += (area * x * DVec3::X + first * n) * dx;
+        if c > 1e-12 && (d / c).abs() < r {
+            let chord = 2.0 * (r * r - (d / c) * (d / c)).sqrt();
+            area_wp += chord * dx;
+            inertia_wp += chord * x * x * dx;
+        }
+    }
+    if wet >= full {
+        return Immersion::SUBMERGED;
+    }
+    Immersion {
+        fraction: wet / full,
+        centroid: if wet > 0.0 { moment / wet } else { DVec3::ZERO },
+        waterplane_area: area_wp,
+        waterplane_inertia: inertia_wp,
+    }
+}
+
+/// All terms of (4.1), the rotational damping and the surface terms for `params` in state
+/// `kin` with actuator positions `act` (taken as given: clamping and limits are the actuator
+/// model's job).
 pub fn wrench_terms(
+    params: &VehicleParams,
+    kin: &BodyKinematics,
+    act: &ActuatorPositions,
+) -> WrenchTerms {
+    let wet = immersion(params, kin.depth, kin.down);
+    let mut t = submerged_terms(params, kin, act);
+    if wet == Immersion::SUBMERGED {
+        return t;
+    }
+    let f = wet.fraction;
+    let rho = params.water_density;
+    let g = params.gravity;
+    let cb = DVec3::from_array(params.centre_of_buoyancy);
+    t.buoyancy = Wrench::at(
+        -rho * params.displaced_volume * f * g * kin.down,
+        cb + wet.centroid,
+    );
+    for w in [&mut t.drag, &mut t.rudder, &mut t.elevator, &mut t.damping] {
+        w.force *= f;
+        w.moment *= f;
+    }
+    let zeta = params.surface_damping_ratio;
+    let heave = 2.0 * zeta * (rho * g * wet.waterplane_area * params.mass).sqrt();
+    let pitch = 2.0 * zeta * (rho * g * wet.waterplane_inertia * params.inertia[1]).sqrt();
+    let vertical = kin.velocity.dot(kin.down);
+    t.surface = Wrench {
+        force: -heave * vertical * kin.down,
+        moment: DVec3::new(0.0, -pitch * kin.rates.y, 0.0),
+    };
+    t
+}
+
+/// The terms of (4.1) as written, for a hull entirely under water.
+fn submerged_terms(
     params: &VehicleParams,
     kin: &BodyKinematics,
     act: &ActuatorPositions,
@@ -150,6 +310,7 @@ pub fn wrench_terms(
         rudder,
         elevator,
         damping,
+        surface: Wrench::default(),
     }
 }
 
@@ -183,6 +344,7 @@ mod tests {
             velocity,
             rates: DVec3::ZERO,
             down: DVec3::Z,
+            depth: 2.0,
         }
     }
 
@@ -233,6 +395,7 @@ mod tests {
             velocity: DVec3::ZERO,
             rates: DVec3::ZERO,
             down: DVec3::new(0.0, roll.sin(), roll.cos()),
+            depth: 2.0,
         };
         let t = wrench_terms(&p, &kin, &ActuatorPositions::default());
         assert!(t.buoyancy.moment.x < 0.0);

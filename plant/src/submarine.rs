@@ -316,14 +316,16 @@ impl Fleet {
         let vel0 = rb.linvel();
         let omega0 = rb.angvel();
         let inertia = DVec3::from_array(params.inertia);
-        let kin0 = kinematics(q0, vel0, omega0);
+        let pos0 = rb.translation();
+        let kin0 = kinematics(q0, vel0, omega0, pos0.z);
         let w0 = body_wrench(params, &kin0, &act);
         // Predict the mid-step state with the start-of-step accelerations.
         let alpha_body = (w0.moment - kin0.rates.cross(inertia * kin0.rates)) / inertia;
         let rates_mid = kin0.rates + 0.5 * dt * alpha_body;
         let q_mid = (DQuat::from_scaled_axis(0.5 * dt * omega0) * q0).normalize();
         let vel_mid = vel0 + 0.5 * dt * (q0 * w0.force) / params.mass;
-        let kin_mid = kinematics(q_mid, vel_mid, q_mid * rates_mid);
+        let depth_mid = pos0.z + 0.5 * dt * vel0.z;
+        let kin_mid = kinematics(q_mid, vel_mid, q_mid * rates_mid, depth_mid);
         let w = body_wrench(params, &kin_mid, &act);
         if !w.is_finite() {
             return Err(format!("force or moment is not finite: {w:?}"));
@@ -343,12 +345,13 @@ impl Fleet {
 }
 
 /// Body-frame kinematics of a body with attitude `q`, inertial velocity `vel` and inertial
-/// angular velocity `omega`.
-fn kinematics(q: DQuat, vel: DVec3, omega: DVec3) -> BodyKinematics {
+/// angular velocity `omega`, its centre of mass at `depth`.
+fn kinematics(q: DQuat, vel: DVec3, omega: DVec3, depth: f64) -> BodyKinematics {
     let inv = q.inverse();
     BodyKinematics {
         velocity: inv * vel,
         rates: inv * omega,
         down: inv * DVec3::Z,
+        depth,
     }
 }

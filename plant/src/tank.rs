@@ -1,11 +1,12 @@
 //! The Neutral Buoyancy Research Facility tank of chapter 5 (50 ft across, 25 ft deep) as rapier
-//! colliders: a cylinder wall, a floor and the free surface, plus a capsule of the hull on every
-//! vehicle. Contacts happen physically (rapier's contact solver) and are counted per run.
+//! colliders: a cylinder wall and a floor, plus a capsule of the hull on every vehicle. Contacts
+//! happen physically (rapier's contact solver) and are counted per run.
 //!
-//! The wall is a ring of thin fixed boxes whose inner faces are tangent to the cylinder. The free
-//! surface is modelled as a rigid lid at z = 0: a positively buoyant boat that stops comes to
-//! rest against it (its buoyancy stays that of the fully submerged hull; there is no wave or
-//! partial-submersion model).
+//! The wall is a ring of thin fixed boxes whose inner faces are tangent to the cylinder. The
+//! water surface z = 0 is not a collider: it is the free surface of the force model
+//! ([`crate::forces`]), the same as in open water, so a positively buoyant boat that stops
+//! floats up and lies in the surface with the freeboard its buoyancy gives. (Earlier versions
+//! had a rigid lid at z = 0; there is none now, and the wall stands 0.5 m above the water.)
 //!
 //! A contact episode is a time in contact between a vehicle and another vehicle, or between a
 //! vehicle and one boundary (all the wall's boxes count as one wall). A new episode starts when
@@ -27,8 +28,6 @@ pub struct TankSpec {
     pub radius: f64,
     /// Depth of the floor below the free surface z = 0 (m). Default 7.62 (25 ft).
     pub depth: f64,
-    /// With `false`, no lid at z = 0 (a boat may leave the water upward, unphysically).
-    pub free_surface: bool,
     /// Number of flat boxes approximating the wall. Default 128 (the polygon's inner faces
     /// stand at most R (1 / cos(pi/128) - 1) = 2 mm outside the cylinder at their edges).
     pub wall_segments: usize,
@@ -46,7 +45,6 @@ impl Default for TankSpec {
         TankSpec {
             radius: 7.62,
             depth: 7.62,
-            free_surface: true,
             wall_segments: 128,
             friction: 0.3,
             restitution: 0.2,
@@ -64,8 +62,6 @@ pub struct ContactCounts {
     pub vehicle_wall: u64,
     /// Between a vehicle and the floor.
     pub vehicle_floor: u64,
-    /// Between a vehicle and the free surface.
-    pub vehicle_surface: u64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -73,7 +69,6 @@ enum Part {
     Vehicle(usize),
     Wall,
     Floor,
-    Surface,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -121,7 +116,7 @@ pub(crate) struct Tank {
     collector: Collector,
 }
 
-/// Wall, floor and lid thickness (m); thick enough that nothing tunnels at these speeds.
+/// Wall and floor thickness (m); thick enough that nothing tunnels at these speeds.
 const SLAB: f64 = 0.5;
 
 impl Tank {
@@ -169,11 +164,6 @@ impl Tank {
         let floor = ColliderBuilder::cuboid(span, span, 0.5 * SLAB)
             .translation(DVec3::Z * (s.depth + 0.5 * SLAB));
         tank.add_fixed(world, floor, Part::Floor);
-        if s.free_surface {
-            let lid =
-                ColliderBuilder::cuboid(span, span, 0.5 * SLAB).translation(-DVec3::Z * 0.5 * SLAB);
-            tank.add_fixed(world, lid, Part::Surface);
-        }
         Ok(tank)
     }
 
@@ -196,7 +186,7 @@ impl Tank {
         params: &VehicleParams,
         index: usize,
     ) {
-        let (half_length, radius) = hull_capsule(params);
+        let (half_length, radius) = params.hull_capsule();
         let collider = ColliderBuilder::capsule_x(half_length, radius)
             .density(0.0)
             .friction(self.spec.friction)
@@ -213,7 +203,7 @@ impl Tank {
         position: DVec3,
         params: &VehicleParams,
     ) -> Result<(), String> {
-        let (half_length, radius) = hull_capsule(params);
+        let (half_length, radius) = params.hull_capsule();
         let reach = half_length + radius;
         let r = position.x.hypot(position.y);
         if r + reach > self.spec.radius {
@@ -227,12 +217,6 @@ impl Tank {
             return Err(format!(
                 "depth {} m leaves the hull below the floor at {} m",
                 position.z, self.spec.depth
-            ));
-        }
-        if self.spec.free_surface && position.z - reach < 0.0 {
-            return Err(format!(
-                "depth {} m leaves the hull above the free surface",
-                position.z
             ));
         }
         Ok(())
@@ -267,7 +251,6 @@ impl Tank {
                         (Part::Vehicle(_), Part::Vehicle(_)) => c.vehicle_vehicle += 1,
                         (Part::Vehicle(_), Part::Wall) => c.vehicle_wall += 1,
                         (Part::Vehicle(_), Part::Floor) => c.vehicle_floor += 1,
-                        (Part::Vehicle(_), Part::Surface) => c.vehicle_surface += 1,
                         _ => {}
                     }
                 }
@@ -284,11 +267,4 @@ impl Tank {
     pub(crate) fn counts(&self) -> ContactCounts {
         self.counts
     }
-}
-
-/// (half length of the cylinder part, radius) of the capsule around a hull.
-fn hull_capsule(params: &VehicleParams) -> (f64, f64) {
-    let radius = 0.5 * params.width.max(params.height);
-    let half_length = (0.5 * params.length - radius).max(0.0);
-    (half_length, radius)
 }

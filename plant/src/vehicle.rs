@@ -44,6 +44,10 @@ pub struct VehicleParams {
     pub centre_of_buoyancy: [f64; 3],
     /// Point where the rudder and dive-plane forces act, body axes (m).
     pub fin_position: [f64; 3],
+    /// Damping ratio of the heave and pitch motion of a hull that pierces the water surface
+    /// (the wave-making damping (4.1) has no term for), see [`crate::forces`]. Optional key
+    /// `hydrodynamics.surface_damping_ratio`, default [`DEFAULT_SURFACE_DAMPING_RATIO`].
+    pub surface_damping_ratio: f64,
     /// Rotational damping, which (4.1) omits.
     pub rotational_damping: RotationalDamping,
     /// Fin deflection limit and actuator dynamics.
@@ -51,6 +55,9 @@ pub struct VehicleParams {
     /// Gains of the onboard yaw-rate autopilot (figure 5.4), optional section `[autopilot]`.
     pub autopilot: AutopilotParams,
 }
+
+/// The surface damping ratio when the vehicle file gives none.
+pub const DEFAULT_SURFACE_DAMPING_RATIO: f64 = 0.5;
 
 /// Gains of the onboard yaw-rate loop of figure 5.4, see [`crate::autopilot`]:
 /// `rudder = sat(sign (gain e + integral_gain * integral of e))`, e = commanded - gyro yaw rate.
@@ -189,6 +196,15 @@ impl VehicleParams {
     /// displaces (section 5.1: "slightly positive").
     pub fn net_lift(&self) -> f64 {
         (self.water_density * self.displaced_volume - self.mass) * self.gravity
+    }
+
+    /// The hull as the free surface sees it: a capsule along b1 of radius half the larger of
+    /// width and height, end to end the hull length, centred at the centre of buoyancy.
+    /// (half length of its cylinder part, radius), m.
+    pub fn hull_capsule(&self) -> (f64, f64) {
+        let radius = 0.5 * self.width.max(self.height);
+        let half_length = (0.5 * self.length - radius).max(0.0);
+        (half_length, radius)
     }
 
     /// The largest normalised fin input allowed by the deflection limit (at most 1).

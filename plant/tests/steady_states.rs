@@ -1,4 +1,5 @@
-//! Steady states of the plant against hand calculations from (4.1).
+//! Steady states of the plant against hand calculations from (4.1), deep under water (30 m:
+//! a rising boat stays clear of the free surface for the length of every test).
 
 use plant::submarine::{
     ActuatorCommand, Fleet, FleetBuilder, InitialMotion, InitialState, DEFAULT_PHYSICS_DT,
@@ -21,7 +22,7 @@ fn run(f: &mut Fleet, seconds: f64) {
 
 fn at_depth(forward_speed: f64) -> InitialState {
     InitialState {
-        position: [0.0, 0.0, 3.0],
+        position: [0.0, 0.0, 30.0],
         forward_speed,
         ..Default::default()
     }
@@ -70,7 +71,7 @@ fn stopped_boat_rises_at_terminal_speed_and_stays_upright() {
     let mut f = fleet(
         &p,
         InitialState {
-            position: [0.0, 0.0, 3.0],
+            position: [0.0, 0.0, 30.0],
             roll: 0.3,
             pitch: -0.2,
             ..Default::default()
@@ -103,7 +104,7 @@ fn rolled_or_pitched_boat_at_rest_returns_level_at_the_restoring_frequency() {
     for (axis, inertia, damping) in [(0, 0.212_f64, 0.087_f64), (1, 0.393, 0.2)] {
         let angle0 = 0.05;
         let init = InitialState {
-            position: [0.0, 0.0, 3.0],
+            position: [0.0, 0.0, 30.0],
             roll: if axis == 0 { angle0 } else { 0.0 },
             pitch: if axis == 1 { angle0 } else { 0.0 },
             ..Default::default()
@@ -196,7 +197,7 @@ fn free_rotation_conserves_angular_momentum_and_precesses_as_a_symmetric_top() {
         .vehicle_in_motion(
             p.clone(),
             InitialState {
-                position: [0.0, 0.0, 3.0],
+                position: [0.0, 0.0, 30.0],
                 ..Default::default()
             },
             InitialMotion {

@@ -1,4 +1,5 @@
-//! The tank: walls, floor and free surface as colliders; contacts counted per run.
+//! The tank: walls and floor as colliders (the water surface is the force model's), contacts
+//! counted per run.
 
 use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};
 use plant::tank::TankSpec;
@@ -133,7 +134,7 @@ fn two_boats_colliding_count_one_episode() {
 }
 
 #[test]
-fn a_stopped_boat_rests_against_the_free_surface() {
+fn a_stopped_boat_floats_up_and_lies_in_the_surface_without_touching_anything() {
     let p = VehicleParams::albacore();
     let mut f = FleetBuilder::new(DEFAULT_PHYSICS_DT)
         .vehicle(
@@ -151,8 +152,19 @@ fn a_stopped_boat_rests_against_the_free_surface() {
     }
     let s = f.state(0);
     println!("at the surface: depth {:.4} m, {:?}", s.depth, f.contacts());
-    assert!((s.depth - 0.0825).abs() < 0.01, "depth {}", s.depth);
-    assert_eq!(f.contacts().vehicle_surface, 1);
+    // The free surface of the force model (no lid): afloat with the hull's top just out of
+    // the water (the draft is checked to the millimetre in harness/tests/surface.rs).
+    let (_, radius) = p_hull();
+    assert!(
+        s.depth > 0.0 && s.depth < radius + 0.01,
+        "depth {}",
+        s.depth
+    );
+    assert_eq!(f.contacts(), Default::default());
+}
+
+fn p_hull() -> (f64, f64) {
+    VehicleParams::albacore().hull_capsule()
 }
 
 #[test]

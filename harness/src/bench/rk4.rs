@@ -42,6 +42,7 @@ fn derivative(p: &VehicleParams, s: &RigidState, act: &ActuatorPositions) -> Rat
         velocity: s.velocity_body,
         rates: s.body_rates,
         down: s.attitude.inverse() * DVec3::Z,
+        depth: s.position.z,
     };
     let w = body_wrench(p, &kin, act);
     let inertia = DVec3::from_array(p.inertia);

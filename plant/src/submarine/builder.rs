@@ -51,6 +51,14 @@ pub enum BuildError {
         /// Which boundary.
         reason: String,
     },
+    /// A vehicle starts out of the water: its centre of mass above the free surface z = 0.
+    #[error("vehicle {vehicle}: starts out of the water: depth {depth} m is above the surface (depth 0); a boat starts in the water, floating at the least")]
+    OutOfWater {
+        /// Index of the vehicle.
+        vehicle: usize,
+        /// The initial depth of its centre of mass (m).
+        depth: f64,
+    },
     /// The tank description is unusable.
     #[error("tank: {0}")]
     BadTank(String),
@@ -145,6 +153,12 @@ impl FleetBuilder {
                 && rates_body.is_finite();
             if !finite {
                 return Err(BuildError::BadInitialState(k));
+            }
+            if position.z < 0.0 {
+                return Err(BuildError::OutOfWater {
+                    vehicle: k,
+                    depth: position.z,
+                });
             }
             if let Some(t) = &tank {
                 t.check_inside(position, &params)

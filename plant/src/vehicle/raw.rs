@@ -55,6 +55,8 @@ struct RawHydro {
     max_thrust: S<f64>,
     centre_of_buoyancy: S<[f64; 3]>,
     fin_position: S<[f64; 3]>,
+    #[serde(default)]
+    surface_damping_ratio: Option<S<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -327,6 +329,10 @@ impl Checker<'_> {
             centre_of_buoyancy: self
                 .finite3(&h.centre_of_buoyancy, "hydrodynamics.centre_of_buoyancy")?,
             fin_position: self.finite3(&h.fin_position, "hydrodynamics.fin_position")?,
+            surface_damping_ratio: match &h.surface_damping_ratio {
+                Some(z) => self.non_negative(z, "hydrodynamics.surface_damping_ratio")?,
+                None => super::DEFAULT_SURFACE_DAMPING_RATIO,
+            },
             rotational_damping: RotationalDamping {
                 linear: self.non_negative3(&d.linear, "rotational_damping.linear")?,
                 speed: self.non_negative3(&d.speed, "rotational_damping.speed")?,
