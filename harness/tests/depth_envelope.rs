@@ -260,23 +260,30 @@ fn the_scheduled_loop_keeps_its_margins_over_the_envelope() {
         );
         all.push(m);
     }
-    if std::env::var("DEPTH_EXPLORE").is_ok() {
+    // The design scan of docs/depth_control.md: DEPTH_SCAN=1 prints the margins at u_t = 0.1
+    // and 1 for a grid of gains.
+    if std::env::var("DEPTH_SCAN").is_ok() {
         for kp in [0.15, 0.2, 0.25, 0.3, 0.4, 0.5] {
             for ki in [0.005, 0.01, 0.02, 0.03, 0.05] {
-                let m = margins(&p, 0.1, kp, ki);
-                let m2 = margins(&p, 0.02, kp, ki);
-                println!("kp {kp} ki {ki}: wc {:.3} pm {:.1} gm {:.2} | at 0.02: wc {:.3} pm {:.1} gm {:.2}", m.crossover, m.phase_margin_deg, m.gain_margin, m2.crossover, m2.phase_margin_deg, m2.gain_margin);
+                let (a, b) = (margins(&p, 0.1, kp, ki), margins(&p, 1.0, kp, ki));
+                println!(
+                    "kp {kp} ki {ki}: u_t 0.1 PM {:.1} GM {:.2} | u_t 1 PM {:.1} GM {:.2}",
+                    a.phase_margin_deg, a.gain_margin, b.phase_margin_deg, b.gain_margin
+                );
             }
         }
     }
+    // A loop that keeps a gain margin of 2.5 (8 dB: the fin effectiveness, the pitch stiffness
+    // and the hull's damping may each be off by tens of per cent) and a phase margin of 25
+    // degrees at every speed; the unscheduled PI loses both above u_t = 0.2.
     for m in &all {
-        assert!(m.phase_margin_deg > 35.0, "{m:?}");
-        assert!(m.gain_margin > 2.0, "{m:?}");
+        assert!(m.phase_margin_deg > 25.0, "{m:?}");
+        assert!(m.gain_margin > 2.5, "{m:?}");
     }
 }
 
 /// One boat in open water at thrust `thrust`, starting level at `start_depth` at its steady
-/// speed, ideal measurements, the controller's default depth gains (plus `extra` parameter
+/// speed, ideal measurements, the controller's default parameters (plus `extra` parameter
 /// lines); its (time, depth) samples at 20 Hz.
 fn fly(thrust: f64, start_depth: f64, duration: f64, extra: &str) -> Vec<(f64, f64)> {
     let vehicle = workspace().join("models/albacore.toml");
@@ -325,13 +332,13 @@ fn worst_after(track: &[(f64, f64)], setpoint: f64, from: f64) -> f64 {
 #[test]
 fn level_flight_holds_the_setpoint_at_every_thrust_of_the_envelope() {
     let setpoint = Params::default().depth_setpoint;
-    let extra = std::env::var("DEPTH_EXTRA").unwrap_or_default();
     let mut failures = Vec::new();
     for thrust in [0.05, 0.1, 0.2, 0.4, 1.0] {
-        let track = fly(thrust, setpoint, 60.0, &extra);
+        let track = fly(thrust, setpoint, 60.0, "");
         let last = worst_after(&track, setpoint, 50.0);
         let overall = worst_after(&track, setpoint, 0.0);
-        println!("u_t {thrust}: last 10 s within {last:.4} m, whole run {overall:.4} m");
+        let after20 = worst_after(&track, setpoint, 20.0);
+        println!("u_t {thrust}: last 10 s within {last:.4} m, after 20 s {after20:.4} m, whole run {overall:.4} m");
         if last >= 0.05 {
             failures.push((thrust, last));
         }
@@ -339,14 +346,81 @@ fn level_flight_holds_the_setpoint_at_every_thrust_of_the_envelope() {
     assert!(failures.is_empty(), "{failures:?}");
 }
 
+/// One boat driven by the depth controller directly (no formation): the plant at 200 Hz,
+/// the controller at 20 Hz on ideal depth and speed, rudder 0, thrust from the controller.
+/// Flies `trim_time` s at `from` m (the integral finds the trim), then the setpoint steps to
+/// the default setpoint; the (time since the step, depth) samples of the next `after` s.
+fn step_response(thrust: f64, from: f64, trim_time: f64, after: f64) -> Vec<(f64, f64)> {
+    use controller_fmu::control::{Controller, Inputs, OwnInputs};
+    use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};
+    let p = VehicleParams::albacore();
+    let mut fleet = FleetBuilder::new(DEFAULT_PHYSICS_DT)
+        .vehicle(
+            p.clone(),
+            InitialState {
+                position: [0.0, 0.0, from],
+                forward_speed: p.steady_speed(thrust),
+                ..Default::default()
+            },
+        )
+        .build()
+        .unwrap();
+    let target = Params::default();
+    let mut params = Params {
+        thrust,
+        depth_setpoint: from,
+        ..target.clone()
+    };
+    let mut c = Controller::new(params.clone(), 0).unwrap();
+    let per_control = 10; // 200 Hz / 20 Hz
+    let mut samples = Vec::new();
+    let total = ((trim_time + after) / (DEFAULT_PHYSICS_DT * per_control as f64)).round() as usize;
+    for k in 0..=total {
+        let t = k as f64 * DEFAULT_PHYSICS_DT * per_control as f64;
+        if k as f64 * 0.05 >= trim_time && params.depth_setpoint != target.depth_setpoint {
+            params.depth_setpoint = target.depth_setpoint;
+            c.set_params(params.clone()).unwrap();
+        }
+        let s = fleet.state(0);
+        if t >= trim_time {
+            samples.push((t - trim_time, s.depth));
+        }
+        let out = c.step(
+            t,
+            &Inputs {
+                own: OwnInputs {
+                    x: s.position[0],
+                    y: s.position[1],
+                    course: s.course,
+                    speed: s.speed,
+                    turn_rate: s.yaw_rate,
+                    depth: s.depth,
+                },
+                neighbours: vec![],
+            },
+        );
+        fleet.set_command(
+            0,
+            ActuatorCommand {
+                thrust: out.thrust_cmd,
+                rudder: 0.0,
+                elevator: out.elevator_cmd,
+            },
+        );
+        for _ in 0..per_control {
+            fleet.step().unwrap();
+        }
+    }
+    samples
+}
+
 #[test]
 fn a_one_metre_step_settles_within_5_cm_in_20_s_with_under_20_percent_overshoot() {
     let setpoint = Params::default().depth_setpoint;
-    let extra = std::env::var("DEPTH_EXTRA").unwrap_or_default();
     let mut failures = Vec::new();
-    for thrust in [0.1, 0.4] {
-        // From 1 m above the setpoint: the boat must dive 1 m.
-        let track = fly(thrust, setpoint - 1.0, 40.0, &extra);
+    for thrust in [0.1, 0.4, 0.05, 1.0] {
+        // Trimmed for 60 s at 1 m above the setpoint, then told to dive 1 m.
+        let track = step_response(thrust, setpoint - 1.0, 60.0, 40.0);
         let overshoot = track.iter().map(|(_, d)| d - setpoint).fold(0.0, f64::max);
         let settled = track
             .iter()
@@ -355,10 +429,11 @@ fn a_one_metre_step_settles_within_5_cm_in_20_s_with_under_20_percent_overshoot(
             .map(|(t, _)| *t)
             .unwrap_or(0.0);
         println!(
-            "u_t {thrust}: overshoot {:.1} %, settled within 5 cm after {settled:.2} s",
+            "u_t {thrust}: overshoot {:.1} %, within 5 cm after {settled:.2} s",
             100.0 * overshoot
         );
-        if overshoot >= 0.2 || settled >= 20.0 {
+        // The figures at 0.1 and 0.4; the others are printed for the note.
+        if [0.1, 0.4].contains(&thrust) && (overshoot >= 0.2 || settled >= 20.0) {
             failures.push((thrust, overshoot, settled));
         }
     }

@@ -20,7 +20,8 @@
 //! The integral is kept as its contribution to the command (normalised elevator units): it
 //! grows by r^3 depth_ki e h per sample, so a change of speed does not jump the command.
 //! Anti-windup by conditional integration: it does not grow while the output is saturated in
-//! the direction the error pushes it, and it stays within the (scheduled) limit. A positive
+//! the direction the error pushes it, nor farther than [`INTEGRATION_BAND`] from the
+//! setpoint, and it stays within the (scheduled) limit. A positive
 //! command pitches the nose up (DESIGN signs of (4.1)), so a boat that is too deep rises.
 
 /// The speed (m/s) at which `depth_kp`, `depth_ki` and `elevator_limit` apply unscaled: the
@@ -30,6 +31,14 @@ pub const REFERENCE_SPEED: f64 = 1.28;
 /// Below this measured speed (m/s) the schedule is held: r is at most 1.28 / 0.5 = 2.56, the
 /// gains at most 16.8 times their reference values.
 pub const MIN_SCHEDULE_SPEED: f64 = 0.5;
+
+/// The integral grows only while the boat is within this distance (m) of the setpoint: a
+/// setpoint step of a metre does not wind it up on the way down (the overshoot it would
+/// cause), while the offset the P term alone leaves against the buoyancy (about 0.27 m on the
+/// Albacore with the default gains, at every speed: the trim elevator and the scheduled gain
+/// both scale with the fin effectiveness) stays inside, so the integral always finds the trim.
+/// A vehicle with much more buoyancy, or a much smaller `depth_kp`, needs this checked.
+pub const INTEGRATION_BAND: f64 = 0.4;
 
 /// The schedule at measured speed `speed` (m/s): (gain factor r^3, limit factor min(1, r^2)),
 /// r = REFERENCE_SPEED / max(|speed|, MIN_SCHEDULE_SPEED). A non-finite speed gives NaN.
@@ -74,7 +83,7 @@ impl DepthPi {
             return f64::NAN;
         }
         let error = depth - gains.setpoint;
-        if h > 0.0 {
+        if h > 0.0 && error.abs() < INTEGRATION_BAND {
             let candidate = self.integral + ki * error * h;
             let unsaturated = kp * error + candidate;
             let pushes_further = unsaturated.abs() > limit && unsaturated * error > 0.0;
@@ -152,6 +161,19 @@ mod tests {
                 0.0
             )
             .is_nan());
+    }
+
+    #[test]
+    fn integrates_only_near_the_setpoint() {
+        let mut pi = DepthPi::default();
+        // 0.5 m deep of the setpoint (outside the 0.4 m band), unsaturated (0.25 < 0.4).
+        for _ in 0..100 {
+            assert_eq!(pi.update(&GAINS, 2.5, 0.05), 0.25);
+        }
+        assert_eq!(pi.integral, 0.0);
+        // Inside it the integral grows: 0.1 * 0.3 * 0.05.
+        pi.update(&GAINS, 2.3, 0.05);
+        assert!((pi.integral - 0.0015).abs() < 1e-15);
     }
 
     #[test]

@@ -9,10 +9,9 @@ impl Default for Params {
     ///
     /// The depth PI (the thesis gives no gains, section 4.2), values at the reference speed
     /// 1.28 m/s of the speed schedule in `depth.rs`: `depth_kp` = 0.2 per metre,
-    /// `depth_ki` = 0.01 per metre second, `elevator_limit` = 0.5 (22.5 degrees of the
+    /// `depth_ki` = 0.02 per metre second, `elevator_limit` = 0.5 (22.5 degrees of the
     /// 45-degree full deflection of (4.1)), `depth_setpoint` = 2 m. Derived from the linearised
-    /// (4.1) in docs/depth_control.md (phase margin 56 degrees and gain margin 3.5 at
-    /// u_t = 0.1) and checked on the plant at u_t = 0.05 to 1.
+    /// (4.1) in docs/depth_control.md and checked on the plant at u_t = 0.05 to 1.
     ///
     /// The Kalman kind's noise model (ours): `ekf_position_noise` = 1 cm per axis, a
     /// motion-capture tracker in a tank; `ekf_accel_noise` = 0.25 m^2/s^3, the spectral
@@ -37,7 +36,7 @@ impl Default for Params {
             schedule_offset: -10.0,
             depth_setpoint: 2.0,
             depth_kp: 0.2,
-            depth_ki: 0.01,
+            depth_ki: 0.02,
             elevator_limit: 0.5,
             thrust: 0.1,
             turn_rate_limit: 10.0,
