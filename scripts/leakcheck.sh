@@ -4,7 +4,8 @@
 # process (controller_fmu/src/bin/robust_cycles.rs) under valgrind memcheck. Fails when any
 # byte is definitely lost.
 #
-#   scripts/leakcheck.sh            short form, N = 2000 (what CI runs)
+#   scripts/leakcheck.sh            short form, N = 2000
+#   scripts/leakcheck.sh 300        what scripts/test.sh (and so CI) runs: a few seconds
 #   scripts/leakcheck.sh 100000     the long form of the issue, N = 10^5 (about half an hour)
 #
 # Honours CARGO_TARGET_DIR. Prints valgrind's leak summary and a last line

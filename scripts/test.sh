@@ -1,12 +1,49 @@
 #!/usr/bin/env bash
-# Runs every test of the project: the Rust tests (release mode: long simulations), then the
-# fmpy checks in tests/fmpy against the packed FMUs. Installs fmpy 0.3.32 into .venv when it
-# is missing. Under CI=true a missing fmpy is a failure, never a skip.
+# Runs every test of the project: the Rust tests (release mode: long simulations), the leak
+# check of the controller FMU under valgrind, then the fmpy checks in tests/fmpy against the
+# packed FMUs. Installs fmpy 0.3.32 into .venv and valgrind from the Debian packages when
+# they are missing, before the Rust tests (bench_quick compares against fmpy, robust_leaks
+# runs valgrind). Under CI=true a part that cannot be installed is a failure, never a skip.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+under_ci() { [ "${CI:-}" = "true" ]; }
+
+echo "== fmpy venv"
+if py="$(scripts/fmpy-venv.sh)"; then
+    export FMPY_PYTHON="$py"
+else
+    py=""
+    if under_ci; then
+        echo "test.sh: fmpy could not be installed; under CI=true that is a failure" >&2
+        exit 1
+    fi
+    echo "test.sh: fmpy 0.3.32 could not be installed (no network?): the fmpy checks will be SKIPPED" >&2
+fi
+
+echo "== valgrind"
+if ! command -v valgrind >/dev/null; then
+    sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    if command -v apt-get >/dev/null; then
+        echo "test.sh: installing valgrind from the Debian packages" >&2
+        { $sudo apt-get update -qq && $sudo apt-get install -y -qq valgrind; } >&2 || true
+    fi
+fi
+if ! command -v valgrind >/dev/null; then
+    if under_ci; then
+        echo "test.sh: valgrind could not be installed; under CI=true that is a failure" >&2
+        exit 1
+    fi
+    echo "test.sh: valgrind is missing: the leak checks will be SKIPPED" >&2
+fi
 
 echo "== cargo test (release)"
 cargo test --release --workspace
+
+echo "== leak check (short form)"
+if command -v valgrind >/dev/null; then
+    scripts/leakcheck.sh 300
+fi
 
 echo "== pack the FMUs used by the fmpy checks"
 cargo run --release --quiet -p controller_fmu --bin pack
@@ -16,12 +53,8 @@ fi
 cargo build --release --quiet -p harness --bin harness
 
 echo "== fmpy checks"
-if py="$(scripts/fmpy-venv.sh)"; then
+if [ -n "$py" ]; then
     "$py" -m pytest tests/fmpy -q -p no:cacheprovider
 else
-    if [ "${CI:-}" = "true" ]; then
-        echo "test.sh: fmpy could not be installed; under CI=true that is a failure" >&2
-        exit 1
-    fi
     echo "test.sh: SKIPPED the fmpy checks: fmpy 0.3.32 could not be installed (no network?)" >&2
 fi

@@ -2,7 +2,6 @@
 //! change nothing; start values and the outputs before the first step are as documented.
 mod fmi2_support;
 
-use controller_fmu::control::Params;
 use controller_fmu::fmi2;
 use fmi::*;
 use fmi2_support::{table, vr, Fmu};
@@ -64,7 +63,6 @@ fn out_of_range_parameter_is_refused_naming_it() {
     );
     let status = fmu.set_integer(&[vr("observer_integrator")], &[0]);
     fmu.assert_error(status, &["observer_integrator = 0"]);
-    let defaults = Params::default();
     assert_eq!(
         fmu.get_real(&[vr("thrust")]),
         Err(fmi2Status::Error),
@@ -74,12 +72,9 @@ fn out_of_range_parameter_is_refused_naming_it() {
     fmu.initialize(0.0);
     assert_eq!(
         fmu.get_real(&[vr("thrust"), vr("K1"), vr("K")]).unwrap(),
-        vec![defaults.thrust, defaults.k1, defaults.k]
+        vec![0.1, 10.0, -1.0]
     );
-    assert_eq!(
-        fmu.get_integer(&[vr("formation")]).unwrap(),
-        vec![defaults.formation as i32]
-    );
+    assert_eq!(fmu.get_integer(&[vr("formation")]).unwrap(), vec![1]);
     // Tunable in step mode, still range-checked.
     let status = fmu.set_real(&[vr("thrust")], &[-0.1]);
     fmu.assert_error(status, &["parameter thrust refused"]);
@@ -187,20 +182,21 @@ fn start_values_and_outputs_before_the_first_step() {
         let expected = if name == "thrust_cmd" { 0.25 } else { 0.0 };
         assert_eq!(value, expected, "{name}");
     }
-    let d = Params::default();
+    // The defaults as the README documents them, written out here rather than read from
+    // Params::default() (the source the FMU takes them from).
     let reals = [
-        ("K", d.k),
-        ("Kp", d.kp),
-        ("omega0", d.omega0),
-        ("K1", d.k1),
-        ("K2", d.k2),
-        ("schedule_slope", d.schedule_slope),
-        ("schedule_offset", d.schedule_offset),
-        ("depth_setpoint", d.depth_setpoint),
-        ("depth_kp", d.depth_kp),
-        ("depth_ki", d.depth_ki),
-        ("elevator_limit", d.elevator_limit),
-        ("turn_rate_limit", d.turn_rate_limit),
+        ("K", -1.0),
+        ("Kp", 1.0),
+        ("omega0", 0.25),
+        ("K1", 10.0),
+        ("K2", 100.0),
+        ("schedule_slope", 9.99),
+        ("schedule_offset", -10.0),
+        ("depth_setpoint", 2.0),
+        ("depth_kp", 0.2),
+        ("depth_ki", 0.02),
+        ("elevator_limit", 0.5),
+        ("turn_rate_limit", 10.0),
     ];
     for (name, value) in reals {
         assert_eq!(fmu.get_real(&[vr(name)]).unwrap(), vec![value], "{name}");

@@ -1,14 +1,25 @@
 //! The short form of the leak check (scripts/leakcheck.sh runs the long one): the
 //! robust_cycles binary under valgrind memcheck, which must report no byte definitely lost;
 //! and the same binary leaking one allocation on purpose, which valgrind must catch (so the
-//! check can fail). Skipped, with a message, where valgrind is not installed.
+//! check can fail). Skipped, with a message, where valgrind is not installed, except under
+//! CI=true, where a missing valgrind fails (scripts/test.sh installs it).
 //!
 //! `FMU_LEAKCHECK_CYCLES` sets N (default 300: about 5 s of valgrind here).
 use std::process::Command;
 
 const BINARY: &str = env!("CARGO_BIN_EXE_robust_cycles");
 
+/// Whether valgrind is there; under CI=true its absence is a failure, not a skip.
 fn valgrind_present() -> bool {
+    let present = valgrind_runs();
+    assert!(
+        present || std::env::var("CI").as_deref() != Ok("true"),
+        "valgrind is not installed; under CI=true the leak check may not skip (scripts/test.sh installs it)"
+    );
+    present
+}
+
+fn valgrind_runs() -> bool {
     Command::new("valgrind")
         .arg("--version")
         .output()

@@ -92,8 +92,15 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
         .count();
     assert_eq!(floor_rows, 1, "{stdout}");
     assert_eq!(rows(titles[3], &["4", "15"]), 6, "{stdout}");
-    // fmpy either ran (both FMUs, identical CSVs) or the section says why not.
+    // fmpy either ran (both FMUs, CSVs identical byte for byte) or the section says why not;
+    // under CI=true it must have run (scripts/test.sh makes the venv before cargo test).
     let fmpy_ran = stdout.matches("identical CSV").count() == 2;
+    if std::env::var("CI").as_deref() == Ok("true") {
+        assert!(
+            fmpy_ran,
+            "under CI=true the fmpy comparison may not skip:\n{stdout}"
+        );
+    }
     assert!(fmpy_ran || stdout.contains("SKIPPED"), "{stdout}");
 
     let md = std::fs::read_to_string(&markdown).unwrap();

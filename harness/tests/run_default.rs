@@ -45,7 +45,15 @@ fn the_default_scenario_runs_and_reports() {
     assert_eq!(s["controller"], "fmu");
     assert_eq!(s["duration_s"], 120.0);
     assert!(s["error"].is_null());
-    assert!(s["realtime_factor"].as_f64().unwrap() > 0.0);
+    // The factor is the simulated time over the wall time, both reported (a speed is shown by
+    // the benchmarks, not asserted; this checks the summary's arithmetic).
+    let wall = s["wall_time_s"].as_f64().unwrap();
+    let factor = s["realtime_factor"].as_f64().unwrap();
+    assert!(wall > 0.0, "{wall}");
+    assert!(
+        (factor * wall / 120.0 - 1.0).abs() < 1e-9,
+        "{factor} x {wall} s"
+    );
     let m = &s["metrics"];
     for field in [
         "order_parameter_final",

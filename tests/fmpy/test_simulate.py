@@ -213,9 +213,9 @@ def _neighbour_table(path: Path, model_description, stop_time: float) -> None:
         "nbr[1].course": lambda t: 0.4 * t + math.pi / 2,
         "nbr[1].valid": lambda t: 0.0 if 2.0 <= t < 2.6 else 1.0,
     }
-    present = [n for n in columns if n in names]
-    assert "x" in present and "nbr[1].x" in present, \
-        "the controller FMU lacks the inputs of the API contract"
+    missing = [n for n in columns if n not in names]
+    assert not missing, f"the controller FMU lacks the inputs {missing} of the API contract"
+    present = list(columns)
     times = [round(0.1 * k, 10) for k in range(int(round(stop_time / 0.1)) + 1)]
     rows = [[t] + [columns[n](t) for n in present] for t in times]
     _write_table(path, ["time"] + present, rows)
@@ -236,8 +236,9 @@ def test_controller_start_values_and_output_variables(tmp_path):
     names = {v.name for v in md.modelVariables}
     input_file = tmp_path / "neighbour.csv"
     _neighbour_table(input_file, md, stop_time=3.0)
-    start_values = {n: v for n, v in [("K", "0.5"), ("use_observer", "true"), ("K1", "2.0")] if n in names}
-    output = [n for n in ["turn_rate_cmd", "nbr[1].est_x", "nbr[1].est_y", "K_effective"] if n in names]
-    assert start_values and output, "the controller FMU lacks the names of the API contract"
+    start_values = {"K": "0.5", "use_observer": "true", "K1": "2.0"}
+    output = ["turn_rate_cmd", "nbr[1].est_x", "nbr[1].est_y", "K_effective"]
+    missing = [n for n in [*start_values, *output] if n not in names]
+    assert not missing, f"the controller FMU lacks the names {missing} of the API contract"
     _compare(fmu, tmp_path, input_file=input_file, stop_time=3.0, output_interval=0.05,
              start_values=start_values, output=output)
