@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust tests (release mode: long simulations), the leak
-# check of the controller FMU under valgrind, then the fmpy checks in tests/fmpy against the
-# packed FMUs. Installs fmpy 0.3.32 into .venv and valgrind from the Debian packages when
-# they are missing, before the Rust tests (bench_quick compares against fmpy, robust_leaks
-# runs valgrind). Under CI=true a part that cannot be installed is a failure, never a skip.
+# check of the controller FMU under valgrind, then the fmpy and libcosim checks in tests/fmpy
+# against the packed FMUs. Installs fmpy 0.3.32 into .venv and valgrind from the Debian
+# packages before the Rust tests (bench_quick compares against fmpy, robust_leaks runs
+# valgrind), and libcosimpy 0.0.6 into .venv before the pytest stage, when they are missing.
+# Under CI=true a part that cannot be installed is a failure, never a skip.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 under_ci() { [ "${CI:-}" = "true" ]; }
@@ -45,15 +46,23 @@ if command -v valgrind >/dev/null; then
     scripts/leakcheck.sh 300
 fi
 
-echo "== pack the FMUs used by the fmpy checks"
+echo "== pack the FMUs used by the fmpy and libcosim checks"
 cargo run --release --quiet -p controller_fmu --bin pack
+cargo run --release --quiet -p plant_fmu --bin pack
 if [ -f test_fmus/feedthrough/src/bin/pack.rs ]; then
     cargo run --release --quiet -p feedthrough_fmu --bin pack_feedthrough
 fi
 cargo build --release --quiet -p harness --bin harness
 
-echo "== fmpy checks"
+echo "== fmpy and libcosim checks"
 if [ -n "$py" ]; then
+    if ! scripts/libcosim-venv.sh >/dev/null; then
+        if under_ci; then
+            echo "test.sh: libcosimpy could not be installed; under CI=true that is a failure" >&2
+            exit 1
+        fi
+        echo "test.sh: the libcosim checks will be SKIPPED: libcosimpy 0.0.6 could not be installed" >&2
+    fi
     "$py" -m pytest tests/fmpy -q -p no:cacheprovider
 else
     echo "test.sh: SKIPPED the fmpy checks: fmpy 0.3.32 could not be installed (no network?)" >&2
