@@ -25,8 +25,6 @@ pub struct ContactCounts {
     pub vehicle_wall: u64,
     /// Between a vehicle and the floor.
     pub vehicle_floor: u64,
-    /// Between a vehicle and the free surface.
-    pub vehicle_surface: u64,
 }
 
 /// The surface properties of every contact and the episode rule.
@@ -58,7 +56,6 @@ pub(crate) enum Part {
     Vehicle(usize),
     Wall,
     Floor,
-    Surface,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -181,7 +178,6 @@ impl ContactBook {
                         (Part::Vehicle(_), Part::Vehicle(_)) => c.vehicle_vehicle += 1,
                         (Part::Vehicle(_), Part::Wall) => c.vehicle_wall += 1,
                         (Part::Vehicle(_), Part::Floor) => c.vehicle_floor += 1,
-                        (Part::Vehicle(_), Part::Surface) => c.vehicle_surface += 1,
                         _ => {}
                     }
                 }
@@ -209,7 +205,5 @@ impl ContactBook {
 /// larger of width and height, end to end the hull length, along b1, centred on the centre of
 /// mass.
 pub(crate) fn hull_capsule(params: &VehicleParams) -> (f64, f64) {
-    let radius = 0.5 * params.width.max(params.height);
-    let half_length = (0.5 * params.length - radius).max(0.0);
-    (half_length, radius)
+    params.hull_capsule()
 }

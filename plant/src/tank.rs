@@ -1,12 +1,13 @@
 //! The Neutral Buoyancy Research Facility tank of chapter 5 (50 ft across, 25 ft deep) as rapier
-//! colliders: a cylinder wall, a floor and the free surface. The vehicles carry their hull
-//! capsules here as in open water ([`crate::contacts`]); contacts happen physically (rapier's
-//! contact solver) and are counted per run.
+//! colliders: a cylinder wall and a floor. The vehicles carry their hull capsules here as in
+//! open water ([`crate::contacts`]); contacts happen physically (rapier's contact solver) and
+//! are counted per run.
 //!
-//! The wall is a ring of thin fixed boxes whose inner faces are tangent to the cylinder. The free
-//! surface is modelled as a rigid lid at z = 0: a positively buoyant boat that stops comes to
-//! rest against it (its buoyancy stays that of the fully submerged hull; there is no wave or
-//! partial-submersion model).
+//! The wall is a ring of thin fixed boxes whose inner faces are tangent to the cylinder. The
+//! water surface z = 0 is not a collider: it is the free surface of the force model
+//! ([`crate::forces`]), the same as in open water, so a positively buoyant boat that stops
+//! floats up and lies in the surface with the freeboard its buoyancy gives. (Earlier versions
+//! had a rigid lid at z = 0; there is none now, and the wall stands 0.5 m above the water.)
 //!
 //! Contact episodes are counted as [`crate::contacts`] says, with the tank's
 //! [`TankSpec::episode_gap`].
@@ -26,8 +27,6 @@ pub struct TankSpec {
     pub radius: f64,
     /// Depth of the floor below the free surface z = 0 (m). Default 7.62 (25 ft).
     pub depth: f64,
-    /// With `false`, no lid at z = 0 (a boat may leave the water upward, unphysically).
-    pub free_surface: bool,
     /// Number of flat boxes approximating the wall. Default 128 (the polygon's inner faces
     /// stand at most R (1 / cos(pi/128) - 1) = 2 mm outside the cylinder at their edges).
     pub wall_segments: usize,
@@ -46,7 +45,6 @@ impl Default for TankSpec {
         TankSpec {
             radius: 7.62,
             depth: 7.62,
-            free_surface: true,
             wall_segments: 128,
             friction: m.friction,
             restitution: m.restitution,
@@ -118,11 +116,6 @@ impl Tank {
         let floor = ColliderBuilder::cuboid(span, span, 0.5 * SLAB)
             .translation(DVec3::Z * (s.depth + 0.5 * SLAB));
         book.add_fixed(world, floor, Part::Floor);
-        if s.free_surface {
-            let lid =
-                ColliderBuilder::cuboid(span, span, 0.5 * SLAB).translation(-DVec3::Z * 0.5 * SLAB);
-            book.add_fixed(world, lid, Part::Surface);
-        }
         Ok(tank)
     }
 
@@ -146,12 +139,6 @@ impl Tank {
             return Err(format!(
                 "depth {} m leaves the hull below the floor at {} m",
                 position.z, self.spec.depth
-            ));
-        }
-        if self.spec.free_surface && position.z - reach < 0.0 {
-            return Err(format!(
-                "depth {} m leaves the hull above the free surface",
-                position.z
             ));
         }
         Ok(())
