@@ -1,4 +1,5 @@
-//! The FMI 2.0 C ABI (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`), written by hand.
+//! The FMI 2.0 C ABI (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`), written by hand, and
+//! the FMI 3.0 one in [`fmi3`].
 //!
 //! Types only, no logic. Both sides of the project use it: `controller_fmu` exports
 //! functions with these signatures, `harness` resolves symbols to these pointer types.
@@ -8,6 +9,8 @@
 //! associated constants: any integer a foreign caller passes is a valid value of the type,
 //! and the code that uses it decides what to do with the ones it does not know.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
+
+pub mod fmi3;
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
