@@ -24,6 +24,7 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
 pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
     let mut out = String::new();
     let cs = &md.co_simulation;
+    let fmi3 = md.version == crate::fmu::FmiVersion::Fmi3;
     let field = |out: &mut String, name: &str, value: &str| {
         let _ = writeln!(out, "{name:<26}{value}");
     };
@@ -32,7 +33,11 @@ pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
         field(&mut out, "Description", d);
     }
     field(&mut out, "FMI version", &md.fmi_version);
-    field(&mut out, "GUID", &md.guid);
+    field(
+        &mut out,
+        if fmi3 { "Instantiation token" } else { "GUID" },
+        &md.guid,
+    );
     if let Some(tool) = &md.generation_tool {
         field(&mut out, "Generation tool", tool);
     }
@@ -55,7 +60,7 @@ pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
             platforms.join(", ")
         },
     );
-    let flags = [
+    let flags2 = [
         ("needsExecutionTool", cs.needs_execution_tool),
         (
             "canHandleVariableCommunicationStepSize",
@@ -78,6 +83,33 @@ pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
             cs.provides_directional_derivative,
         ),
     ];
+    let flags3 = [
+        ("needsExecutionTool", cs.needs_execution_tool),
+        (
+            "canHandleVariableCommunicationStepSize",
+            cs.can_handle_variable_communication_step_size,
+        ),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            cs.can_be_instantiated_only_once_per_process,
+        ),
+        ("canGetAndSetFMUState", cs.can_get_and_set_fmu_state),
+        ("canSerializeFMUState", cs.can_serialize_fmu_state),
+        (
+            "providesDirectionalDerivatives",
+            cs.provides_directional_derivative,
+        ),
+        ("hasEventMode", cs.has_event_mode),
+        (
+            "providesIntermediateUpdate",
+            cs.provides_intermediate_update,
+        ),
+        (
+            "mightReturnEarlyFromDoStep",
+            cs.might_return_early_from_do_step,
+        ),
+    ];
+    let flags: &[(&str, bool)] = if fmi3 { &flags3 } else { &flags2 };
     let on: Vec<&str> = flags.iter().filter(|(_, v)| *v).map(|(n, _)| *n).collect();
     field(
         &mut out,
@@ -93,6 +125,9 @@ pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
         "maxOutputDerivativeOrder",
         &cs.max_output_derivative_order.to_string(),
     );
+    if let Some(h) = cs.fixed_internal_step_size {
+        field(&mut out, "fixedInternalStepSize", &h.to_string());
+    }
     match &md.default_experiment {
         None => field(&mut out, "Default experiment", "none"),
         Some(e) => {
@@ -128,7 +163,7 @@ pub fn describe(md: &ModelDescription, platforms: &[String]) -> String {
             [
                 v.name.clone(),
                 v.value_reference.to_string(),
-                v.ty.to_string(),
+                v.type_name.clone(),
                 v.causality.to_string(),
                 v.variability.to_string(),
                 v.start.as_ref().map_or(String::new(), |s| s.to_string()),

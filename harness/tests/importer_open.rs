@@ -192,7 +192,7 @@ fn broken_xml_is_refused_with_its_position() {
 
 #[test]
 fn a_wrong_fmi_version_is_refused() {
-    for version in ["1.0", "3.0"] {
+    for version in ["1.0", "4.0"] {
         let fmu = with_model_description(&format!("fmi{version}.fmu"), |xml| {
             xml.replace("fmiVersion=\"2.0\"", &format!("fmiVersion=\"{version}\""))
         });

@@ -35,16 +35,18 @@ pub enum FmuError {
         symbols: Vec<&'static str>,
     },
 
-    /// `fmi2Instantiate` returned NULL.
-    #[error("{}: fmi2Instantiate of instance {instance:?} returned NULL{}", path.display(), log_suffix(log))]
+    /// `fmi2Instantiate` (or `fmi3InstantiateCoSimulation`) returned NULL.
+    #[error("{}: {call} of instance {instance:?} returned NULL{}", path.display(), log_suffix(log))]
     Instantiate {
         path: PathBuf,
+        call: &'static str,
         instance: String,
         log: Vec<LogMessage>,
     },
 
-    /// An fmi2 call returned a status above fmi2Warning.
-    #[error("{call} of instance {instance:?} failed with {}{}", status_name(*status), log_suffix(log))]
+    /// An fmi2 (fmi3) call returned a status above fmi2Warning (fmi3Warning). The status is
+    /// kept as an `fmi2Status`: both enums number OK, Warning, Discard, Error, Fatal alike.
+    #[error("{call} of instance {instance:?} failed with {}{}", status_text(call, *status), log_suffix(log))]
     Call {
         call: &'static str,
         instance: String,
@@ -73,6 +75,15 @@ impl FmuError {
             FmuError::Call { log, .. } | FmuError::Instantiate { log, .. } => log,
             _ => &[],
         }
+    }
+}
+
+/// The name of a call's status in the call's own version (`fmi3Error` for an fmi3 call).
+fn status_text(call: &str, status: fmi2Status) -> String {
+    if call.starts_with("fmi3") {
+        crate::fmu::logger::status_name3(status)
+    } else {
+        status_name(status)
     }
 }
 

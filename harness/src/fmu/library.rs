@@ -1,30 +1,33 @@
-//! The FMU's shared library and its 34 fmi2 functions, resolved once at load.
+//! The FMU's shared library and its functions, resolved once at load: the 34 fmi2 functions
+//! of an FMI 2.0 binary, or the 62 common and co-simulation fmi3 functions of an FMI 3.0 one.
 
 use std::ffi::c_void;
 use std::path::Path;
 
+use fmi::fmi3::*;
 use fmi::*;
 
-/// Declares [`Functions`] with one typed pointer per fmi2 function and its loader.
+/// Declares a struct with one typed pointer per function, its loader and its symbol list.
 macro_rules! functions {
-    ($($field:ident: $ty:ident = $symbol:literal,)*) => {
-        /// Every function of the FMI 2.0 co-simulation interface.
-        #[allow(non_snake_case)]
-        pub(crate) struct Functions {
+    ($(#[$doc:meta])* $name:ident, $symbols:ident; $($field:ident: $ty:ident = $symbol:literal,)*) => {
+        $(#[$doc])*
+        // Every function is resolved (a binary lacking one is refused), not every one called.
+        #[allow(non_snake_case, dead_code)]
+        pub(crate) struct $name {
             $(pub $field: $ty,)*
         }
 
-        /// The symbols [`Functions`] resolves, in declaration order.
+        /// The symbols the struct resolves, in declaration order.
         #[cfg(test)]
-        pub(crate) const SYMBOLS: &[&str] = &[$($symbol),*];
+        pub(crate) const $symbols: &[&str] = &[$($symbol),*];
 
-        impl Functions {
+        impl $name {
             /// Resolve every function.
             ///
             /// # Safety
-            /// The library is an FMI 2.0 binary: each symbol has the signature of its type.
-            unsafe fn resolve(lib: &libloading::Library) -> Result<Functions, &'static str> {
-                Ok(Functions {
+            /// Each symbol the library exports has the signature of its type (the standard fixes them).
+            unsafe fn resolve(lib: &libloading::Library) -> Result<$name, &'static str> {
+                Ok($name {
                     // SAFETY: by this function's contract each symbol has the declared type;
                     // the pointer is copied out and stays valid while `lib` is loaded.
                     $($field: unsafe { *lib.get::<$ty>(concat!($symbol, "\0").as_bytes()).map_err(|_| $symbol)? },)*
@@ -35,6 +38,8 @@ macro_rules! functions {
 }
 
 functions! {
+    /// Every function of the FMI 2.0 co-simulation interface.
+    Functions, SYMBOLS;
     get_types_platform: fmi2GetTypesPlatformTYPE = "fmi2GetTypesPlatform",
     get_version: fmi2GetVersionTYPE = "fmi2GetVersion",
     set_debug_logging: fmi2SetDebugLoggingTYPE = "fmi2SetDebugLogging",
@@ -71,10 +76,101 @@ functions! {
     get_string_status: fmi2GetStringStatusTYPE = "fmi2GetStringStatus",
 }
 
+functions! {
+    /// Every function of the FMI 3.0 common and co-simulation interfaces.
+    Functions3, SYMBOLS3;
+    get_version: fmi3GetVersionTYPE = "fmi3GetVersion",
+    set_debug_logging: fmi3SetDebugLoggingTYPE = "fmi3SetDebugLogging",
+    instantiate_co_simulation: fmi3InstantiateCoSimulationTYPE = "fmi3InstantiateCoSimulation",
+    free_instance: fmi3FreeInstanceTYPE = "fmi3FreeInstance",
+    enter_initialization_mode: fmi3EnterInitializationModeTYPE = "fmi3EnterInitializationMode",
+    exit_initialization_mode: fmi3ExitInitializationModeTYPE = "fmi3ExitInitializationMode",
+    enter_event_mode: fmi3EnterEventModeTYPE = "fmi3EnterEventMode",
+    terminate: fmi3TerminateTYPE = "fmi3Terminate",
+    reset: fmi3ResetTYPE = "fmi3Reset",
+    get_float32: fmi3GetFloat32TYPE = "fmi3GetFloat32",
+    get_float64: fmi3GetFloat64TYPE = "fmi3GetFloat64",
+    get_int8: fmi3GetInt8TYPE = "fmi3GetInt8",
+    get_uint8: fmi3GetUInt8TYPE = "fmi3GetUInt8",
+    get_int16: fmi3GetInt16TYPE = "fmi3GetInt16",
+    get_uint16: fmi3GetUInt16TYPE = "fmi3GetUInt16",
+    get_int32: fmi3GetInt32TYPE = "fmi3GetInt32",
+    get_uint32: fmi3GetUInt32TYPE = "fmi3GetUInt32",
+    get_int64: fmi3GetInt64TYPE = "fmi3GetInt64",
+    get_uint64: fmi3GetUInt64TYPE = "fmi3GetUInt64",
+    get_boolean: fmi3GetBooleanTYPE = "fmi3GetBoolean",
+    get_string: fmi3GetStringTYPE = "fmi3GetString",
+    get_binary: fmi3GetBinaryTYPE = "fmi3GetBinary",
+    get_clock: fmi3GetClockTYPE = "fmi3GetClock",
+    set_float32: fmi3SetFloat32TYPE = "fmi3SetFloat32",
+    set_float64: fmi3SetFloat64TYPE = "fmi3SetFloat64",
+    set_int8: fmi3SetInt8TYPE = "fmi3SetInt8",
+    set_uint8: fmi3SetUInt8TYPE = "fmi3SetUInt8",
+    set_int16: fmi3SetInt16TYPE = "fmi3SetInt16",
+    set_uint16: fmi3SetUInt16TYPE = "fmi3SetUInt16",
+    set_int32: fmi3SetInt32TYPE = "fmi3SetInt32",
+    set_uint32: fmi3SetUInt32TYPE = "fmi3SetUInt32",
+    set_int64: fmi3SetInt64TYPE = "fmi3SetInt64",
+    set_uint64: fmi3SetUInt64TYPE = "fmi3SetUInt64",
+    set_boolean: fmi3SetBooleanTYPE = "fmi3SetBoolean",
+    set_string: fmi3SetStringTYPE = "fmi3SetString",
+    set_binary: fmi3SetBinaryTYPE = "fmi3SetBinary",
+    set_clock: fmi3SetClockTYPE = "fmi3SetClock",
+    get_number_of_variable_dependencies: fmi3GetNumberOfVariableDependenciesTYPE = "fmi3GetNumberOfVariableDependencies",
+    get_variable_dependencies: fmi3GetVariableDependenciesTYPE = "fmi3GetVariableDependencies",
+    get_fmu_state: fmi3GetFMUStateTYPE = "fmi3GetFMUState",
+    set_fmu_state: fmi3SetFMUStateTYPE = "fmi3SetFMUState",
+    free_fmu_state: fmi3FreeFMUStateTYPE = "fmi3FreeFMUState",
+    serialized_fmu_state_size: fmi3SerializedFMUStateSizeTYPE = "fmi3SerializedFMUStateSize",
+    serialize_fmu_state: fmi3SerializeFMUStateTYPE = "fmi3SerializeFMUState",
+    deserialize_fmu_state: fmi3DeserializeFMUStateTYPE = "fmi3DeserializeFMUState",
+    get_directional_derivative: fmi3GetDirectionalDerivativeTYPE = "fmi3GetDirectionalDerivative",
+    get_adjoint_derivative: fmi3GetAdjointDerivativeTYPE = "fmi3GetAdjointDerivative",
+    enter_configuration_mode: fmi3EnterConfigurationModeTYPE = "fmi3EnterConfigurationMode",
+    exit_configuration_mode: fmi3ExitConfigurationModeTYPE = "fmi3ExitConfigurationMode",
+    get_interval_decimal: fmi3GetIntervalDecimalTYPE = "fmi3GetIntervalDecimal",
+    get_interval_fraction: fmi3GetIntervalFractionTYPE = "fmi3GetIntervalFraction",
+    get_shift_decimal: fmi3GetShiftDecimalTYPE = "fmi3GetShiftDecimal",
+    get_shift_fraction: fmi3GetShiftFractionTYPE = "fmi3GetShiftFraction",
+    set_interval_decimal: fmi3SetIntervalDecimalTYPE = "fmi3SetIntervalDecimal",
+    set_interval_fraction: fmi3SetIntervalFractionTYPE = "fmi3SetIntervalFraction",
+    set_shift_decimal: fmi3SetShiftDecimalTYPE = "fmi3SetShiftDecimal",
+    set_shift_fraction: fmi3SetShiftFractionTYPE = "fmi3SetShiftFraction",
+    evaluate_discrete_states: fmi3EvaluateDiscreteStatesTYPE = "fmi3EvaluateDiscreteStates",
+    update_discrete_states: fmi3UpdateDiscreteStatesTYPE = "fmi3UpdateDiscreteStates",
+    enter_step_mode: fmi3EnterStepModeTYPE = "fmi3EnterStepMode",
+    get_output_derivatives: fmi3GetOutputDerivativesTYPE = "fmi3GetOutputDerivatives",
+    do_step: fmi3DoStepTYPE = "fmi3DoStep",
+}
+
+/// The function table of a loaded binary, by version.
+pub(crate) enum Api {
+    Fmi2(Box<Functions>),
+    Fmi3(Box<Functions3>),
+}
+
 /// A loaded FMU binary. The functions are valid as long as this lives.
 pub(crate) struct Library {
-    pub functions: Functions,
+    pub api: Api,
     _library: libloading::Library,
+}
+
+impl Library {
+    /// The FMI 2.0 functions; only called for instances of an FMI 2.0 binary.
+    pub fn functions(&self) -> &Functions {
+        match &self.api {
+            Api::Fmi2(f) => f,
+            Api::Fmi3(_) => unreachable!("an FMI 2.0 call on an FMI 3.0 binary"),
+        }
+    }
+
+    /// The FMI 3.0 functions; only called for instances of an FMI 3.0 binary.
+    pub fn functions3(&self) -> &Functions3 {
+        match &self.api {
+            Api::Fmi3(f) => f,
+            Api::Fmi2(_) => unreachable!("an FMI 3.0 call on an FMI 2.0 binary"),
+        }
+    }
 }
 
 /// Why a binary could not be used.
@@ -86,8 +182,9 @@ pub(crate) enum LoadError {
 }
 
 impl Library {
-    /// `dlopen` the binary (binding every symbol now) and resolve all 34 fmi2 functions.
-    pub fn load(path: &Path) -> Result<Library, LoadError> {
+    /// `dlopen` the binary (binding every symbol now) and resolve all 34 fmi2 functions, or
+    /// (`fmi3`) the 62 fmi3 functions of the common and co-simulation interfaces.
+    pub fn load(path: &Path, fmi3: bool) -> Result<Library, LoadError> {
         #[cfg(unix)]
         // SAFETY: loading runs the library's initialisers; an FMU binary is trusted code the
         // user asked to run. RTLD_NOW reports unresolved dependencies here, not mid-run.
@@ -105,7 +202,13 @@ impl Library {
             .map_err(|e| LoadError::Open(explain_load_error(path, with_sources(&e))))?;
 
         // Report every missing symbol at once, in the standard's order.
-        let missing: Vec<&'static str> = co_simulation_symbols()
+        let symbols: Vec<&'static str> = if fmi3 {
+            CO_SIMULATION_SYMBOLS.to_vec()
+        } else {
+            co_simulation_symbols().collect()
+        };
+        let missing: Vec<&'static str> = symbols
+            .into_iter()
             .filter(|name| {
                 let symbol = format!("{name}\0");
                 // SAFETY: only the address is looked up, nothing is called.
@@ -115,11 +218,20 @@ impl Library {
         if !missing.is_empty() {
             return Err(LoadError::Missing(missing));
         }
-        // SAFETY: the library exports every FMI 2.0 symbol; FMI fixes their signatures.
-        let functions = unsafe { Functions::resolve(&library) }
-            .map_err(|name| LoadError::Missing(vec![name]))?;
+        // SAFETY: the library exports every symbol of its version; FMI fixes their signatures.
+        let api = if fmi3 {
+            Api::Fmi3(Box::new(
+                unsafe { Functions3::resolve(&library) }
+                    .map_err(|name| LoadError::Missing(vec![name]))?,
+            ))
+        } else {
+            Api::Fmi2(Box::new(
+                unsafe { Functions::resolve(&library) }
+                    .map_err(|name| LoadError::Missing(vec![name]))?,
+            ))
+        };
         Ok(Library {
-            functions,
+            api,
             _library: library,
         })
     }
@@ -235,6 +347,12 @@ mod tests {
         ours.sort_unstable();
         standard.sort_unstable();
         assert_eq!(ours, standard);
+        let mut ours3: Vec<&str> = SYMBOLS3.to_vec();
+        let mut standard3: Vec<&str> = CO_SIMULATION_SYMBOLS.to_vec();
+        ours3.sort_unstable();
+        standard3.sort_unstable();
+        assert_eq!(ours3, standard3);
+        assert_eq!(ours3.len(), 62);
     }
 
     #[test]

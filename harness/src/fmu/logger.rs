@@ -20,11 +20,18 @@ pub struct LogMessage {
     pub status: fmi2Status,
     pub category: String,
     pub message: String,
+    /// Logged by an FMI 3.0 FMU (its status is named `fmi3...`).
+    pub fmi3: bool,
 }
 
 impl std::fmt::Display for LogMessage {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "[{}] {}", self.instance, status_name(self.status))?;
+        let status = if self.fmi3 {
+            status_name3(self.status)
+        } else {
+            status_name(self.status)
+        };
+        write!(f, "[{}] {}", self.instance, status)?;
         if !self.category.is_empty() {
             write!(f, " {}", self.category)?;
         }
@@ -35,6 +42,14 @@ impl std::fmt::Display for LogMessage {
 /// The standard's name of a status, or `status N` for one it does not define.
 pub fn status_name(status: fmi2Status) -> String {
     status
+        .name()
+        .map(str::to_owned)
+        .unwrap_or_else(|| format!("status {}", status.0))
+}
+
+/// The FMI 3.0 name of a status (the numbers are FMI 2.0's), or `status N`.
+pub fn status_name3(status: fmi2Status) -> String {
+    fmi::fmi3::fmi3Status(status.0)
         .name()
         .map(str::to_owned)
         .unwrap_or_else(|| format!("status {}", status.0))
@@ -201,6 +216,34 @@ unsafe extern "C" fn receive(
                 status,
                 category: text(category),
                 message: text(message),
+                fmi3: false,
+            });
+        }
+    }));
+}
+
+/// The `fmi3LogMessageCallback` handed to `fmi3InstantiateCoSimulation`: FMI 3.0 passes the
+/// message formatted and no instance name (the sink knows it), so no C shim is needed.
+pub(crate) unsafe extern "C" fn receive3(
+    sink: *mut c_void,
+    status: fmi::fmi3::fmi3Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if sink.is_null() {
+            return;
+        }
+        // SAFETY: sink is the instanceEnvironment we passed, a live LogSink (the instance that
+        // owns it is freed before it); the strings are NUL-terminated or null.
+        unsafe {
+            let sink = &*(sink as *const LogSink);
+            sink.push(LogMessage {
+                instance: sink.instance.clone(),
+                status: fmi2Status(status.0),
+                category: text(category),
+                message: text(message),
+                fmi3: true,
             });
         }
     }));
@@ -263,6 +306,7 @@ mod tests {
             status: fmi2Status::Error,
             category: "logStatusError".into(),
             message: "boom".into(),
+            fmi3: false,
         };
         assert_eq!(m.to_string(), "[a] fmi2Error logStatusError: boom");
         assert_eq!(status_name(fmi2Status(9)), "status 9");

@@ -1,10 +1,12 @@
-//! The FMI 2.0 co-simulation importer.
+//! The FMI 2.0 and FMI 3.0 co-simulation importer.
 //!
 //! [`Fmu::open`] unpacks the archive into a temporary directory (refusing entries that
 //! escape it), parses `modelDescription.xml` into a [`ModelDescription`], loads
-//! `binaries/linux64/<modelIdentifier>.so` and resolves all 34 fmi2 functions.
-//! [`Fmu::instantiate`] makes an [`Instance`], the safe typed API over one instance,
-//! passing the GUID and a `file://` URI of the unpacked `resources/` directory.
+//! `binaries/linux64/<modelIdentifier>.so` and resolves all 34 fmi2 functions (FMI 3.0:
+//! `binaries/x86_64-linux/`, the 62 fmi3 functions of the common and co-simulation
+//! interfaces). [`Fmu::instantiate`] makes an [`Instance`], the safe typed API over one
+//! instance, passing the GUID (FMI 3.0: the instantiation token) and a `file://` URI of the
+//! unpacked `resources/` directory (FMI 3.0: its path with a trailing `/`, as fmpy passes it).
 //!
 //! The FMU's log goes through a C shim (`logger.c`, the logger is a variadic C function)
 //! into a per-instance sink: kept for [`Instance::take_log`] and for the error of the call
@@ -25,17 +27,19 @@ use std::sync::Arc;
 use tempfile::TempDir;
 
 pub use error::FmuError;
-pub use instance::{FmuState, Instance};
+pub use instance::{DoStep3, FmuState, Instance};
 pub use logger::{status_name, LogEcho, LogMessage};
 pub use model_description::{
-    Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ScalarVariable,
-    StartValue, Value, Variability, VariableType,
+    Causality, CoSimulation, DefaultExperiment, FmiVersion, Initial, ModelDescription,
+    ScalarVariable, StartValue, Value, Variability, VariableType,
 };
 
 use library::{Library, LoadError};
 
 /// The platform directory of this build's binaries.
 pub const PLATFORM: &str = "linux64";
+/// The platform directory of this build's binaries in an FMI 3.0 FMU.
+pub const PLATFORM3: &str = "x86_64-linux";
 
 /// What every instance of one FMU shares. Fields drop in order: the library is unloaded
 /// before the unpacked directory is removed.
@@ -73,8 +77,10 @@ impl Fmu {
         let guid = CString::new(model_description.guid.clone())
             .map_err(|_| md_error("the guid contains NUL".into()))?;
 
+        let fmi3 = model_description.version == FmiVersion::Fmi3;
+        let platform = if fmi3 { PLATFORM3 } else { PLATFORM };
         let library_name = format!(
-            "binaries/{PLATFORM}/{}.so",
+            "binaries/{platform}/{}.so",
             model_description.co_simulation.model_identifier
         );
         let library_error = |message: String| FmuError::Library {
@@ -84,7 +90,7 @@ impl Fmu {
         };
         let library_path = dir.path().join(&library_name);
         if !library_path.is_file() {
-            let libraries = libraries(&dir.path().join("binaries").join(PLATFORM));
+            let libraries = libraries(&dir.path().join("binaries").join(platform));
             return Err(library_error(if libraries.is_empty() {
                 format!(
                     "there is no such file in the FMU (it has binaries for: {})",
@@ -92,7 +98,7 @@ impl Fmu {
                 )
             } else {
                 format!(
-                    "there is no such file in the FMU, but binaries/{PLATFORM} has {}: the modelIdentifier {:?} of <CoSimulation> in modelDescription.xml must be the library's file name without .so",
+                    "there is no such file in the FMU, but binaries/{platform} has {}: the modelIdentifier {:?} of <CoSimulation> in modelDescription.xml must be the library's file name without .so",
                     libraries.join(", "),
                     model_description.co_simulation.model_identifier
                 )
@@ -101,7 +107,7 @@ impl Fmu {
         let crash_cleanup = crate::crash::DirRegistration::new(dir.path());
         let site = crate::crash::CallSite::new(path.display().to_string());
         let loading = site.enter("dlopen (the library's initialisers)", f64::NAN);
-        let library = Library::load(&library_path).map_err(|e| match e {
+        let library = Library::load(&library_path, fmi3).map_err(|e| match e {
             LoadError::Open(message) => library_error(format!("cannot load it: {message}")),
             LoadError::Missing(symbols) => FmuError::MissingSymbols {
                 path: path.to_owned(),
@@ -110,28 +116,46 @@ impl Fmu {
             },
         })?;
         drop(loading);
-        let (types_platform, version) = {
+        let (types_platform, version) = if fmi3 {
+            let _querying = site.enter("fmi3GetVersion", f64::NAN);
+            // SAFETY: it takes no arguments and returns a static NUL-terminated string (or
+            // NULL, which is handled).
+            let version = unsafe { text((library.functions3().get_version)()) };
+            (String::new(), version)
+        } else {
             let _querying = site.enter("fmi2GetTypesPlatform or fmi2GetVersion", f64::NAN);
             // SAFETY: both functions take no arguments and return static NUL-terminated
             // strings (or NULL, which is handled).
             unsafe {
                 (
-                    text((library.functions.get_types_platform)()),
-                    text((library.functions.get_version)()),
+                    text((library.functions().get_types_platform)()),
+                    text((library.functions().get_version)()),
                 )
             }
         };
-        if types_platform != fmi2TypesPlatform {
+        if fmi3 {
+            if version != fmi::fmi3::fmi3Version {
+                return Err(library_error(format!(
+                    "fmi3GetVersion returns {version:?}, not \"3.0\""
+                )));
+            }
+        } else if types_platform != fmi2TypesPlatform {
             return Err(library_error(format!(
                 "fmi2GetTypesPlatform returns {types_platform:?}, this importer needs {fmi2TypesPlatform:?}"
             )));
         }
-        if version != "2.0" {
+        if !fmi3 && version != "2.0" {
             return Err(library_error(format!(
                 "fmi2GetVersion returns {version:?}, not \"2.0\""
             )));
         }
-        let resource_uri = CString::new(file_uri(&dir.path().join("resources")))
+        let resources = dir.path().join("resources");
+        let resource_location = if fmi3 {
+            format!("{}/", resources.display())
+        } else {
+            file_uri(&resources)
+        };
+        let resource_uri = CString::new(resource_location)
             .map_err(|_| library_error("the temporary directory's path contains NUL".into()))?;
         Ok(Fmu {
             shared: Arc::new(Shared {
@@ -175,7 +199,8 @@ impl Fmu {
         self.shared.dir.path()
     }
 
-    /// The `fmuResourceLocation` passed to `fmi2Instantiate`: `file:///.../resources`.
+    /// The `fmuResourceLocation` passed to `fmi2Instantiate`: `file:///.../resources`
+    /// (FMI 3.0: the `resourcePath` `/.../resources/`).
     pub fn resource_uri(&self) -> &str {
         self.shared.resource_uri.to_str().unwrap_or_default()
     }

@@ -113,6 +113,13 @@ impl Input {
             used[j] = true;
             let is_continuous = v.ty == VariableType::Real
                 && !matches!(v.variability, Variability::Discrete | Variability::Tunable);
+            if v.ty == VariableType::Unsupported {
+                return Err(format!(
+                    "the input column {:?}: {}",
+                    v.name,
+                    v.unsupported()
+                ));
+            }
             let column = convert(&table.columns[j], v.ty, &v.name, &table.time)?;
             let groups = if is_continuous {
                 &mut continuous
@@ -188,9 +195,11 @@ impl Input {
                         let bools: Vec<bool> = values.iter().map(|&x| x != 0.0).collect();
                         instance.set_boolean(&g.vrs, &bools)?
                     }
-                    VariableType::String | VariableType::Enumeration => {
+                    VariableType::String
+                    | VariableType::Enumeration
+                    | VariableType::Unsupported => {
                         unreachable!(
-                            "no String groups (refused in convert), Enumeration grouped as Integer"
+                            "no String or Unsupported groups (refused in new), Enumeration grouped as Integer"
                         )
                     }
                 }
@@ -215,6 +224,9 @@ impl Input {
 fn convert(column: &[f64], ty: VariableType, name: &str, time: &[f64]) -> Result<Vec<f64>, String> {
     match ty {
         VariableType::Real => Ok(column.to_vec()),
+        VariableType::Unsupported => Err(format!(
+            "the input column {name:?} has a type this importer does not write"
+        )),
         VariableType::String => Err(format!(
             "the input column {name:?} is a String variable; a CSV input cannot set it"
         )),

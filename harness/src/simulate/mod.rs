@@ -10,6 +10,13 @@
 //! time; inputs are applied at the step's left end (after any event there);
 //! `fmi2DoStep(t, h, fmi2True)`; record; `n` advances when the regular point was reached. A
 //! step discarded with `fmi2Terminated` ends the simulation at the last successful time.
+//!
+//! FMI 3.0 (fmpy's `simulateCS` for `fmiVersion` 3.0, event mode and early return not used):
+//! the same loop, with start values settable in Instantiated set before
+//! `fmi3EnterInitializationMode(tolerance, start, stop)`; `fmi3DoStep` reports
+//! `terminateSimulation`, which ends the simulation after recording the step; an early return
+//! is an error (it was not allowed), and so is any status worse than fmi3Warning. The default
+//! output interval is the CoSimulation's `fixedInternalStepSize` when it has one.
 
 mod cli;
 mod csv;
@@ -114,7 +121,11 @@ pub fn experiment(
     }
     let output_interval = match options.output_interval {
         Some(h) => h,
-        None => match default.step_size {
+        None => match md
+            .co_simulation
+            .fixed_internal_step_size
+            .or(default.step_size)
+        {
             Some(mut h) => {
                 if h > 0.0 {
                     while (stop_time - start_time) / h > 1000.0 {
@@ -292,6 +303,25 @@ pub fn simulate_into(
             let step_size = next_point - *time;
             if let Some(input) = &input {
                 input.apply(instance, *time, true)?;
+            }
+            if instance.is_fmi3() {
+                let step = instance.do_step3(*time, step_size, true)?;
+                if step.early_return {
+                    return Ok(Err(
+                        "the FMU returned early from fmi3DoStep but early return is not allowed"
+                            .into(),
+                    ));
+                }
+                *time = next_point;
+                recorder.sample(instance, *time)?;
+                rows.row_recorded(recorder.result());
+                if step.terminate_simulation {
+                    break;
+                }
+                if isclose(*time, next_regular_point) {
+                    n_steps += 1;
+                }
+                continue;
             }
             match instance.do_step(*time, step_size, true) {
                 Ok(_) => *time = next_point,

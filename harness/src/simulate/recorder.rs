@@ -246,6 +246,9 @@ impl Recorder {
                         v.name
                     ))
                 }
+                VariableType::Unsupported => {
+                    return Err(format!("{} (it cannot be recorded)", v.unsupported()))
+                }
             };
             list.0.push(v.name.clone());
             list.1.push(v.value_reference);

@@ -303,10 +303,10 @@ pub fn all(dir: &Path) -> Vec<Broken> {
         ),
         broken(
             "wrong fmiVersion",
-            md("fmi3.fmu", &|x| {
-                x.replacen("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"", 1)
+            md("fmi4.fmu", &|x| {
+                x.replacen("fmiVersion=\"2.0\"", "fmiVersion=\"4.0\"", 1)
             }),
-            "fmiVersion is \"3.0\"; only FMI 2.0",
+            "fmiVersion is \"4.0\"; only FMI 2.0",
             true,
         ),
         broken(

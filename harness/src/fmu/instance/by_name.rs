@@ -41,6 +41,13 @@ impl Instance {
                 self.get_boolean(&[vr], &mut b)?;
                 Value::Boolean(b[0])
             }
+            VariableType::Unsupported => {
+                let v = self
+                    .model_description()
+                    .variable(name)
+                    .map(|v| v.unsupported());
+                return Err(self.usage(v.unwrap_or_default()));
+            }
             VariableType::String => {
                 let mut s = [String::new()];
                 self.get_string(&[vr], &mut s)?;

@@ -16,6 +16,7 @@ pub(super) fn check(variables: &[ScalarVariable]) -> Result<(), String> {
         VariableType::Integer | VariableType::Enumeration => 1,
         VariableType::Boolean => 2,
         VariableType::String => 3,
+        VariableType::Unsupported => 4,
     };
     let settable =
         |v: &ScalarVariable| matches!(v.causality, Causality::Input | Causality::Parameter);

@@ -1,17 +1,43 @@
-//! `modelDescription.xml` of FMI 2.0 as typed structs, parsed with roxmltree ([`parse`]).
+//! `modelDescription.xml` of FMI 2.0 and FMI 3.0 as typed structs, parsed with roxmltree
+//! ([`parse`] reads `fmiVersion` and hands the document to the schema module of that
+//! version: `parse.rs` for 2.0, `fmi3.rs` for 3.0).
 //!
 //! Defaults are resolved as fmpy resolves them: a missing `causality` is `local`, a missing
-//! `variability` is `continuous`, a missing `initial` comes from the table of the standard
-//! (section 2.2.7), and a combination of causality and variability without an entry there is
-//! an error.
+//! `variability` is `continuous` (FMI 3.0: `fixed` for parameters, `continuous` for floats,
+//! `discrete` for the rest), a missing `initial` comes from the table of the standard, and a
+//! combination of causality and variability without an entry there is an error.
+//!
+//! One struct serves both versions. An FMI 3.0 `Float64` is a [`VariableType::Real`], an
+//! `Int32` an [`VariableType::Integer`] (the same C types as FMI 2.0's); the other FMI 3.0
+//! types are read and listed (`type_name` keeps the element's name) but are
+//! [`VariableType::Unsupported`]: simulating with one as an input, output or start value is an
+//! error naming it.
 
 mod aliases;
+mod fmi3;
 mod parse;
 
 use std::collections::HashMap;
 use std::fmt;
 
-pub use parse::parse;
+/// Parse the text of a `modelDescription.xml` of FMI 2.0 or 3.0. The error says where and
+/// what (the caller adds the file name).
+pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+    let doc = roxmltree::Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
+    let root = doc.root_element();
+    match root.attribute("fmiVersion") {
+        Some(v) if v.starts_with("3.") => fmi3::parse(&doc),
+        _ => parse::parse(&doc),
+    }
+}
+
+/// The major version of the standard a model description follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FmiVersion {
+    #[default]
+    Fmi2,
+    Fmi3,
+}
 
 /// The text of a `modelDescription.xml` file. FMI 2.0 requires UTF-8: anything else is an
 /// error saying where the first bad byte is. A UTF-8 byte order mark is dropped.
@@ -58,8 +84,12 @@ fn declared_encoding(text: &[u8]) -> Option<String> {
 /// The parts of the model description an FMI 2.0 co-simulation master needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelDescription {
+    /// The `fmiVersion` attribute as written.
     pub fmi_version: String,
+    /// Which standard: it decides the functions called and the binaries' directory.
+    pub version: FmiVersion,
     pub model_name: String,
+    /// FMI 2.0's `guid`, FMI 3.0's `instantiationToken`: passed to the instantiate call.
     pub guid: String,
     pub description: Option<String>,
     pub generation_tool: Option<String>,
@@ -71,7 +101,8 @@ pub struct ModelDescription {
     pub model_exchange: Option<String>,
     pub default_experiment: Option<DefaultExperiment>,
     pub variables: Vec<ScalarVariable>,
-    /// ModelStructure/Outputs, as 0-based indices into `variables`.
+    /// ModelStructure/Outputs (FMI 3.0: the Output elements), as 0-based indices into
+    /// `variables`.
     pub outputs: Vec<usize>,
     /// ModelStructure/Derivatives, 0-based.
     pub derivatives: Vec<usize>,
@@ -100,7 +131,7 @@ impl ModelDescription {
 }
 
 /// The CoSimulation element: the model identifier and the capability flags.
-#[derive(Clone, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct CoSimulation {
     pub model_identifier: String,
     pub needs_execution_tool: bool,
@@ -113,6 +144,14 @@ pub struct CoSimulation {
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
     pub provides_directional_derivative: bool,
+    /// FMI 3.0: `fixedInternalStepSize` (fmpy's default output interval when given).
+    pub fixed_internal_step_size: Option<f64>,
+    /// FMI 3.0: `hasEventMode`.
+    pub has_event_mode: bool,
+    /// FMI 3.0: `providesIntermediateUpdate`.
+    pub provides_intermediate_update: bool,
+    /// FMI 3.0: `mightReturnEarlyFromDoStep`.
+    pub might_return_early_from_do_step: bool,
 }
 
 /// The DefaultExperiment element; each attribute is optional.
@@ -135,6 +174,8 @@ pub struct ScalarVariable {
     /// only where the standard has none (the independent variable).
     pub initial: Option<Initial>,
     pub ty: VariableType,
+    /// The type as the model description names it (`Real`, `Float64`, `UInt8`, ...).
+    pub type_name: String,
     pub start: Option<StartValue>,
     pub description: Option<String>,
     pub declared_type: Option<String>,
@@ -168,7 +209,19 @@ impl ScalarVariable {
                 _ => return Err(bad("true or false")),
             }),
             VariableType::String => Value::String(text.to_owned()),
+            VariableType::Unsupported => return Err(self.unsupported()),
         })
+    }
+
+    /// The error for a variable of a type this importer does not read or write.
+    pub fn unsupported(&self) -> String {
+        format!(
+            "variable {:?} (line {}) is a{} {}; this importer reads and writes FMI 3.0 scalars of type Float64, Int32, Boolean and String only",
+            self.name,
+            self.line,
+            if self.type_name.starts_with(['A', 'E', 'I', 'O', 'U']) { "n" } else { "" },
+            self.type_name
+        )
     }
 }
 
@@ -245,6 +298,7 @@ attribute_enum!(
         Output = "output",
         Local = "local",
         Independent = "independent",
+        StructuralParameter = "structuralParameter",
     }
 );
 
@@ -269,13 +323,15 @@ attribute_enum!(
 );
 
 attribute_enum!(
-    /// The type element of a ScalarVariable.
+    /// The type element of a ScalarVariable (FMI 2.0), or the value kind of an FMI 3.0
+    /// variable (`Unsupported` for FMI 3.0 types other than Float64, Int32, Boolean, String).
     VariableType {
         Real = "Real",
         Integer = "Integer",
         Boolean = "Boolean",
         String = "String",
         Enumeration = "Enumeration",
+        Unsupported = "(unsupported)",
     }
 );
 

@@ -10,23 +10,24 @@ use super::{
     ModelDescription, ScalarVariable, Value, Variability, VariableType,
 };
 
-/// Parse the text of a `modelDescription.xml`. The error says where and what (the caller
+/// Parse an FMI 2.0 `modelDescription.xml`. The error says where and what (the caller
 /// adds the file name).
-pub fn parse(xml: &str) -> Result<ModelDescription, String> {
-    let doc = Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
-    Parser { doc: &doc }.model_description()
+pub(super) fn parse(doc: &Document) -> Result<ModelDescription, String> {
+    Parser { doc }.model_description()
 }
 
-struct Parser<'a, 'input> {
-    doc: &'a Document<'input>,
+/// The helpers both versions' parsers use: line numbers, errors naming the element, typed
+/// attributes.
+pub(super) struct Parser<'a, 'input> {
+    pub(super) doc: &'a Document<'input>,
 }
 
 impl<'a, 'input> Parser<'a, 'input> {
-    fn line(&self, node: Node) -> u32 {
+    pub(super) fn line(&self, node: Node) -> u32 {
         self.doc.text_pos_at(node.range().start).row
     }
 
-    fn err(&self, node: Node, message: impl std::fmt::Display) -> String {
+    pub(super) fn err(&self, node: Node, message: impl std::fmt::Display) -> String {
         format!(
             "line {}: <{}>: {message}",
             self.line(node),
@@ -34,12 +35,16 @@ impl<'a, 'input> Parser<'a, 'input> {
         )
     }
 
-    fn required<'n>(&self, node: Node<'n, 'input>, name: &str) -> Result<&'n str, String> {
+    pub(super) fn required<'n>(
+        &self,
+        node: Node<'n, 'input>,
+        name: &str,
+    ) -> Result<&'n str, String> {
         node.attribute(name)
             .ok_or_else(|| self.err(node, format!("the attribute {name} is missing")))
     }
 
-    fn boolean(&self, node: Node, name: &str) -> Result<bool, String> {
+    pub(super) fn boolean(&self, node: Node, name: &str) -> Result<bool, String> {
         match node.attribute(name) {
             None => Ok(false),
             Some(text) => parse_boolean(text)
@@ -47,7 +52,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         }
     }
 
-    fn real(&self, node: Node, name: &str) -> Result<Option<f64>, String> {
+    pub(super) fn real(&self, node: Node, name: &str) -> Result<Option<f64>, String> {
         node.attribute(name)
             .map(|text| {
                 parse_real(text)
@@ -56,7 +61,7 @@ impl<'a, 'input> Parser<'a, 'input> {
             .transpose()
     }
 
-    fn unsigned(&self, node: Node, name: &str) -> Result<Option<u32>, String> {
+    pub(super) fn unsigned(&self, node: Node, name: &str) -> Result<Option<u32>, String> {
         node.attribute(name)
             .map(|text| {
                 text.trim().parse::<u32>().map_err(|_| {
@@ -75,7 +80,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         if fmi_version != "2.0" {
             return Err(self.err(
                 root,
-                format!("fmiVersion is {fmi_version:?}; only FMI 2.0 (\"2.0\") is supported"),
+                format!("fmiVersion is {fmi_version:?}; only FMI 2.0 (\"2.0\") and FMI 3.0 (\"3.0\") are supported"),
             ));
         }
         let child = |name: &str| root.children().find(|n| n.has_tag_name(name));
@@ -194,6 +199,7 @@ impl<'a, 'input> Parser<'a, 'input> {
 
         Ok(ModelDescription {
             fmi_version: fmi_version.to_owned(),
+            version: super::FmiVersion::Fmi2,
             model_name: self.required(root, "modelName")?.to_owned(),
             guid: self.required(root, "guid")?.to_owned(),
             description: root.attribute("description").map(str::to_owned),
@@ -276,6 +282,7 @@ impl<'a, 'input> Parser<'a, 'input> {
             can_get_and_set_fmu_state: self.boolean(node, "canGetAndSetFMUstate")?,
             can_serialize_fmu_state: self.boolean(node, "canSerializeFMUstate")?,
             provides_directional_derivative: self.boolean(node, "providesDirectionalDerivative")?,
+            ..CoSimulation::default()
         })
     }
 
@@ -290,7 +297,7 @@ impl<'a, 'input> Parser<'a, 'input> {
             let name = self.required(simple, "name")?;
             let ty = simple
                 .children()
-                .find_map(|n| n.is_element().then(|| VariableType::from_attribute(n.tag_name().name())).flatten())
+                .find_map(|n| n.is_element().then(|| fmi2_type(n.tag_name().name())).flatten())
                 .ok_or_else(|| self.err(simple, format!("SimpleType {name:?} has no Real, Integer, Boolean, String or Enumeration element")))?;
             types.insert(name.to_owned(), ty);
         }
@@ -354,7 +361,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         let mut type_elements = node
             .children()
             .filter(|n| n.is_element())
-            .filter_map(|n| VariableType::from_attribute(n.tag_name().name()).map(|t| (n, t)));
+            .filter_map(|n| fmi2_type(n.tag_name().name()).map(|t| (n, t)));
         let Some((type_node, ty)) = type_elements.next() else {
             return fail(
                 "there is no Real, Integer, Boolean, String or Enumeration element".into(),
@@ -404,6 +411,7 @@ impl<'a, 'input> Parser<'a, 'input> {
                     }
                 },
                 VariableType::String => Value::String(text.to_owned()),
+                VariableType::Unsupported => unreachable!("fmi2_type never gives it"),
             }),
         };
         let derivative = match (ty, type_node.attribute("derivative")) {
@@ -418,6 +426,7 @@ impl<'a, 'input> Parser<'a, 'input> {
             variability,
             initial,
             ty,
+            type_name: ty.as_str().to_owned(),
             start,
             description: node.attribute("description").map(str::to_owned),
             declared_type,
@@ -430,10 +439,15 @@ impl<'a, 'input> Parser<'a, 'input> {
 }
 
 /// `xs:boolean`: `true`, `false`, `1`, `0`.
-fn parse_boolean(text: &str) -> Option<bool> {
+pub(super) fn parse_boolean(text: &str) -> Option<bool> {
     match text.trim() {
         "true" | "1" => Some(true),
         "false" | "0" => Some(false),
         _ => None,
     }
+}
+
+/// The FMI 2.0 type element called `name`.
+fn fmi2_type(name: &str) -> Option<VariableType> {
+    VariableType::from_attribute(name).filter(|t| *t != VariableType::Unsupported)
 }
