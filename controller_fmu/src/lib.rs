@@ -6,3 +6,4 @@
 //!   exported symbols). It knows no control math.
 pub mod control;
 pub mod fmi2;
+pub mod fmi3;

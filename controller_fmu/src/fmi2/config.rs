@@ -115,6 +115,15 @@ pub fn max_vehicles_for(resource_location: Option<&str>) -> Result<(usize, Confi
     read_config(&path)
 }
 
+/// The group size for an FMI 3.0 instance: `resource_path` is a directory path (FMI 3.0
+/// passes a path, not a URI, normally with a trailing `/`).
+pub fn max_vehicles_for_path(resource_path: Option<&str>) -> Result<(usize, ConfigSource), String> {
+    let Some(path) = resource_path.filter(|p| !p.is_empty()) else {
+        return Ok((DEFAULT_MAX_VEHICLES, ConfigSource::NoResourceLocation));
+    };
+    read_config(&Path::new(path).join(CONFIG_FILE))
+}
+
 fn read_config(path: &Path) -> Result<(usize, ConfigSource), String> {
     match std::fs::read_to_string(path) {
         Ok(text) => {

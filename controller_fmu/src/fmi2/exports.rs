@@ -94,23 +94,37 @@ fn instantiate(
         ));
     }
     let (max_vehicles, source) = max_vehicles_for(location)?;
+    let guid = guid.ok_or("fmuGUID is NULL")?;
+    table_for_guid(log, "fmi2Instantiate", "GUID", &guid, max_vehicles, source)
+}
+
+/// The variable table for `max_vehicles`, if `guid` (called `what` in the message) is its
+/// GUID: the check that the model description, the binary and `resources/config.txt`
+/// belong together. Shared by fmi2Instantiate and fmi3InstantiateCoSimulation.
+pub(crate) fn table_for_guid(
+    log: &Logger,
+    call: &str,
+    what: &str,
+    guid: &str,
+    max_vehicles: usize,
+    source: ConfigSource,
+) -> Result<VariableTable, String> {
     let source = match source {
         ConfigSource::NoResourceLocation => "no resource location: default".to_string(),
         ConfigSource::Missing(p) => format!("{} not found: default", p.display()),
         ConfigSource::File(p) => p.display().to_string(),
     };
     let table = VariableTable::new(max_vehicles)?;
-    let guid = guid.ok_or("fmuGUID is NULL")?;
     if guid != table.guid() {
         return Err(format!(
-            "GUID {guid} does not match {} of this binary for groups of up to {max_vehicles} \
+            "{what} {guid} does not match {} of this binary for groups of up to {max_vehicles} \
              vehicles (group size from {source}); the modelDescription.xml and the binary or \
              resources/config.txt do not belong together",
             table.guid()
         ));
     }
     log.event(&format!(
-        "fmi2Instantiate: groups of up to {max_vehicles} vehicles ({source})"
+        "{call}: groups of up to {max_vehicles} vehicles ({source})"
     ));
     Ok(table)
 }

@@ -11,7 +11,7 @@ use fmi::*;
 // ---- FMU states ----
 
 /// The snapshot behind `state`, if it is one this instance handed out and has not freed.
-fn own_snapshot(inst: &Instance, state: fmi2FMUstate) -> CallResult<*mut Snapshot> {
+pub(crate) fn own_snapshot(inst: &Instance, state: fmi2FMUstate) -> CallResult<*mut Snapshot> {
     if state.is_null() {
         return Err("FMUstate is NULL".into());
     }
@@ -27,7 +27,11 @@ fn own_snapshot(inst: &Instance, state: fmi2FMUstate) -> CallResult<*mut Snapsho
 ///
 /// # Safety
 /// `target` is non-null and points to a writable fmi2FMUstate.
-unsafe fn place(inst: &mut Instance, target: *mut fmi2FMUstate, snapshot: Snapshot) -> CallResult {
+pub(crate) unsafe fn place(
+    inst: &mut Instance,
+    target: *mut fmi2FMUstate,
+    snapshot: Snapshot,
+) -> CallResult {
     // SAFETY: `target` is valid for reads and writes by the caller's contract.
     let current = unsafe { *target };
     if current.is_null() {
@@ -100,7 +104,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     })
 }
 
-fn serialized(inst: &Instance, state: fmi2FMUstate) -> CallResult<Vec<u8>> {
+pub(crate) fn serialized(inst: &Instance, state: fmi2FMUstate) -> CallResult<Vec<u8>> {
     let snapshot = own_snapshot(inst, state)?;
     // SAFETY: a live Box<Snapshot> of this instance.
     Ok(unsafe { &*snapshot }.serialize(&inst.table))

@@ -1,5 +1,6 @@
 //! The frame shared by every export: panic catching, the state-machine check, logging of
-//! refusals, and C arrays and strings turned into Rust values.
+//! refusals, and C arrays and strings turned into Rust values. The FMI 3.0 layer
+//! (`crate::fmi3`) uses the same frame with its own table of calls ([`Gate`]).
 use super::instance::{CallResult, Instance};
 use super::machine::{Call, MachineState};
 use fmi::{fmi2Component, fmi2Status};
@@ -16,10 +17,46 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+/// A call as the frame sees it: its name and the state machine's verdict on it.
+pub(crate) trait Gate: Copy {
+    fn name(self) -> &'static str;
+    fn is_allowed_in(self, state: MachineState) -> bool;
+    fn allowed_state_names(self) -> Vec<&'static str>;
+    /// The name of a state in this version's words.
+    fn state_name(state: MachineState) -> &'static str;
+    /// The calls that lead out of the error state, for the log.
+    const RECOVERY: &'static str;
+}
+
+impl Gate for Call {
+    fn name(self) -> &'static str {
+        Call::name(self)
+    }
+    fn is_allowed_in(self, state: MachineState) -> bool {
+        Call::is_allowed_in(self, state)
+    }
+    fn allowed_state_names(self) -> Vec<&'static str> {
+        Call::allowed_state_names(self)
+    }
+    fn state_name(state: MachineState) -> &'static str {
+        state.name()
+    }
+    const RECOVERY: &'static str = "fmi2Reset, fmi2SetFMUstate or fmi2FreeInstance";
+}
+
 /// The common frame of every call on an instance.
 pub(super) fn run(
     c: fmi2Component,
     call: Call,
+    body: impl FnOnce(&mut Instance) -> CallResult,
+) -> fmi2Status {
+    guarded(c, call, body)
+}
+
+/// [`run`] for any version's calls; the status is FMI 2.0's numbering (FMI 3.0's is the same).
+pub(crate) fn guarded<G: Gate>(
+    c: fmi2Component,
+    call: G,
     body: impl FnOnce(&mut Instance) -> CallResult,
 ) -> fmi2Status {
     if c.is_null() {
@@ -35,7 +72,7 @@ pub(super) fn run(
             inst.log.error(&format!(
                 "{}: illegal call sequence: not allowed in state {} (allowed in: {})",
                 call.name(),
-                inst.state().name(),
+                G::state_name(inst.state()),
                 if allowed.is_empty() {
                     "no state of this FMU".to_string()
                 } else {
@@ -59,9 +96,9 @@ pub(super) fn run(
             let inst = unsafe { &mut *instance };
             inst.state = MachineState::Error;
             inst.log.error(&format!(
-                "{}: internal error: {text}; the instance is now in the error state \
-                 (fmi2Reset, fmi2SetFMUstate or fmi2FreeInstance)",
-                call.name()
+                "{}: internal error: {text}; the instance is now in the error state ({})",
+                call.name(),
+                G::RECOVERY
             ));
         }));
         fmi2Status::Error
@@ -72,7 +109,7 @@ pub(super) fn run(
 ///
 /// # Safety
 /// A non-null `p` points to `n` readable elements.
-pub(super) unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> CallResult<&'a [T]> {
+pub(crate) unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> CallResult<&'a [T]> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -85,7 +122,7 @@ pub(super) unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> CallR
 
 /// # Safety
 /// A non-null `p` points to `n` writable elements.
-pub(super) unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> CallResult<&'a mut [T]> {
+pub(crate) unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> CallResult<&'a mut [T]> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -98,7 +135,7 @@ pub(super) unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> CallRe
 
 /// # Safety
 /// A non-null `p` is a NUL-terminated string.
-pub(super) unsafe fn c_string(p: *const c_char) -> Option<String> {
+pub(crate) unsafe fn c_string(p: *const c_char) -> Option<String> {
     if p.is_null() {
         None
     } else {

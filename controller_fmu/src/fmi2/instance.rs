@@ -20,18 +20,18 @@ pub type CallResult<T = fmi2Status> = Result<T, String>;
 const TIME_TOLERANCE: f64 = 1e-9;
 
 pub struct Instance {
-    pub(super) log: Logger,
-    pub(super) table: VariableTable,
-    pub(super) state: MachineState,
+    pub(crate) log: Logger,
+    pub(crate) table: VariableTable,
+    pub(crate) state: MachineState,
     /// fmi2SetupExperiment's start time (0 until it is called).
-    pub(super) start_time: f64,
+    pub(crate) start_time: f64,
     /// The current communication point: the start time, then the end of the last step.
-    pub(super) time: f64,
-    pub(super) values: Values,
+    pub(crate) time: f64,
+    pub(crate) values: Values,
     /// Made at fmi2ExitInitializationMode from the parameters then set.
-    pub(super) controller: Option<Controller>,
+    pub(crate) controller: Option<Controller>,
     /// Addresses of the `Box<Snapshot>`es handed out as fmi2FMUstate and not yet freed.
-    pub(super) snapshots: HashSet<usize>,
+    pub(crate) snapshots: HashSet<usize>,
 }
 
 impl Instance {

@@ -1,9 +1,11 @@
-//! Logging through the importer's `fmi2CallbackLogger`.
+//! Logging through the importer's `fmi2CallbackLogger` (or, for an FMI 3.0 instance, its
+//! `fmi3LogMessageCallback`, which takes the message formatted).
 //!
 //! Errors and warnings always reach the logger; `logEvents` messages (what each call did)
 //! only when debug logging is on (`loggingOn` at fmi2Instantiate or fmi2SetDebugLogging) and
 //! the category is enabled. The logger is always called with `"%s"` as the format and the
 //! message as its one argument, so a `%` in a message or an instance name is harmless.
+use fmi::fmi3::{fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3Status};
 use fmi::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 use std::ffi::CString;
 
@@ -31,7 +33,7 @@ impl Category {
 
     pub fn description(self) -> &'static str {
         match self {
-            Self::Events => "what each fmi2 call did (debug logging)",
+            Self::Events => "what each call did (debug logging)",
             Self::Warning => "legal but doubtful settings; always reported",
             Self::Error => "illegal calls, bad arguments and refused values; always reported",
         }
@@ -42,12 +44,18 @@ impl Category {
     }
 }
 
+/// The importer's logging function, of either version.
+#[derive(Clone, Copy, Debug)]
+enum Sink {
+    Fmi2(fmi2CallbackLogger, fmi2ComponentEnvironment),
+    Fmi3(fmi3LogMessageCallback, fmi3InstanceEnvironment),
+}
+
 /// A copy of the importer's callbacks (the struct pointer is only valid during
 /// fmi2Instantiate) and the instance's logging settings.
 #[derive(Clone, Debug)]
 pub struct Logger {
-    logger: fmi2CallbackLogger,
-    environment: fmi2ComponentEnvironment,
+    sink: Sink,
     instance_name: CString,
     debug_logging: bool,
     events_enabled: bool,
@@ -65,8 +73,23 @@ impl Logger {
         debug_logging: bool,
     ) -> Self {
         Self {
-            logger: callbacks.logger,
-            environment: callbacks.componentEnvironment,
+            sink: Sink::Fmi2(callbacks.logger, callbacks.componentEnvironment),
+            instance_name: c_text(instance_name),
+            debug_logging,
+            events_enabled: true,
+        }
+    }
+
+    /// The logger of an FMI 3.0 instance (`logMessage` and `instanceEnvironment` of
+    /// fmi3InstantiateCoSimulation; both stay valid for the instance's lifetime).
+    pub fn fmi3(
+        log_message: fmi3LogMessageCallback,
+        environment: fmi3InstanceEnvironment,
+        instance_name: &str,
+        debug_logging: bool,
+    ) -> Self {
+        Self {
+            sink: Sink::Fmi3(log_message, environment),
             instance_name: c_text(instance_name),
             debug_logging,
             events_enabled: true,
@@ -113,16 +136,36 @@ impl Logger {
     }
 
     fn emit(&self, status: fmi2Status, category: Category, message: &str) {
-        let Some(logger) = self.logger else { return };
         let category = c_text(category.name());
         let message = c_text(message);
+        let (logger, environment) = match self.sink {
+            Sink::Fmi2(logger, environment) => (logger, environment),
+            Sink::Fmi3(log_message, environment) => {
+                let Some(log_message) = log_message else {
+                    return;
+                };
+                // SAFETY: the importer's logMessage from fmi3InstantiateCoSimulation, valid
+                // for the instance's lifetime; both strings are NUL-terminated and outlive
+                // the call. fmi3Status numbers the statuses as fmi2Status does.
+                unsafe {
+                    log_message(
+                        environment,
+                        fmi3Status(status.0),
+                        category.as_ptr(),
+                        message.as_ptr(),
+                    )
+                };
+                return;
+            }
+        };
+        let Some(logger) = logger else { return };
         // SAFETY: the logger is the importer's function from the callbacks struct it passed
         // to fmi2Instantiate, valid for the instance's lifetime (FMI 2.0, 2.1.5); every
         // string argument is NUL-terminated and outlives the call; the format "%s" consumes
         // exactly the one variadic argument, a `const char*`.
         unsafe {
             logger(
-                self.environment,
+                environment,
                 self.instance_name.as_ptr(),
                 status,
                 category.as_ptr(),

@@ -23,12 +23,12 @@
 //!   NaN or infinite value, parameter out of range, fixed parameter after initialization)
 //!   returns fmi2Error, logs why naming the call and the variable, and changes nothing.
 //! - No function returns fmi2Discard or fmi2Pending; fmi2Terminated status is always false.
-mod exports;
-mod exports_cs;
-mod ffi;
-mod instance;
-mod snapshot;
-mod values;
+pub(crate) mod exports;
+pub(crate) mod exports_cs;
+pub(crate) mod ffi;
+pub(crate) mod instance;
+pub(crate) mod snapshot;
+pub(crate) mod values;
 
 pub mod config;
 pub mod logger;

@@ -18,7 +18,7 @@ pub const DEFAULT_STOP_TIME: f64 = 30.0;
 pub const DEFAULT_STEP_SIZE: f64 = 0.05;
 
 /// The SI base-unit exponents (kg, m, s, rad) of every unit string the table uses.
-fn base_unit(unit: &str) -> Option<&'static str> {
+pub(crate) fn base_unit(unit: &str) -> Option<&'static str> {
     Some(match unit {
         "m" => r#"m="1""#,
         "rad" => r#"rad="1""#,
@@ -36,7 +36,7 @@ fn base_unit(unit: &str) -> Option<&'static str> {
 }
 
 /// XML attribute escaping.
-fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {

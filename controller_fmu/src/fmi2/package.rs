@@ -18,6 +18,18 @@ pub fn library_path_in_fmu() -> String {
 pub fn write_fmu(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(), String> {
     let table = VariableTable::new(max_vehicles)?;
     let xml = model_description_xml(&table)?;
+    write_archive(out, &xml, &library_path_in_fmu(), library, max_vehicles)
+}
+
+/// The archive of either version: `modelDescription.xml`, the library at `library_path` and
+/// `resources/config.txt`, with a fixed date on every entry.
+pub(crate) fn write_archive(
+    out: &Path,
+    xml: &str,
+    library_path: &str,
+    library: &[u8],
+    max_vehicles: usize,
+) -> Result<(), String> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
@@ -29,7 +41,7 @@ pub fn write_fmu(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(), 
     let config = config_text(max_vehicles);
     let entries: [(String, &[u8], u32); 3] = [
         ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
-        (library_path_in_fmu(), library, 0o755),
+        (library_path.to_owned(), library, 0o755),
         (format!("resources/{CONFIG_FILE}"), config.as_bytes(), 0o644),
     ];
     for (name, bytes, mode) in entries {
