@@ -10,6 +10,8 @@ cargo test --release --workspace
 
 echo "== pack the FMUs used by the fmpy checks"
 cargo run --release --quiet -p controller_fmu --bin pack
+cargo run --release --quiet -p controller_fmu --bin pack -- --fmi-version 3
+cargo run --release --quiet -p fmi3_test_fmus --bin pack_fmi3_test_fmus
 if [ -f test_fmus/feedthrough/src/bin/pack.rs ]; then
     cargo run --release --quiet -p feedthrough_fmu --bin pack_feedthrough
 fi

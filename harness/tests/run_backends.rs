@@ -1,4 +1,5 @@
-//! The `fmu` and `native` controller backends fly identical controllers: the same scenario
+//! The `fmu` and `native` controller backends fly identical controllers, and so do the FMI
+//! 2.0 and FMI 3.0 controller FMUs: the same scenario
 //! gives the same bytes of timeseries.csv. Needs the packed controller FMU (built here when
 //! it is missing).
 
@@ -112,4 +113,78 @@ fn an_fmu_that_is_not_the_controller_is_refused_by_name() {
     };
     let e = run_scenario(&scenario, &options).unwrap_err();
     assert!(e.to_string().contains("missing.fmu"), "{e}");
+}
+
+/// The FMI 3.0 controller FMU, packed afresh into `dir` (the library exports both versions'
+/// functions, so it must be the one just built).
+fn controller_fmu3(dir: &Path) -> PathBuf {
+    let out = dir.join("FormationController3.fmu");
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(workspace())
+        .args([
+            "run",
+            "--release",
+            "-p",
+            "controller_fmu",
+            "--bin",
+            "pack",
+            "--",
+        ])
+        .args(["--fmi-version", "3", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(
+        status.success() && out.exists(),
+        "could not pack {}",
+        out.display()
+    );
+    out
+}
+
+#[test]
+fn the_fmi3_controller_flies_the_same_bytes_as_the_fmi2_one() {
+    let fmu2 = controller_fmu();
+    let packed = tempfile::tempdir().unwrap();
+    let fmu3 = controller_fmu3(packed.path());
+    // The FMI 3.0 FMU comes from the scenario file's `fmu` key, the FMI 2.0 one from the
+    // run options.
+    let with_fmu3 = SCENARIO.replace(
+        "[controller]\n",
+        &format!("[controller]\nfmu = {:?}\n", fmu3.display().to_string()),
+    );
+    let runs = [
+        (
+            Scenario::from_toml_str(SCENARIO, Path::new("fmi2.toml")).unwrap(),
+            Some(fmu2),
+        ),
+        (
+            Scenario::from_toml_str(&with_fmu3, Path::new("fmi3.toml")).unwrap(),
+            None,
+        ),
+    ];
+    let dirs = [tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap()];
+    for (dir, (scenario, fmu)) in dirs.iter().zip(runs) {
+        let options = RunOptions {
+            out_dir: Some(dir.path().to_path_buf()),
+            backend: Some(Backend::Fmu),
+            fmu,
+            ..RunOptions::default()
+        };
+        run_scenario(&scenario, &options).unwrap_or_else(|e| panic!("{}: {e}", scenario.name));
+    }
+    let bytes = |d: &tempfile::TempDir| std::fs::read(d.path().join("timeseries.csv")).unwrap();
+    let (two, three) = (bytes(&dirs[0]), bytes(&dirs[1]));
+    assert!(two.len() > 100_000, "{} bytes", two.len());
+    assert!(
+        two == three,
+        "timeseries.csv differs between the FMI 2.0 and the FMI 3.0 controller"
+    );
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dirs[1].path().join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    let flown = summary["fmu"].as_str().unwrap_or_default();
+    assert!(flown.ends_with("FormationController3.fmu"), "{flown}");
 }
