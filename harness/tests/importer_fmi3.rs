@@ -1,0 +1,236 @@
+//! The FMI 3.0 model description module: what it reads from a valid description (defaults,
+//! aliases, String starts, unsupported types, value-reference links), and a clear error
+//! naming the line, element and field for each malformed one (and the file, through
+//! `Fmu::read_model_description`).
+
+use std::io::Write;
+
+use harness::fmu::model_description::parse;
+use harness::fmu::{Causality, FmiVersion, Fmu, Initial, Value, Variability, VariableType};
+
+const VALID: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{tok}">
+  <CoSimulation modelIdentifier="M" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="0.1" canGetAndSetFMUState="true"/>
+  <TypeDefinitions>
+    <Float64Type name="Length" unit="m"/>
+  </TypeDefinitions>
+  <DefaultExperiment startTime="0" stopTime="3"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="x" valueReference="1" causality="output" initial="exact" start="1" declaredType="Length">
+      <Alias name="x_alias" description="another name"/>
+    </Float64>
+    <Float64 name="der(x)" valueReference="2" derivative="1"/>
+    <Float64 name="k" valueReference="3" causality="parameter" start="2.5"/>
+    <Int32 name="n" valueReference="4" causality="input" start="-3"/>
+    <Boolean name="b" valueReference="5" causality="output"/>
+    <String name="s" valueReference="6" causality="parameter" variability="fixed"><Start value="hello"/></String>
+    <UInt8 name="u" valueReference="7" causality="input" start="1"/>
+    <Float64 name="arr" valueReference="8" causality="input" start="1 2"><Dimension start="2"/></Float64>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="1"/>
+    <Output valueReference="5" dependencies="4"/>
+    <ContinuousStateDerivative valueReference="2"/>
+    <InitialUnknown valueReference="5"/>
+  </ModelStructure>
+</fmiModelDescription>
+"#;
+
+#[test]
+fn reads_a_valid_description_as_fmpy_does() {
+    let md = parse(VALID).unwrap();
+    assert_eq!(md.version, FmiVersion::Fmi3);
+    assert_eq!(md.guid, "{tok}");
+    assert_eq!(md.co_simulation.fixed_internal_step_size, Some(0.1));
+    assert!(md.co_simulation.can_get_and_set_fmu_state);
+    let names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
+    // The alias comes after every declared variable, as fmpy appends it.
+    assert_eq!(
+        names,
+        ["time", "x", "der(x)", "k", "n", "b", "s", "u", "arr", "x_alias"]
+    );
+    let v = |name: &str| md.variable(name).unwrap();
+    assert_eq!(v("x_alias").value_reference, 1);
+    assert_eq!(v("x_alias").description.as_deref(), Some("another name"));
+    assert_eq!(v("x").start, Some(Value::Real(1.0)));
+    assert_eq!(v("der(x)").derivative, Some(1));
+    assert_eq!(md.derivatives, [2]);
+    assert_eq!(md.outputs, [1, 5]);
+    // Default variability: fixed for parameters, continuous for floats, discrete otherwise.
+    assert_eq!(v("k").variability, Variability::Fixed);
+    assert_eq!(v("k").initial, Some(Initial::Exact));
+    assert_eq!(v("der(x)").variability, Variability::Continuous);
+    assert_eq!(v("der(x)").causality, Causality::Local);
+    assert_eq!(v("n").variability, Variability::Discrete);
+    assert_eq!(v("n").ty, VariableType::Integer);
+    assert_eq!(v("n").start, Some(Value::Integer(-3)));
+    assert_eq!(v("b").initial, Some(Initial::Calculated));
+    assert_eq!(v("s").start, Some(Value::String("hello".into())));
+    // Read and listed, but not written or recorded.
+    assert_eq!(v("u").ty, VariableType::Unsupported);
+    assert_eq!(v("u").type_name, "UInt8");
+    assert_eq!(v("arr").ty, VariableType::Unsupported);
+    assert_eq!(v("arr").type_name, "Float64 array");
+    let e = v("u").parse_value("2").unwrap_err();
+    assert!(
+        e.contains("\"u\"")
+            && e.contains("UInt8")
+            && e.contains("Float64, Int32, Boolean and String"),
+        "{e}"
+    );
+}
+
+/// `VALID` with `from` replaced by `to` must be refused with an error containing `expect`.
+fn refused(from: &str, to: &str, expect: &[&str]) {
+    assert!(VALID.contains(from), "the fixture has no {from:?}");
+    let xml = VALID.replacen(from, to, 1);
+    let e = parse(&xml).expect_err(&format!("accepted with {to:?}"));
+    for part in expect {
+        assert!(e.contains(part), "{e:?} lacks {part:?}");
+    }
+}
+
+#[test]
+fn malformed_descriptions_are_refused_naming_line_and_field() {
+    refused(
+        r#" instantiationToken="{tok}""#,
+        "",
+        &[
+            "line 2",
+            "<fmiModelDescription>",
+            "instantiationToken is missing",
+        ],
+    );
+    refused(
+        r#"<Int32 name="n" valueReference="4" causality="input" start="-3"/>"#,
+        r#"<ScalarVariable name="n" valueReference="4"><Integer/></ScalarVariable>"#,
+        &["line 15", "<ScalarVariable>", "is FMI 2.0"],
+    );
+    refused(
+        r#"<UInt8 name="u""#,
+        r#"<Float128 name="u""#,
+        &["<Float128>", "not an FMI 3.0 variable type"],
+    );
+    refused(
+        r#"<Boolean name="b" valueReference="5""#,
+        r#"<Boolean name="b" valueReference="4""#,
+        &[
+            "variable \"b\"",
+            "valueReference 4 is also that of \"n\"",
+            "unique",
+        ],
+    );
+    refused(
+        r#"<Int32 name="n" valueReference="4" causality="input""#,
+        r#"<Int32 name="n" valueReference="4" causality="input" variability="continuous""#,
+        &[
+            "variable \"n\"",
+            "variability=\"continuous\" is only for Float32 and Float64",
+        ],
+    );
+    refused(
+        r#"<Output valueReference="1"/>"#,
+        r#"<Output valueReference="99"/>"#,
+        &[
+            "<Output>",
+            "valueReference 99 is not the valueReference of any variable",
+        ],
+    );
+    refused(
+        r#"<Output valueReference="1"/>"#,
+        r#"<Output valueReference="4"/>"#,
+        &["<Output>", "variable \"n\"", "is not an output"],
+    );
+    refused(
+        r#"dependencies="4""#,
+        r#"dependencies="4 x""#,
+        &["<Output>", "\"x\" is not an unsigned integer"],
+    );
+    refused(
+        r#"start="2.5""#,
+        r#"start="fast""#,
+        &["variable \"k\"", "start \"fast\" is not a number"],
+    );
+    refused(
+        r#"<Float64 name="k" valueReference="3""#,
+        r#"<Float64 name="k""#,
+        &["variable \"k\"", "valueReference is missing"],
+    );
+    refused(
+        r#"derivative="1""#,
+        r#"derivative="42""#,
+        &["derivative 42 is not the valueReference of any variable"],
+    );
+    refused(
+        r#"<Float64 name="k" valueReference="3" causality="parameter""#,
+        r#"<Float64 name="k" valueReference="3" causality="parameter" variability="continuous""#,
+        &[
+            "variable \"k\"",
+            "causality=\"parameter\" with variability=\"continuous\" is not allowed by FMI 3.0",
+        ],
+    );
+    refused(
+        r#"causality="input" start="-3""#,
+        r#"causality="sideways" start="-3""#,
+        &["variable \"n\"", "causality \"sideways\" is not one of"],
+    );
+    refused(
+        r#"fixedInternalStepSize="0.1""#,
+        r#"fixedInternalStepSize="-1""#,
+        &[
+            "<CoSimulation>",
+            "fixedInternalStepSize=-1 must be positive",
+        ],
+    );
+    refused(
+        r#"declaredType="Length""#,
+        r#"declaredType="Width""#,
+        &["variable \"x\"", "declaredType \"Width\" is not defined"],
+    );
+    refused(
+        r#"<Float64Type name="Length" unit="m"/>"#,
+        r#"<Int32Type name="Length"/>"#,
+        &["declaredType \"Length\" is a Int32Type, the variable a Float64"],
+    );
+    refused(
+        r#"<Start value="hello"/>"#,
+        r#"<Start/>"#,
+        &["<Start>", "the attribute value is missing"],
+    );
+    refused(
+        r#"<Alias name="x_alias" description="another name"/>"#,
+        r#"<Alias name="k"/>"#,
+        &["variable \"k\"", "the name is already used"],
+    );
+    refused(
+        r#"<CoSimulation modelIdentifier="M""#,
+        r#"<ModelExchange modelIdentifier="M""#,
+        &["no <CoSimulation> element"],
+    );
+    refused(
+        r#"fmiVersion="3.0""#,
+        r#"fmiVersion="3.9""#,
+        &["fmiVersion is \"3.9\"", "FMI 3.0 (\"3.0\")"],
+    );
+}
+
+#[test]
+fn the_error_names_the_fmu_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("broken3.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    zip.start_file(
+        "modelDescription.xml",
+        zip::write::SimpleFileOptions::default(),
+    )
+    .unwrap();
+    let xml = VALID.replacen(r#"start="2.5""#, r#"start="fast""#, 1);
+    zip.write_all(xml.as_bytes()).unwrap();
+    zip.finish().unwrap();
+    let e = Fmu::read_model_description(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("broken3.fmu: modelDescription.xml: line 14: <Float64>: variable \"k\": start \"fast\" is not a number"),
+        "{e}"
+    );
+}
