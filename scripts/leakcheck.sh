@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Leak check of the controller FMU (issue 7): N instantiate / setup / initialise / step /
-# free cycles and N FMU-state get / serialize / deserialize / set / free cycles in one
-# process (controller_fmu/src/bin/robust_cycles.rs) under valgrind memcheck. Fails when any
-# byte is definitely lost.
+# Leak check of the controller FMU: N instantiate / setup / initialise / step / free cycles,
+# N FMU-state get / serialize / deserialize / set / free cycles, and N FMI 3.0 cycles
+# (instantiate / initialise / step / state serialize round trip / free) in one process
+# (controller_fmu/src/bin/robust_cycles.rs) under valgrind memcheck. Fails when any byte is
+# definitely lost.
 #
 #   scripts/leakcheck.sh            short form, N = 2000 (what CI runs)
 #   scripts/leakcheck.sh 100000     the long form of the issue, N = 10^5 (about half an hour)

@@ -13,6 +13,12 @@
 //! fmi2SerializeFMUstate, fmi2DeSerializeFMUstate, fmi2SetFMUstate, a refused
 //! deserialization of damaged bytes, fmi2FreeFMUstate of both states, one fmi2DoStep.
 //!
+//! Phase 3, N times: the FMI 3.0 life of an instance (fmi3InstantiateCoSimulation, inputs,
+//! fmi3EnterInitializationMode, fmi3ExitInitializationMode, 5 fmi3DoStep, one illegal call,
+//! fmi3GetFMUState, fmi3SerializeFMUState, fmi3DeserializeFMUState, fmi3SetFMUState, one more
+//! step, one state left for fmi3FreeInstance, fmi3Terminate, fmi3FreeInstance), with a Rust
+//! fmi3LogMessageCallback counting the messages (FMI 3.0's logger is not variadic).
+//!
 //! The FMU logs through a real variadic C logger: a shim compiled with the system C compiler
 //! (`cc`) at start and loaded with dlopen, which formats every message with vsnprintf and
 //! counts the messages. `--no-logger` passes no logger instead. `--leak-one` leaks one
@@ -392,6 +398,118 @@ impl Run {
     }
 }
 
+/// The fmi3LogMessageCallback of phase 3: counts into the [`Counter`] behind `env`.
+unsafe extern "C" fn count_message(
+    env: fmi::fmi3::fmi3InstanceEnvironment,
+    _status: fmi::fmi3::fmi3Status,
+    _category: fmi::fmi3::fmi3String,
+    message: fmi::fmi3::fmi3String,
+) {
+    // SAFETY: env is the Counter main passed; message is NUL-terminated.
+    unsafe {
+        let c = &mut *(env as *mut Counter);
+        c.messages += 1;
+        c.bytes += std::ffi::CStr::from_ptr(message).to_bytes().len() as std::ffi::c_ulong;
+    }
+}
+
+/// Phase 3: one FMI 3.0 life of an instance, FMU-state round trip included.
+fn fmi3_life(run: &mut Run, counter: &mut Counter, logger: bool) -> Result<(), String> {
+    use controller_fmu::fmi3 as f3;
+    use fmi::fmi3::*;
+    let ok = |what: &str, got: fmi3Status| expect(what, fmi2Status(got.0), fmi2Status::OK);
+    let name = c"fmi3 cycle";
+    // SAFETY (all calls below): a live instance from fmi3InstantiateCoSimulation, arrays of
+    // the lengths passed, out-pointers to locals; the counter outlives the instance.
+    unsafe {
+        let c = f3::fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            run.guid.as_ptr(),
+            std::ptr::null(),
+            fmi3False,
+            fmi3True,
+            fmi3False,
+            fmi3False,
+            std::ptr::null(),
+            0,
+            counter as *mut Counter as *mut c_void,
+            if logger { Some(count_message) } else { None },
+            None,
+        );
+        if c.is_null() {
+            return Err("fmi3InstantiateCoSimulation returned NULL".into());
+        }
+        let inputs = [1.0, 2.0, 0.3, 4.0, -1.0, -3.0, 2.5];
+        let n = inputs.len();
+        ok(
+            "fmi3SetFloat64",
+            f3::fmi3SetFloat64(c, run.refs.inputs.as_ptr(), n, inputs.as_ptr(), n),
+        )?;
+        ok(
+            "fmi3EnterInitializationMode",
+            f3::fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3True, 1.0),
+        )?;
+        ok(
+            "fmi3ExitInitializationMode",
+            f3::fmi3ExitInitializationMode(c),
+        )?;
+        let (mut a, mut b, mut e, mut last) = (0u8, 0u8, 0u8, 0.0);
+        let mut step = |k: usize| {
+            f3::fmi3DoStep(
+                c,
+                k as f64 * 0.05,
+                0.05,
+                fmi3True,
+                &mut a,
+                &mut b,
+                &mut e,
+                &mut last,
+            )
+        };
+        for k in 0..5 {
+            ok("fmi3DoStep", step(k))?;
+        }
+        // Illegal here: refused with a log line, no effect.
+        expect(
+            "fmi3EnterInitializationMode in Step Mode",
+            fmi2Status(f3::fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3False, 0.0).0),
+            fmi2Status::Error,
+        )?;
+        let mut state: fmi3FMUState = std::ptr::null_mut();
+        ok("fmi3GetFMUState", f3::fmi3GetFMUState(c, &mut state))?;
+        let mut size = 0;
+        ok(
+            "fmi3SerializedFMUStateSize",
+            f3::fmi3SerializedFMUStateSize(c, state, &mut size),
+        )?;
+        let mut bytes = vec![0u8; size];
+        ok(
+            "fmi3SerializeFMUState",
+            f3::fmi3SerializeFMUState(c, state, bytes.as_mut_ptr(), size),
+        )?;
+        let mut copy: fmi3FMUState = std::ptr::null_mut();
+        ok(
+            "fmi3DeserializeFMUState",
+            f3::fmi3DeserializeFMUState(c, bytes.as_ptr(), size, &mut copy),
+        )?;
+        ok("fmi3SetFMUState", f3::fmi3SetFMUState(c, copy))?;
+        ok("fmi3FreeFMUState", f3::fmi3FreeFMUState(c, &mut copy))?;
+        ok("fmi3DoStep", step(5))?;
+        let mut out = vec![0.0; run.refs.outputs.len()];
+        let m = out.len();
+        ok(
+            "fmi3GetFloat64",
+            f3::fmi3GetFloat64(c, run.refs.outputs.as_ptr(), m, out.as_mut_ptr(), m),
+        )?;
+        run.checksum += out.iter().sum::<f64>();
+        run.calls += 16;
+        // `state` is left for fmi3FreeInstance to free.
+        ok("fmi3Terminate", f3::fmi3Terminate(c))?;
+        f3::fmi3FreeInstance(c);
+    }
+    Ok(())
+}
+
 /// Lose 1000 bytes for good (before the cycles, which overwrite any stale copy of the
 /// pointer on the stack, so that valgrind classifies them as definitely lost).
 #[inline(never)]
@@ -437,19 +555,23 @@ fn main() -> ExitCode {
         calls: 0,
         checksum: 0.0,
     };
+    let mut counter3 = Counter::default();
     let outcome = (0..options.cycles)
         .try_for_each(|k| run.life_cycle(k))
-        .and_then(|()| run.state_cycles(options.cycles));
+        .and_then(|()| run.state_cycles(options.cycles))
+        .and_then(|()| {
+            (0..options.cycles).try_for_each(|_| fmi3_life(&mut run, &mut counter3, options.logger))
+        });
     if let Err(e) = outcome {
         eprintln!("robust_cycles: {e}");
         return ExitCode::FAILURE;
     }
     println!(
-        "robust_cycles: {n} instance life cycles and {n} FMU-state cycles, {} calls, {} log \
-         messages ({} bytes), output checksum {}",
+        "robust_cycles: {n} instance life cycles, {n} FMU-state cycles and {n} FMI 3.0 life \
+         cycles, {} calls, {} log messages ({} bytes), output checksum {}",
         run.calls,
-        counter.messages,
-        counter.bytes,
+        counter.messages + counter3.messages,
+        counter.bytes + counter3.bytes,
         run.checksum,
         n = options.cycles
     );
