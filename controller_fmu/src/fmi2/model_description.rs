@@ -51,8 +51,9 @@ pub(crate) fn escape(text: &str) -> String {
     out
 }
 
-/// The complete `modelDescription.xml` for `table`.
-pub fn model_description_xml(table: &VariableTable) -> Result<String, String> {
+/// The units the table uses, in first-use order; an error for one without a base-unit
+/// definition. Shared with the FMI 3.0 description.
+pub(crate) fn declared_units(table: &VariableTable) -> Result<Vec<&'static str>, String> {
     let mut units: Vec<&'static str> = Vec::new();
     for v in table.variables() {
         if let Some(u) = v.unit() {
@@ -67,7 +68,12 @@ pub fn model_description_xml(table: &VariableTable) -> Result<String, String> {
             }
         }
     }
+    Ok(units)
+}
 
+/// The complete `modelDescription.xml` for `table`.
+pub fn model_description_xml(table: &VariableTable) -> Result<String, String> {
+    let units = declared_units(table)?;
     let mut x = String::new();
     // Writing to a String cannot fail.
     let _ = write_xml(&mut x, table, &units);

@@ -264,150 +264,94 @@ fn set_values(inst: &mut Instance, vrs: &[u32], values: Vec<Value>) -> CallResul
     inst.set_values(vrs, &values).map_err(|e| rename_types(&e))
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    run(instance, Call3::GetFloat64, |inst| {
-        // SAFETY: the arrays hold nValueReferences and nValues elements.
-        let (vrs, out) = unsafe {
-            (
-                refs(valueReferences, nValueReferences, nValues)?,
-                out_slice(values, nValues, "values[]")?,
-            )
-        };
-        for (o, v) in out.iter_mut().zip(get_values(inst, vrs, VarType::Real)?) {
-            *o = match v {
-                Value::Real(x) => x,
-                _ => f64::NAN,
-            };
+/// The getter and the setter of one of the three types this FMU has variables of.
+macro_rules! typed {
+    ($get:ident, $set:ident, $t:ty, $ty:expr, $call_get:expr, $call_set:expr, $to:expr, $from:expr) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $get(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *mut $t,
+            nValues: usize,
+        ) -> fmi3Status {
+            run(instance, $call_get, |inst| {
+                // SAFETY: the arrays hold nValueReferences and nValues elements.
+                let (vrs, out) = unsafe {
+                    (
+                        refs(valueReferences, nValueReferences, nValues)?,
+                        out_slice(values, nValues, "values[]")?,
+                    )
+                };
+                for (o, v) in out.iter_mut().zip(get_values(inst, vrs, $ty)?) {
+                    *o = $to(v);
+                }
+                Ok(fmi2Status::OK)
+            })
         }
-        Ok(fmi2Status::OK)
-    })
-}
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    run(instance, Call3::GetInt32, |inst| {
-        // SAFETY: the arrays hold nValueReferences and nValues elements.
-        let (vrs, out) = unsafe {
-            (
-                refs(valueReferences, nValueReferences, nValues)?,
-                out_slice(values, nValues, "values[]")?,
-            )
-        };
-        for (o, v) in out.iter_mut().zip(get_values(inst, vrs, VarType::Integer)?) {
-            *o = match v {
-                Value::Integer(i) => i,
-                _ => 0,
-            };
+        #[no_mangle]
+        pub unsafe extern "C" fn $set(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *const $t,
+            nValues: usize,
+        ) -> fmi3Status {
+            run(instance, $call_set, |inst| {
+                // SAFETY: the arrays hold nValueReferences and nValues elements.
+                let (vrs, vals) = unsafe {
+                    (
+                        refs(valueReferences, nValueReferences, nValues)?,
+                        in_slice(values, nValues, "values[]")?,
+                    )
+                };
+                set_values(inst, vrs, vals.iter().map(|&x| $from(x)).collect())
+            })
         }
-        Ok(fmi2Status::OK)
-    })
+    };
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    run(instance, Call3::GetBoolean, |inst| {
-        // SAFETY: the arrays hold nValueReferences and nValues elements.
-        let (vrs, out) = unsafe {
-            (
-                refs(valueReferences, nValueReferences, nValues)?,
-                out_slice(values, nValues, "values[]")?,
-            )
-        };
-        for (o, v) in out.iter_mut().zip(get_values(inst, vrs, VarType::Boolean)?) {
-            *o = match v {
-                Value::Boolean(b) => b as fmi3Boolean,
-                _ => fmi3False,
-            };
-        }
-        Ok(fmi2Status::OK)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    run(instance, Call3::SetFloat64, |inst| {
-        // SAFETY: the arrays hold nValueReferences and nValues elements.
-        let (vrs, vals) = unsafe {
-            (
-                refs(valueReferences, nValueReferences, nValues)?,
-                in_slice(values, nValues, "values[]")?,
-            )
-        };
-        set_values(inst, vrs, vals.iter().map(|&x| Value::Real(x)).collect())
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt32(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    run(instance, Call3::SetInt32, |inst| {
-        // SAFETY: the arrays hold nValueReferences and nValues elements.
-        let (vrs, vals) = unsafe {
-            (
-                refs(valueReferences, nValueReferences, nValues)?,
-                in_slice(values, nValues, "values[]")?,
-            )
-        };
-        set_values(inst, vrs, vals.iter().map(|&i| Value::Integer(i)).collect())
-    })
-}
-
-/// Any non-zero byte is true.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    run(instance, Call3::SetBoolean, |inst| {
-        // SAFETY: the arrays hold nValueReferences and nValues elements.
-        let (vrs, vals) = unsafe {
-            (
-                refs(valueReferences, nValueReferences, nValues)?,
-                in_slice(values, nValues, "values[]")?,
-            )
-        };
-        set_values(
-            inst,
-            vrs,
-            vals.iter()
-                .map(|&b| Value::Boolean(b != fmi3False))
-                .collect(),
-        )
-    })
-}
+typed!(
+    fmi3GetFloat64,
+    fmi3SetFloat64,
+    fmi3Float64,
+    VarType::Real,
+    Call3::GetFloat64,
+    Call3::SetFloat64,
+    |v| match v {
+        Value::Real(x) => x,
+        _ => f64::NAN,
+    },
+    Value::Real
+);
+typed!(
+    fmi3GetInt32,
+    fmi3SetInt32,
+    fmi3Int32,
+    VarType::Integer,
+    Call3::GetInt32,
+    Call3::SetInt32,
+    |v| match v {
+        Value::Integer(i) => i,
+        _ => 0,
+    },
+    Value::Integer
+);
+// Any non-zero byte is true.
+typed!(
+    fmi3GetBoolean,
+    fmi3SetBoolean,
+    fmi3Boolean,
+    VarType::Boolean,
+    Call3::GetBoolean,
+    Call3::SetBoolean,
+    |v| match v {
+        Value::Boolean(b) => b as fmi3Boolean,
+        _ => fmi3False,
+    },
+    |b: fmi3Boolean| Value::Boolean(b != fmi3False)
+);
 
 /// The refusal of a getter or setter of a type this FMU has no variables of.
 fn no_such_type(

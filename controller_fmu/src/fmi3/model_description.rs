@@ -11,27 +11,14 @@
 use super::{time_vr, type_name};
 use crate::fmi2::logger::Category;
 use crate::fmi2::model_description::{
-    base_unit, escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME,
+    base_unit, declared_units, escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME,
 };
 use crate::fmi2::variables::{Causality, VariableTable, MODEL_IDENTIFIER};
 use std::fmt::Write;
 
 /// The complete FMI 3.0 `modelDescription.xml` for `table`.
 pub fn model_description_xml3(table: &VariableTable) -> Result<String, String> {
-    let mut units: Vec<&'static str> = Vec::new();
-    for v in table.variables() {
-        if let Some(u) = v.unit() {
-            if base_unit(u).is_none() {
-                return Err(format!(
-                    "unit {u} of {} has no base-unit definition",
-                    v.name
-                ));
-            }
-            if !units.contains(&u) {
-                units.push(u);
-            }
-        }
-    }
+    let units = declared_units(table)?;
     let mut x = String::new();
     // Writing to a String cannot fail.
     let _ = write_xml(&mut x, table, &units);

@@ -20,8 +20,8 @@ use roxmltree::{Document, Node};
 
 use super::parse::{parse_boolean, Parser};
 use super::{
-    parse_real, Causality, CoSimulation, DefaultExperiment, FmiVersion, Initial, ModelDescription,
-    ScalarVariable, Value, Variability, VariableType,
+    parse_real, Causality, CoSimulation, FmiVersion, Initial, ModelDescription, ScalarVariable,
+    Value, Variability, VariableType,
 };
 
 /// The element names of FMI 3.0 variables (and, with `Type` appended, of type definitions).
@@ -101,16 +101,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         let model_exchange = child("ModelExchange")
             .map(|n| self.required(n, "modelIdentifier").map(str::to_owned))
             .transpose()?;
-        let default_experiment = child("DefaultExperiment")
-            .map(|n| -> Result<_, String> {
-                Ok(DefaultExperiment {
-                    start_time: self.real(n, "startTime")?,
-                    stop_time: self.real(n, "stopTime")?,
-                    tolerance: self.real(n, "tolerance")?,
-                    step_size: self.real(n, "stepSize")?,
-                })
-            })
-            .transpose()?;
+        let default_experiment = self.default_experiment(child("DefaultExperiment"))?;
         let declared_types = self.type_definitions3(child("TypeDefinitions"))?;
 
         let model_variables = child("ModelVariables")
@@ -248,16 +239,7 @@ impl<'a, 'input> Parser<'a, 'input> {
     }
 
     fn co_simulation3(&self, node: Node) -> Result<CoSimulation, String> {
-        let model_identifier = self.required(node, "modelIdentifier")?;
-        if model_identifier.is_empty()
-            || model_identifier.contains(['/', '\\', '\0'])
-            || model_identifier.starts_with('.')
-        {
-            return Err(self.err(
-                node,
-                format!("modelIdentifier {model_identifier:?} is not a valid file name"),
-            ));
-        }
+        let model_identifier = self.model_identifier(node)?;
         let fixed_internal_step_size = self.real(node, "fixedInternalStepSize")?;
         if let Some(h) = fixed_internal_step_size {
             if !(h > 0.0 && h.is_finite()) {

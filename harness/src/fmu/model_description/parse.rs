@@ -96,16 +96,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         let model_exchange = child("ModelExchange")
             .map(|n| self.required(n, "modelIdentifier").map(str::to_owned))
             .transpose()?;
-        let default_experiment = child("DefaultExperiment")
-            .map(|n| -> Result<_, String> {
-                Ok(DefaultExperiment {
-                    start_time: self.real(n, "startTime")?,
-                    stop_time: self.real(n, "stopTime")?,
-                    tolerance: self.real(n, "tolerance")?,
-                    step_size: self.real(n, "stepSize")?,
-                })
-            })
-            .transpose()?;
+        let default_experiment = self.default_experiment(child("DefaultExperiment"))?;
 
         let declared_types = self.type_definitions(child("TypeDefinitions"))?;
         let model_variables = child("ModelVariables")
@@ -253,9 +244,26 @@ impl<'a, 'input> Parser<'a, 'input> {
         Ok(index as usize - 1)
     }
 
-    fn co_simulation(&self, node: Node) -> Result<CoSimulation, String> {
+    /// The DefaultExperiment element, each attribute optional (both versions).
+    pub(super) fn default_experiment(
+        &self,
+        node: Option<Node>,
+    ) -> Result<Option<DefaultExperiment>, String> {
+        node.map(|n| -> Result<_, String> {
+            Ok(DefaultExperiment {
+                start_time: self.real(n, "startTime")?,
+                stop_time: self.real(n, "stopTime")?,
+                tolerance: self.real(n, "tolerance")?,
+                step_size: self.real(n, "stepSize")?,
+            })
+        })
+        .transpose()
+    }
+
+    /// The `modelIdentifier` of an interface element: it names the binary
+    /// (`binaries/<platform>/<modelIdentifier>.so`), so paths are refused.
+    pub(super) fn model_identifier<'n>(&self, node: Node<'n, 'input>) -> Result<&'n str, String> {
         let model_identifier = self.required(node, "modelIdentifier")?;
-        // It names the binary: binaries/linux64/<modelIdentifier>.so. Refuse paths.
         if model_identifier.is_empty()
             || model_identifier.contains(['/', '\\', '\0'])
             || model_identifier.starts_with('.')
@@ -265,6 +273,11 @@ impl<'a, 'input> Parser<'a, 'input> {
                 format!("modelIdentifier {model_identifier:?} is not a valid file name"),
             ));
         }
+        Ok(model_identifier)
+    }
+
+    fn co_simulation(&self, node: Node) -> Result<CoSimulation, String> {
+        let model_identifier = self.model_identifier(node)?;
         Ok(CoSimulation {
             model_identifier: model_identifier.to_owned(),
             needs_execution_tool: self.boolean(node, "needsExecutionTool")?,
