@@ -67,6 +67,8 @@ fi
 echo "== pack the FMUs used by the fmpy and libcosim checks"
 cargo run --release --quiet -p controller_fmu --bin pack
 cargo run --release --quiet -p plant_fmu --bin pack
+cargo run --release --quiet -p controller_fmu --bin pack -- --fmi-version 3
+cargo run --release --quiet -p fmi3_test_fmus --bin pack_fmi3_test_fmus
 if [ -f test_fmus/feedthrough/src/bin/pack.rs ]; then
     cargo run --release --quiet -p feedthrough_fmu --bin pack_feedthrough
 fi

@@ -358,6 +358,9 @@ impl Recorder {
                     recorder.skipped_strings.push(v.name.clone());
                     continue;
                 }
+                VariableType::Unsupported => {
+                    return Err(format!("{} (it cannot be recorded)", v.unsupported()))
+                }
             };
             list.0.push(v.name.clone());
             list.1.push(v.value_reference);
