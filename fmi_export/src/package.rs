@@ -100,3 +100,35 @@ pub fn build_library(
     }
     Ok(library)
 }
+
+/// Add `documentation/` (our licence, the Rust standard library's notice and the licence
+/// files of every crate compiled into `package`'s library, and an index page) to the packed
+/// `fmu`: `$CARGO run --release -p fmu_docs --bin document_fmu -- FMU PACKAGE` from
+/// `workspace`, so that the licence tooling stays out of the FMU packages' dependencies.
+pub fn add_documentation(workspace: &Path, fmu: &Path, package: &str) -> Result<(), String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(&cargo)
+        .current_dir(workspace)
+        .args([
+            "run",
+            "--release",
+            "--quiet",
+            "-p",
+            "fmu_docs",
+            "--bin",
+            "document_fmu",
+            "--",
+        ])
+        .arg(fmu)
+        .arg(package)
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", cargo.to_string_lossy()))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}: adding the licence documentation failed ({status})",
+            fmu.display()
+        ))
+    }
+}

@@ -24,6 +24,9 @@
 //! Nothing here is kept by hand: the list follows the dependency graph at pack time.
 
 pub mod allow;
+mod archive;
+
+pub use archive::document_fmu;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

@@ -5,12 +5,13 @@
 
 mod support;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
 use harness::run::setup::{run_scenario, RunOptions};
 use harness::scenario::{Backend, Scenario};
 
-use support::controller_fmu;
+use support::{controller_fmu, workspace};
 
 const SCENARIO: &str = r#"
 name = "backends"

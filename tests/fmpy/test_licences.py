@@ -21,6 +21,8 @@ from fmpy.validation import validate_fmu
 # FMU file name -> the workspace package whose library it carries.
 PACKED = {
     "FormationController.fmu": "controller_fmu",
+    "FormationController3.fmu": "controller_fmu",
+    "SubmarineFleet.fmu": "plant_fmu",
     "Feedthrough.fmu": "feedthrough_fmu",
 }
 
@@ -34,12 +36,6 @@ STD_CRATES = {
 
 WORKSPACE_CRATES = {"fmi", "controller_fmu", "feedthrough_fmu", "plant", "plant_fmu",
                     "fmi_export", "control"}
-
-
-def packed_fmus(fmu_dir: Path):
-    found = [(fmu_dir / name, pkg) for name, pkg in PACKED.items() if (fmu_dir / name).is_file()]
-    assert found, f"no packed FMU in {fmu_dir}: scripts/test.sh packs them first"
-    return found
 
 
 def licence_folders(archive: zipfile.ZipFile) -> dict:
@@ -99,7 +95,7 @@ def test_every_crate_in_the_binary_has_its_licence(fmu_name, fmu_dir, repo_root,
         for name in names:
             if name.startswith("documentation/licenses/") and not name.endswith("/"):
                 assert archive.read(name).strip(), f"{fmu_name}: {name} is empty"
-        libraries = [n for n in names if n.startswith("binaries/linux64/") and n.endswith(".so")]
+        libraries = [n for n in names if n.startswith("binaries/") and n.endswith(".so")]
         assert len(libraries) == 1, libraries
         library = archive.read(libraries[0])
         index = archive.read("documentation/index.html").decode()

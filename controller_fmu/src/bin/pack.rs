@@ -97,6 +97,7 @@ fn run(args: Args) -> Result<PathBuf, String> {
     } else {
         write_fmu(&out, &bytes, args.max_vehicles)?;
     }
+    fmi_export::package::add_documentation(&root, &out, "controller_fmu")?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }
 

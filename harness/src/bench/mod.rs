@@ -290,8 +290,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     };
     let particles = if needs(Section::Particles) {
         Some(
-            closed_loop::load_scenario(&crate::scenario::project_root().join(closed_loop::PARTICLE_SCENARIO))
-                .map_err(anyhow::Error::msg)?,
+            closed_loop::load_scenario(
+                &crate::scenario::project_root().join(closed_loop::PARTICLE_SCENARIO),
+            )
+            .map_err(anyhow::Error::msg)?,
         )
     } else {
         None

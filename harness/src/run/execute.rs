@@ -115,9 +115,13 @@ pub fn run_with(
         .neighbours
         .then(|| out_dir.join("neighbours.csv"));
     let summary_path = out_dir.join("summary.json");
-    for path in [Some(&csv_path), neighbours_path.as_ref(), Some(&summary_path)]
-        .into_iter()
-        .flatten()
+    for path in [
+        Some(&csv_path),
+        neighbours_path.as_ref(),
+        Some(&summary_path),
+    ]
+    .into_iter()
+    .flatten()
     {
         dir.claim(path)
             .map_err(|e| RunError::setup(format!("cannot write in {}: {e}", out_dir.display())))?;

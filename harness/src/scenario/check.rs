@@ -6,8 +6,8 @@ use rand_chacha::ChaCha8Rng;
 use super::file::{self, PlantKind};
 use super::{
     default_fmu_path, default_vehicle_path, params, relative_to, ControllerConfig,
-    InitialCondition, LogSettings, MocapSettings, ParticleOrder, PlantConfig, RadioSettings,
-    Rates, Scenario, ScenarioError, SourceMap, ThesisFigure, VirtualSpec,
+    InitialCondition, LogSettings, MocapSettings, ParticleOrder, PlantConfig, RadioSettings, Rates,
+    Scenario, ScenarioError, SourceMap, ThesisFigure, VirtualSpec,
 };
 
 pub(super) fn resolve(raw: file::ScenarioFile, map: &SourceMap) -> Result<Scenario, ScenarioError> {

@@ -33,7 +33,13 @@ fn main() -> ExitCode {
             _ => return usage(),
         }
     }
-    let result = build_release_library().and_then(|library| pack(&library, &out, &options));
+    let result = build_release_library()
+        .and_then(|library| pack(&library, &out, &options))
+        .and_then(|()| {
+            let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+            fmi_export::package::add_documentation(&workspace, &out, "feedthrough_fmu")
+                .map_err(std::io::Error::other)
+        });
     match result {
         Ok(()) => {
             println!("{}", out.display());
