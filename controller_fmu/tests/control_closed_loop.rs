@@ -152,7 +152,7 @@ fn other_observer_configurations_converge() {
     }
 }
 
-/// DESIGN.md and section 4.3.2 of the thesis: the literal observer (3.9) lags a distant
+/// docs/design.md and section 4.3.2 of the thesis: the literal observer (3.9) lags a distant
 /// neighbour when the observer turns, and a parallel formation spread out beyond roughly
 /// 0.8 s K2 / (K1 |K| Kp) (8 m at the thesis's gains) settles into a sustained oscillation
 /// instead of converging. The same starts scaled by 3 (positions in [-15, 15]^2): with the

@@ -342,7 +342,7 @@ fn noisy_positions_lower_velocity_error_and_consistent_nees() {
     }
 }
 
-/// (3) DESIGN.md: when the observing vehicle turns, the thesis observer (3.9) lags a distant
+/// (3) docs/design.md: when the observing vehicle turns, the thesis observer (3.9) lags a distant
 /// neighbour (the apparent acceleration in B_k grows with distance). The Kalman kind's
 /// model carries the own-motion terms, so for straight-line neighbours near (about 4 m) and
 /// far (about 25 m) its error vanishes alike, while the thesis observer's far error is

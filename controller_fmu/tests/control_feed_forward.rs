@@ -1,12 +1,12 @@
 //! The own-turn feed-forward observer (ours): the distance-dependent lag of the thesis
-//! observer when the observing vehicle turns (DESIGN.md) and its removal; the path-frame
+//! observer when the observing vehicle turns (docs/design.md) and its removal; the path-frame
 //! equations of the feed-forward observer checked against an RK4 integration; Euler against
 //! exact.
 mod control_support;
 use control_support::*;
 use controller_fmu::control::{Controller, Inputs, ObserverIntegrator, ObserverKind, OwnInputs};
 
-/// DESIGN.md: the literal observer (3.9) lags a distant neighbour when the observer turns,
+/// docs/design.md: the literal observer (3.9) lags a distant neighbour when the observer turns,
 /// because the apparent acceleration in B_k grows with distance; the own-turn feed-forward
 /// observer removes the lag. The observer circles at 0.25 rad/s, unit speed (radius 4 m);
 /// neighbours move on straight lines, one passing near, one 25 m away.

@@ -221,7 +221,7 @@ fn tunable_gain_changes_apply_at_the_next_step() {
     assert_eq!(kb, -3.0, "K_effective after the tunable change");
 }
 
-/// Forward Euler at K2 = 1e4 and h = 0.05 s is unstable (issue 2): the outputs blow up,
+/// Forward Euler at K2 = 1e4 and h = 0.05 s is unstable: the outputs blow up,
 /// fmi2DoStep reports it with fmi2Error and the instance enters the error state, from
 /// which only reading, FMU states, fmi2Reset and fmi2FreeInstance lead on.
 #[test]

@@ -1,5 +1,5 @@
 //! The generated modelDescription.xml against the variable table and the contract names of
-//! apis.md, and the 34 symbols of the built shared library.
+//! the README's "The controller FMU", and the 34 symbols of the built shared library.
 use controller_fmu::fmi2::{model_description_xml, VariableTable};
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
@@ -50,7 +50,7 @@ fn value_references_are_unique_and_match_the_table() {
     }
 }
 
-/// The names and kinds of apis.md, spelled out here.
+/// The names and kinds of the README's "The controller FMU", spelled out here.
 #[test]
 fn contract_names_types_and_causalities() {
     let table = VariableTable::new(16).unwrap();
@@ -114,7 +114,7 @@ fn contract_names_types_and_causalities() {
         }
     }
     assert!(!vars.contains_key("nbr[16].x") && !vars.contains_key("nbr[0].x"));
-    // Thesis defaults as start values (issue 2).
+    // Thesis defaults as start values.
     let start = |name: &str| {
         let e = vars[name].children().find(|c| c.is_element()).unwrap();
         e.attribute("start").unwrap().to_string()

@@ -1,5 +1,5 @@
 //! fmi2DoStep returning anything but fmi2OK is explained in the log, and no FMU of this
-//! project returns fmi2Discard without reporting fmi2Terminated (issue 7: fmpy retries a
+//! project returns fmi2Discard without reporting fmi2Terminated (fmpy retries a
 //! discarded step forever); the controller FMU never returns it at all.
 //!
 //! Every way fmi2DoStep can fail is provoked here, and each must give fmi2Error with a line

@@ -1,4 +1,4 @@
-//! A property-based fuzzer over fmi2 call sequences (issue 7, "The FMU under misuse").
+//! A property-based fuzzer over fmi2 call sequences (misuse of the FMU).
 //!
 //! Random sequences of all 34 calls on up to two instances, with random arguments: value
 //! references valid, unknown and huge; step sizes zero, negative, NaN, infinite, huge and

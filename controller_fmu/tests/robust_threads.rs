@@ -1,5 +1,5 @@
 //! 32 instances stepped from 8 threads give the same results as the same 32 stepped one after
-//! the other, bit for bit (issue 7). The threads also instantiate and free them.
+//! the other, bit for bit. The threads also instantiate and free them.
 //!
 //! The 32 instances cover the 16 structural configurations (formation, observer on or off,
 //! integrator, observer kind) twice, each in its own scripted scene. In the threaded run

@@ -1,5 +1,5 @@
 //! The output directory: timeseries.csv round-trips the logged numbers, summary.json has the
-//! fields of issue 4 and metrics computed independently here, plots are SVG, and a failing
+//! fields the README lists and metrics computed independently here, plots are SVG, and a failing
 //! run keeps its partial output.
 
 use std::path::Path;

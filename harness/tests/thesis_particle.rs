@@ -1,5 +1,5 @@
 //! Chapters 2 and 3 of the thesis on the particle plant: what figures 2.2, 2.3, 3.3 and 3.4
-//! show (issue 5), asserted on the shipped scenarios over seeds 1 to 4 (random starts).
+//! show, asserted on the shipped scenarios over seeds 1 to 4 (random starts).
 //! Release mode: `cargo test --release -p harness --test thesis_particle`.
 
 mod thesis_support;

@@ -2,7 +2,7 @@
 //! the shipped scenarios (`models/scenarios/fig4_*.toml`). Release mode:
 //! `cargo test --release -p harness --test thesis_submarine`.
 //!
-//! The thresholds are physical, not fitted: depth within 5 cm (issue 5), |p_theta| > 0.99,
+//! The thresholds are physical, not fitted: depth within 5 cm, |p_theta| > 0.99,
 //! radius within 5 % of 1/omega0, and an oscillation threshold of 0.05 rad/s RMS of the turn
 //! rate about its own mean, ten times what the full-state parallel run (figure 4.2) leaves
 //! (about 0.005 rad/s, the boats' residual roll-yaw coupling).

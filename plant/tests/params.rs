@@ -24,7 +24,7 @@ fn albacore_equals_the_file_and_table_4_1() {
     assert_eq!(p.inertia, [0.212, 0.393, 0.393]);
     assert_eq!(p.reference_areas, [0.0214, 0.128, 0.128]);
     assert_eq!((p.elevator_area, p.rudder_area), (0.0016, 0.0019));
-    // Slightly positive: 0.5 % of the weight, 0.38 N (section 5.1, DESIGN.md).
+    // Slightly positive: 0.5 % of the weight, 0.38 N (section 5.1, docs/design.md).
     let lift = p.net_lift();
     assert!(
         (lift - 0.005 * p.mass * p.gravity).abs() < 0.005,

@@ -16,7 +16,7 @@
 //! outputs of `step(t_n)` at time `t_{n+1}`. Row 0, at the start time, holds the outputs
 //! before any step: zeros, and `thrust_cmd` = `thrust` (the FMU's documented behaviour).
 //!
-//! The column names are parsed here independently of the FMU's variable table (apis.md
+//! The column names are parsed here independently of the FMU's variable table (the README's "The controller FMU"
 //! names), so a mistake in the table's mapping cannot hide in both. Every input column
 //! must be present; tunable Real parameters may appear as columns too.
 use controller_fmu::control::{

@@ -4,7 +4,7 @@
 //! cargo run --release -p controller_fmu --bin pack [-- --out PATH --max-vehicles N --fmi-version 2|3]
 //! ```
 //!
-//! Cargo does not build a package's cdylib for `cargo run --bin` (DESIGN.md), so this runs
+//! Cargo does not build a package's cdylib for `cargo run --bin` (docs/design.md), so this runs
 //! `$CARGO build --release -p controller_fmu --lib` itself, into the target directory this
 //! binary was built in, takes `release/libcontroller_fmu.so` from there, generates
 //! `modelDescription.xml` from the same variable table the library uses, and zips the FMU.

@@ -64,7 +64,7 @@
 //!
 //! **KF or EKF.** Given the own samples the model and the measurement are linear in x, so
 //! this is a linear (time-varying) Kalman filter, exact and not linearised; it is called the
-//! extended Kalman filter only after the thesis's section 6.2 and issue 5. The nonlinearity
+//! extended Kalman filter only after the thesis's section 6.2. The nonlinearity
 //! the thesis has in mind (the relative velocity does not vary linearly) lives in the
 //! rotating-frame terms, which are linear in the state once vehicle k's own motion is known;
 //! the relative course (3.16) is a nonlinear function of the estimate, evaluated at the mean.

@@ -3,7 +3,7 @@
 //! This module fixes the interface that the FMI layer, the harness's native mode and the
 //! tests bind to: [`Params`], [`Inputs`], [`Outputs`] and [`Controller`].
 //!
-//! Timing (DESIGN.md, "The controller: semantics"): [`Controller::step`]`(t, inputs)` first
+//! Timing (docs/design.md, "The controller's timing"): [`Controller::step`]`(t, inputs)` first
 //! brings every neighbour's observer from the previous sample time up to `t` (Euler: with the
 //! sample taken at the previous time; exact: along the straight line between the previous and
 //! the current sample), then computes the commands from the estimates at `t` and the inputs at

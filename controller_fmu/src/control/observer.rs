@@ -13,7 +13,7 @@
 //! for y, v. Its error obeys (3.8), driven by the path-frame acceleration of j relative to k.
 //! When k turns, that acceleration contains the rotating-frame terms (centrifugal, Coriolis,
 //! Euler) of every neighbour, which grow with its distance: the estimate of a distant
-//! neighbour lags (DESIGN.md, section 4.3.2). Euler: forward Euler with the sample at the
+//! neighbour lags (docs/design.md, "The observer's lag"; section 4.3.2). Euler: forward Euler with the sample at the
 //! previous time (section 4.3.2). Exact: the closed-form first-order hold of [`super::lti`],
 //! per axis in B_k, exact whenever the relative position moves on a straight line in B_k.
 //!

@@ -200,7 +200,7 @@ impl Instance {
     }
 
     /// One communication step: advance the controller to `t` and compute the commands there
-    /// from the inputs set for `t` (DESIGN.md, "The controller: semantics").
+    /// from the inputs set for `t` (docs/design.md, "The controller's timing").
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         if !(h > 0.0 && h.is_finite()) {
             return Err(format!(

@@ -1,6 +1,6 @@
 //! `modelDescription.xml`, generated from the [`VariableTable`].
 //!
-//! The rules fmpy 0.3.32 enforces (DESIGN.md, "FMI 2.0 facts checked here") and how they
+//! The rules fmpy 0.3.32 enforces (docs/design.md, "FMI facts the code relies on") and how they
 //! are met: parameters `fixed`/`tunable` with `initial="exact"` and a start; inputs with a
 //! start and no `initial`; Integer and Boolean never continuous; Integer starts as integer
 //! literals; outputs `initial="calculated"` without a start; the XSD element order

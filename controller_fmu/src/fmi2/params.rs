@@ -1,5 +1,5 @@
 //! The FMU's parameters: each one's FMU name, type, variability, unit and description, and
-//! how it maps onto a field of [`Params`]. The names are the contract of issue 2.
+//! how it maps onto a field of [`Params`]. The names are the FMU's interface (README, "The controller FMU").
 use super::variables::{Value, VarType};
 use crate::control::{Formation, ObserverIntegrator, ObserverKind, Params};
 
@@ -53,7 +53,7 @@ impl ParamSlot {
         Self::TurnRateLimit,
     ];
 
-    /// The FMU variable name (apis.md).
+    /// The FMU variable name (the README, "The controller FMU").
     pub fn name(self) -> &'static str {
         match self {
             Self::Formation => "formation",

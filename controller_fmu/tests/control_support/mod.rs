@@ -110,7 +110,7 @@ pub struct Track {
     pub turn_rate: f64,
 }
 
-/// The scene of the distance-lag tests (DESIGN.md, section 4.3.2): the observer circles at
+/// The scene of the distance-lag tests (docs/design.md, "The observer's lag"; section 4.3.2): the observer circles at
 /// 0.25 rad/s at unit speed (radius 4 m); two neighbours move on straight lines at 0.2 m/s, one
 /// passing near (about 4 m), one about 25 m away.
 pub fn turning_observer_scene() -> (Track, [Track; 2]) {

@@ -218,7 +218,7 @@ pub fn c_str(p: *const c_char) -> String {
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 
-/// The outputs in the FMU's output order (apis.md): the six scalars, then per neighbour
+/// The outputs in the FMU's output order (the README, "The controller FMU"): the six scalars, then per neighbour
 /// rel_course, est_x, est_y, est_s, est_v.
 pub fn flatten(o: &controller_fmu::control::Outputs) -> Vec<f64> {
     let mut v = vec![

@@ -1,5 +1,5 @@
 //! The value-reference layout of the default FMU (groups of 16), rebuilt from the
-//! documentation of controller_fmu/src/fmi2/variables.rs and the names of apis.md, and the
+//! documentation of controller_fmu/src/fmi2/variables.rs and the names of the README's "The controller FMU", and the
 //! parameter fields of `control::Params` addressed by it.
 use controller_fmu::control::{Formation, ObserverIntegrator, ObserverKind, Outputs, Params};
 
@@ -27,7 +27,7 @@ pub fn param_vr(name: &str) -> u32 {
         .unwrap_or_else(|| panic!("no parameter {name}")) as u32
 }
 
-/// The parameters in value-reference order (apis.md, and the Kalman kind's two noise
+/// The parameters in value-reference order (the README's "The controller FMU", and the Kalman kind's two noise
 /// parameters after K2).
 pub const PARAMS: [&str; 20] = [
     "formation",

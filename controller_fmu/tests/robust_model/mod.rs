@@ -4,7 +4,7 @@
 //! (controller_fmu/src/fmi2/mod.rs), independently of the export layer's own tables.
 //!
 //! The value-reference layout is rebuilt here from the documentation of variables.rs and the
-//! names of apis.md, not read from the FMU's variable table (a test checks the two agree). The
+//! names of the README's "The controller FMU", not read from the FMU's variable table (a test checks the two agree). The
 //! controller inside is the plain [`Controller`] of the control crate, driven with the inputs
 //! and parameters the model has accepted: the fuzzer compares the FMU's outputs with its
 //! outputs bit for bit.

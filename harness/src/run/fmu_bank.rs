@@ -1,5 +1,5 @@
 //! The `fmu` controller backend: one instance of the controller FMU per vehicle, addressed by
-//! the variable names of the contract (issue 2), value references taken from the model
+//! the variable names of the contract, value references taken from the model
 //! description. Values cross as `f64` and `bool` untouched, so this backend flies exactly
 //! what the native one flies.
 

@@ -1,4 +1,4 @@
-//! The controller's parameters by FMU variable name (the contract of issue 2), their FMI
+//! The controller's parameters by FMU variable name (the FMU's interface), their FMI
 //! types, and how a value is written into [`Params`] for the native backend.
 
 use controller_fmu::control::{Formation, ObserverIntegrator, ObserverKind, Params};

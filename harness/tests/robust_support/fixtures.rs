@@ -217,7 +217,7 @@ pub fn wrong_library_name(dir: &Path) -> PathBuf {
     )
 }
 
-/// Every broken FMU: those of issue 7's list and those a user meets in practice.
+/// Every broken FMU: the misuse cases and those a user meets in practice.
 pub fn all(dir: &Path) -> Vec<Broken> {
     let src = feedthrough_fmu();
     let md = |name: &str, f: &dyn Fn(&str) -> String| edit_md(dir, name, f);
