@@ -264,8 +264,9 @@ fn invariant_under_rotation_and_translation() {
 }
 
 /// The depth PI through the controller: positive (nose up) when deeper than the setpoint,
-/// integrating with the sample interval; at the reference speed 1.28 m/s of the schedule the
-/// gains apply as given, at twice it an eighth of them within a quarter of the limit.
+/// integrating with the sample interval while within the integration band (0.4 m) of the
+/// setpoint; at the reference speed 1.28 m/s of the schedule the gains apply as given, at twice
+/// it an eighth of them within a quarter of the limit.
 #[test]
 fn elevator_by_hand() {
     let params = Params {
@@ -279,23 +280,27 @@ fn elevator_by_hand() {
         own: own(0.0, 0.0, 0.0, 1.28, 0.0),
         neighbours: vec![],
     };
-    inputs.own.depth = 1.5;
-    assert!(close(c.step(0.0, &inputs).elevator_cmd, 0.2, 1e-15));
+    // 0.3 m too deep: P = 0.4 * 0.3 = 0.12, the integral grows by 0.1 * 0.3 * h.
+    inputs.own.depth = 1.3;
+    assert!(close(c.step(0.0, &inputs).elevator_cmd, 0.12, 1e-15));
     assert!(close(
         c.step(0.5, &inputs).elevator_cmd,
-        0.2 + 0.1 * 0.25,
+        0.12 + 0.1 * 0.3 * 0.5,
         1e-15
     ));
-    assert!(close(c.step(0.5, &inputs).elevator_cmd, 0.225, 1e-15)); // h = 0
+    assert!(close(c.step(0.5, &inputs).elevator_cmd, 0.135, 1e-15)); // h = 0
     assert!(close(
         c.step(1.5, &inputs).elevator_cmd,
-        0.2 + 0.1 * 0.75,
+        0.12 + 0.1 * 0.3 * 1.5,
         1e-15
     )); // h = 1
+        // Outside the band (0.5 m too deep) the integral holds: P 0.2 plus the 0.045 kept.
+    inputs.own.depth = 1.5;
+    assert!(close(c.step(2.5, &inputs).elevator_cmd, 0.2 + 0.045, 1e-15));
     inputs.own.depth = -10.0;
-    assert_eq!(c.step(1.6, &inputs).elevator_cmd, -0.5); // the default limit
+    assert_eq!(c.step(2.6, &inputs).elevator_cmd, -0.5); // the default limit
     inputs.own.speed = 2.56;
-    assert_eq!(c.step(1.7, &inputs).elevator_cmd, -0.125); // a quarter of it
+    assert_eq!(c.step(2.7, &inputs).elevator_cmd, -0.125); // a quarter of it
     let mut c = Controller::new(params, 0).unwrap();
     inputs.own.depth = 1.5;
     assert!(close(c.step(0.0, &inputs).elevator_cmd, 0.2 / 8.0, 1e-15));

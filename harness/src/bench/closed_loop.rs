@@ -71,6 +71,15 @@ fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> Re
     let mut doc: toml::Table =
         toml::from_str(&text).map_err(|e| format!("{}: {e}", source.display()))?;
     doc.insert("duration".into(), toml::Value::Float(duration));
+    // Paths in a scenario are relative to its file: keep the vehicle file the source names.
+    let origin = std::path::absolute(source).unwrap_or_else(|_| source.to_path_buf());
+    for table in doc.values_mut().filter_map(toml::Value::as_table_mut) {
+        if let Some(toml::Value::String(vehicle)) = table.get_mut("vehicle") {
+            *vehicle = crate::scenario::relative_to(&origin, vehicle)
+                .to_string_lossy()
+                .into_owned();
+        }
+    }
     let scenario = dir.path().join("scenario.toml");
     std::fs::write(&scenario, doc.to_string())
         .map_err(|e| format!("{}: {e}", scenario.display()))?;
