@@ -90,12 +90,12 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
     assert!(section(titles[2])
         .iter()
         .any(|l| l.contains("fitted growth")));
-    assert_eq!(rows(titles[3], &["rapier"]), 5, "{stdout}");
+    assert_eq!(rows(titles[3], &["rapier"]), 10, "{stdout}");
     let floor_rows = section(titles[3])
         .iter()
         .filter(|l| l.starts_with("RK4 floor, same force model"))
         .count();
-    assert_eq!(floor_rows, 1, "{stdout}");
+    assert_eq!(floor_rows, 4, "{stdout}");
     assert_eq!(rows(titles[4], &["4", "15"]), 6, "{stdout}");
     // fmpy either ran (both FMUs, CSVs identical byte for byte) or the section says why not;
     // under CI=true it must have run (scripts/test.sh makes the venv before cargo test).

@@ -25,11 +25,14 @@ fn default_text() -> String {
     std::fs::read_to_string(workspace().join("models/scenarios/default.toml"))
         .unwrap()
         .replace(
-            "models/albacore.toml",
-            &workspace()
-                .join("models/albacore.toml")
-                .display()
-                .to_string(),
+            "\"../albacore.toml\"",
+            &format!(
+                "{:?}",
+                workspace()
+                    .join("models/albacore.toml")
+                    .display()
+                    .to_string()
+            ),
         )
 }
 

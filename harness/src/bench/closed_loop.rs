@@ -73,12 +73,18 @@ fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> Re
     doc.insert("duration".into(), toml::Value::Float(duration));
     // Paths in a scenario are relative to its file: keep the vehicle file the source names.
     let origin = std::path::absolute(source).unwrap_or_else(|_| source.to_path_buf());
-    for table in doc.values_mut().filter_map(toml::Value::as_table_mut) {
-        if let Some(toml::Value::String(vehicle)) = table.get_mut("vehicle") {
-            *vehicle = crate::scenario::relative_to(&origin, vehicle)
-                .to_string_lossy()
-                .into_owned();
-        }
+    for (_, value) in doc.iter_mut() {
+        let Some(table) = value.as_table_mut() else {
+            continue;
+        };
+        let Some(vehicle) = table.get("vehicle").and_then(toml::Value::as_str) else {
+            continue;
+        };
+        let resolved = crate::scenario::relative_to(&origin, vehicle);
+        table.insert(
+            "vehicle".into(),
+            toml::Value::String(resolved.to_string_lossy().into_owned()),
+        );
     }
     let scenario = dir.path().join("scenario.toml");
     std::fs::write(&scenario, doc.to_string())
