@@ -274,12 +274,18 @@ fn licence_files(
         }
     }
     if paths.is_empty() {
-        return Err(Error::NoLicenceText {
-            name: name.into(),
-            version: version.into(),
-            license: license.into(),
-            dir: dir.display().to_string(),
-        });
+        // Some crates (rapier's, parry's) publish no licence file: ship the standard text of
+        // each licence their expression names, with the holders their manifest gives.
+        let standard = standard_texts(package, license);
+        if standard.is_empty() {
+            return Err(Error::NoLicenceText {
+                name: name.into(),
+                version: version.into(),
+                license: license.into(),
+                dir: dir.display().to_string(),
+            });
+        }
+        return Ok(standard);
     }
     paths
         .into_iter()
@@ -291,6 +297,40 @@ fn licence_files(
                     .unwrap_or_default(),
                 text: read(&path)?,
             })
+        })
+        .collect()
+}
+
+/// The standard licence texts this crate ships (`fmu_docs/licenses/<SPDX id>.txt`).
+const STANDARD_TEXTS: [(&str, &str); 2] = [
+    ("MIT", include_str!("../licenses/MIT.txt")),
+    ("Apache-2.0", include_str!("../licenses/Apache-2.0.txt")),
+];
+
+/// For a crate that ships no licence file: the standard text of every licence its expression
+/// `license` names that we have, each headed by what the crate declares and who holds it.
+fn standard_texts(package: &cargo_metadata::Package, license: &str) -> Vec<LicenceFile> {
+    let ids: BTreeSet<&str> = license
+        .split(|c: char| c.is_whitespace() || "()/".contains(c))
+        .filter(|w| !w.is_empty() && !["OR", "AND", "WITH"].contains(w))
+        .collect();
+    let holders = if package.authors.is_empty() {
+        format!("the {} developers", package.name)
+    } else {
+        package.authors.join(", ")
+    };
+    STANDARD_TEXTS
+        .iter()
+        .filter(|(id, _)| ids.contains(id))
+        .map(|(id, text)| LicenceFile {
+            name: format!("{id}.txt"),
+            text: format!(
+                "{} {} is licensed under {license} and publishes no licence file with its \
+                 sources; below is the standard text of {id}.\nCopyright holders, as its \
+                 Cargo.toml names them: {holders}.\n\n{text}",
+                package.name, package.version
+            )
+            .into_bytes(),
         })
         .collect()
 }
