@@ -103,11 +103,25 @@ def run_harness(name: str, mode: str, out: Path) -> dict:
     MODE; its timeseries by (time, vehicle) and its summary."""
     source = (ROOT / "models" / "scenarios" / f"{name}.toml").read_text()
     scenario = out / f"{name}_{mode}.toml"
+    # Paths in a scenario are relative to its file: name the vehicle file absolutely here.
+    source = re.sub(r'(?m)^vehicle = "([^"]+)"',
+                    lambda m: f'vehicle = "{(ROOT / "models" / "scenarios" / m.group(1)).resolve()}"',
+                    source)
     scenario.write_text(with_coupling(source, mode))
     run_dir = out / f"run_{name}_{mode}"
-    harness("run", scenario, "--out", run_dir, "--controller", "fmu", "--quiet")
+    harness("run", scenario, "--out", run_dir, "--controller", "fmu", "--quiet",
+            "--log-neighbours")
     with open(run_dir / "timeseries.csv", newline="") as f:
         rows = {(float(r["time"]), int(r["vehicle"])): r for r in csv.DictReader(f)}
+    # The per-neighbour estimates are in neighbours.csv, one row per (time, vehicle, slot in
+    # use) in slot order: slot j of vehicle k is its j-th row at that time.
+    slots = {}
+    with open(run_dir / "neighbours.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            key = (float(r["time"]), int(r["vehicle"]))
+            slots[key] = slots.get(key, 0) + 1
+            for c, _ in NEIGHBOUR:
+                rows[key][f"nbr{slots[key]}_{c}"] = r[c]
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["coupling"] == mode
     return dict(rows=rows, summary=summary)

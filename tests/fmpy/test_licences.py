@@ -31,7 +31,7 @@ PACKED = {
 STD_CRATES = {
     "std", "core", "alloc", "panic_unwind", "panic_abort", "unwind", "compiler_builtins",
     "rustc_demangle", "gimli", "addr2line", "object", "std_detect", "miniz_oxide", "adler2",
-    "hashbrown", "memchr", "__rustc",
+    "hashbrown", "memchr", "__rustc", "rustc",
 }
 
 WORKSPACE_CRATES = {"fmi", "controller_fmu", "feedthrough_fmu", "plant", "plant_fmu",
@@ -42,7 +42,7 @@ def licence_folders(archive: zipfile.ZipFile) -> dict:
     """`{crate name: {version}}` from documentation/licenses/<name>-<version>/<file>."""
     folders = {}
     for name in archive.namelist():
-        m = re.fullmatch(r"documentation/licenses/(.+)-(\d+\.\d+\.\d+[^/]*)/[^/]+", name)
+        m = re.fullmatch(r"documentation/licenses/(.+?)-(\d+\.\d+\.\d+[^/]*)/[^/]+", name)
         if m:
             folders.setdefault(m.group(1), set()).add(m.group(2))
     return folders
