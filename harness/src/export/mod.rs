@@ -59,11 +59,7 @@ pub fn controller_name(k: usize) -> String {
 /// set, else `target/fmu/SubmarineFleet.fmu`, both under the project root (as the default
 /// controller FMU), so that it is found from any working directory.
 pub fn default_fleet_fmu_path() -> PathBuf {
-    let root = crate::scenario::project_root();
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .filter(|d| !d.is_empty())
-        .map_or_else(|| root.join("target"), |d| root.join(d));
-    target.join(DEFAULT_FLEET_FMU)
+    crate::scenario::target_dir().join(DEFAULT_FLEET_FMU)
 }
 
 /// `harness export SCENARIO --out DIR`.

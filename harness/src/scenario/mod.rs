@@ -207,11 +207,16 @@ impl Scenario {
 /// when that variable is set (relative to the project root when relative), else
 /// `<project root>/target/fmu/FormationController.fmu`.
 pub fn default_fmu_path() -> PathBuf {
+    target_dir().join(DEFAULT_FMU)
+}
+
+/// Where the pack commands put the FMUs' target directory: `$CARGO_TARGET_DIR` (relative to
+/// the project root when relative), else `<project root>/target`.
+pub fn target_dir() -> PathBuf {
     let root = project_root();
-    let target = std::env::var_os("CARGO_TARGET_DIR")
+    std::env::var_os("CARGO_TARGET_DIR")
         .filter(|d| !d.is_empty())
-        .map_or_else(|| root.join("target"), |d| root.join(d));
-    target.join(DEFAULT_FMU)
+        .map_or_else(|| root.join("target"), |d| root.join(d))
 }
 
 /// The default vehicle file of the submarine plant: the project's `models/albacore.toml`.
