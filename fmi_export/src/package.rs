@@ -53,6 +53,31 @@ pub fn write_fmu(
     Ok(())
 }
 
+/// Make the file `out` by `make(tmp)` on a temporary file beside it, then rename it into
+/// place, so a reader (or a second pack running at the same time, as parallel tests do) sees
+/// either the old archive or the finished new one, never one being written. The temporary
+/// file is removed when `make` fails.
+pub fn publish(out: &Path, make: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let dir = out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let name = out
+        .file_name()
+        .ok_or_else(|| format!("{}: not a file name", out.display()))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    let made = make(&tmp)
+        .and_then(|()| std::fs::rename(&tmp, out).map_err(|e| format!("{}: {e}", out.display())));
+    if made.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    made
+}
+
 /// `$CARGO_TARGET_DIR` (relative to `workspace` when relative), else `<workspace>/target`.
 pub fn target_dir(workspace: &Path) -> PathBuf {
     match std::env::var_os("CARGO_TARGET_DIR").filter(|d| !d.is_empty()) {

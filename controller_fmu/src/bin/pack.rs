@@ -92,12 +92,14 @@ fn run(args: Args) -> Result<PathBuf, String> {
     let out = args
         .out
         .unwrap_or_else(|| target.join("fmu").join(format!("{stem}.fmu")));
-    if args.fmi_version == 3 {
-        write_fmu3(&out, &bytes, args.max_vehicles)?;
-    } else {
-        write_fmu(&out, &bytes, args.max_vehicles)?;
-    }
-    fmi_export::package::add_documentation(&root, &out, "controller_fmu")?;
+    fmi_export::package::publish(&out, |tmp| {
+        if args.fmi_version == 3 {
+            write_fmu3(tmp, &bytes, args.max_vehicles)?;
+        } else {
+            write_fmu(tmp, &bytes, args.max_vehicles)?;
+        }
+        fmi_export::package::add_documentation(&root, tmp, "controller_fmu")
+    })?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }
 

@@ -8,7 +8,7 @@
 //! writes `<target dir>/fmu/SubmarineFleet.fmu` (`$CARGO_TARGET_DIR` when set, else
 //! `<workspace>/target`).
 use clap::Parser;
-use fmi_export::package::{add_documentation, build_library, target_dir, workspace_root};
+use fmi_export::package::{add_documentation, build_library, publish, target_dir, workspace_root};
 use plant_fmu::config::FleetConfig;
 use plant_fmu::variables::{fleet_table, DEFAULT_MAX_VEHICLES, MODEL_IDENTIFIER};
 use plant_fmu::vehicle_file::VehicleFile;
@@ -52,8 +52,10 @@ fn run(args: Args) -> Result<PathBuf, String> {
     let out = args
         .out
         .unwrap_or_else(|| target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")));
-    plant_fmu::package::write_fmu(&out, &bytes, &config, &text)?;
-    add_documentation(&root, &out, "plant_fmu")?;
+    publish(&out, |tmp| {
+        plant_fmu::package::write_fmu(tmp, &bytes, &config, &text)?;
+        add_documentation(&root, tmp, "plant_fmu")
+    })?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }
 

@@ -33,13 +33,14 @@ fn main() -> ExitCode {
             _ => return usage(),
         }
     }
-    let result = build_release_library()
-        .and_then(|library| pack(&library, &out, &options))
-        .and_then(|()| {
+    let result = build_release_library().and_then(|library| {
+        fmi_export::package::publish(&out, |tmp| {
+            pack(&library, tmp, &options).map_err(|e| format!("{}: {e}", out.display()))?;
             let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-            fmi_export::package::add_documentation(&workspace, &out, "feedthrough_fmu")
-                .map_err(std::io::Error::other)
-        });
+            fmi_export::package::add_documentation(&workspace, tmp, "feedthrough_fmu")
+        })
+        .map_err(std::io::Error::other)
+    });
     match result {
         Ok(()) => {
             println!("{}", out.display());
