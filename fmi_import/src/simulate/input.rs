@@ -11,7 +11,7 @@
 
 use crate::fmu::{Causality, FmuError, Instance, ModelDescription, Variability, VariableType};
 
-use super::csv::SignalTable;
+use super::signals::SignalTable;
 
 /// `math.isclose(a, b)` with its defaults: `|a - b| <= 1e-9 * max(|a|, |b|)`.
 pub fn isclose(a: f64, b: f64) -> bool {

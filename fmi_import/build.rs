@@ -5,5 +5,5 @@ fn main() {
         .file("src/fmu/logger.c")
         .warnings(true)
         .extra_warnings(true)
-        .compile("harness_fmu_logger");
+        .compile("fmi_import_logger");
 }

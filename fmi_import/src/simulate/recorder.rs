@@ -7,7 +7,7 @@ use std::os::fd::AsRawFd;
 use crate::crash::PendingOutput;
 use crate::fmu::{FmuError, Instance, ModelDescription, ScalarVariable, VariableType};
 
-use super::csv::push_python_repr;
+use super::signals::push_python_repr;
 
 /// The recorded values of one variable.
 #[derive(Clone, Debug, PartialEq)]
