@@ -19,7 +19,52 @@ pub struct Refused {
     /// Its `license` field, or what stands in for it.
     pub license: String,
     /// Why it is refused.
-    pub reason: String,
+    pub reason: Refusal,
+}
+
+/// Why a licence expression is not covered by the allow-list.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Refusal {
+    /// The expression does not parse (spdx's message).
+    #[error("not an SPDX expression: {0}")]
+    NotSpdx(String),
+    /// No choice within it is allowed.
+    #[error("no licence in it is on the allow-list of deny.toml")]
+    NotAllowed,
+    /// The crate has no `license` field to judge.
+    #[error("declares no SPDX `license` (only a licence file, or nothing)")]
+    NoLicense,
+}
+
+/// A `deny.toml` whose allow-list cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum AllowListError {
+    /// The file cannot be read.
+    #[error("{}: {error}", path.display())]
+    Read {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+    /// The file is not TOML of cargo-deny's shape.
+    #[error("{}: {error}", path.display())]
+    Toml {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The parser's error.
+        error: toml::de::Error,
+    },
+    /// An entry of `[licenses] allow` is not an SPDX licence.
+    #[error("{}: [licenses] allow: `{entry}` is not an SPDX licence: {error}", path.display())]
+    NotSpdx {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The entry.
+        entry: String,
+        /// spdx's message.
+        error: String,
+    },
 }
 
 impl std::fmt::Display for Refused {
@@ -48,19 +93,24 @@ struct Licenses {
 /// # Errors
 /// The file cannot be read or parsed, or an entry is no SPDX licence; the message names the
 /// file and the entry.
-pub fn read_allow_list(path: &Path) -> Result<Vec<spdx::Licensee>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let parsed: DenyToml = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_allow_list(path: &Path) -> Result<Vec<spdx::Licensee>, AllowListError> {
+    let text = std::fs::read_to_string(path).map_err(|error| AllowListError::Read {
+        path: path.to_owned(),
+        error,
+    })?;
+    let parsed: DenyToml = toml::from_str(&text).map_err(|error| AllowListError::Toml {
+        path: path.to_owned(),
+        error,
+    })?;
     parsed
         .licenses
         .allow
         .iter()
         .map(|entry| {
-            spdx::Licensee::parse(entry).map_err(|e| {
-                format!(
-                    "{}: [licenses] allow: `{entry}` is not an SPDX licence: {e}",
-                    path.display()
-                )
+            spdx::Licensee::parse(entry).map_err(|e| AllowListError::NotSpdx {
+                path: path.to_owned(),
+                entry: entry.clone(),
+                error: e.to_string(),
             })
         })
         .collect()
@@ -70,13 +120,13 @@ pub fn read_allow_list(path: &Path) -> Result<Vec<spdx::Licensee>, String> {
 ///
 /// # Errors
 /// The expression does not parse, or no choice within it is allowed.
-pub fn judge(license: &str, allowed: &[spdx::Licensee]) -> Result<(), String> {
+pub fn judge(license: &str, allowed: &[spdx::Licensee]) -> Result<(), Refusal> {
     let expression = spdx::Expression::parse_mode(license, spdx::ParseMode::LAX)
-        .map_err(|e| format!("not an SPDX expression: {e}"))?;
+        .map_err(|e| Refusal::NotSpdx(e.to_string()))?;
     if expression.evaluate(|req| allowed.iter().any(|a| a.satisfies(req))) {
         Ok(())
     } else {
-        Err("no licence in it is on the allow-list of deny.toml".into())
+        Err(Refusal::NotAllowed)
     }
 }
 
@@ -87,7 +137,7 @@ pub fn refused(metadata: &cargo_metadata::Metadata, allowed: &[spdx::Licensee]) 
     for p in &metadata.packages {
         let verdict = match &p.license {
             Some(license) => judge(license, allowed),
-            None => Err("declares no SPDX `license` (only a licence file, or nothing)".into()),
+            None => Err(Refusal::NoLicense),
         };
         if let Err(reason) = verdict {
             out.push(Refused {

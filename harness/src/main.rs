@@ -49,10 +49,10 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Info(args) => harness::info::run(args),
         Command::Simulate(args) => harness::simulate::run(args),
-        Command::Run(args) => harness::run::cli::execute(args).map_err(anyhow::Error::msg),
-        Command::Export(args) => harness::export::execute(args).map_err(anyhow::Error::msg),
-        Command::Sweep(args) => harness::sweep::execute(args).map_err(anyhow::Error::msg),
-        Command::Report(args) => harness::report::execute(args).map_err(anyhow::Error::msg),
+        Command::Run(args) => harness::run::cli::execute(args),
+        Command::Export(args) => harness::export::execute(args),
+        Command::Sweep(args) => harness::sweep::execute(args),
+        Command::Report(args) => harness::report::execute(args),
         Command::Bench(args) => harness::bench::run(args),
     };
     let interrupted = harness::interrupt::signal();

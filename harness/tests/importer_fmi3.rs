@@ -72,7 +72,7 @@ fn reads_a_valid_description_as_fmpy_does() {
     assert_eq!(v("u").type_name, "UInt8");
     assert_eq!(v("arr").ty, VariableType::Unsupported);
     assert_eq!(v("arr").type_name, "Float64 array");
-    let e = v("u").parse_value("2").unwrap_err();
+    let e = v("u").parse_value("2").unwrap_err().to_string();
     assert!(
         e.contains("\"u\"")
             && e.contains("UInt8")
@@ -85,7 +85,9 @@ fn reads_a_valid_description_as_fmpy_does() {
 fn refused(from: &str, to: &str, expect: &[&str]) {
     assert!(VALID.contains(from), "the fixture has no {from:?}");
     let xml = VALID.replacen(from, to, 1);
-    let e = parse(&xml).expect_err(&format!("accepted with {to:?}"));
+    let e = parse(&xml)
+        .expect_err(&format!("accepted with {to:?}"))
+        .to_string();
     for part in expect {
         assert!(e.contains(part), "{e:?} lacks {part:?}");
     }

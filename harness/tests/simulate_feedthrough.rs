@@ -365,7 +365,7 @@ fn output_variables_are_recorded_in_model_order() {
 fn bad_options_are_errors_naming_the_problem() {
     let fmu = Fmu::open(feedthrough_fmu()).unwrap();
     let err = |options: SimulationOptions| match simulate(&fmu, &options) {
-        Err(SimulateError::Setup(message)) => message,
+        Err(SimulateError::Setup(message)) => message.to_string(),
         other => panic!("{:?}", other.map(|r| r.time)),
     };
     let e = err(SimulationOptions {

@@ -52,7 +52,7 @@ pub use builder::{BuildError, FleetBuilder, InitialMotion, InitialState};
 
 use crate::actuators::Actuators;
 use crate::contacts::{ContactBook, ContactCounts};
-use crate::forces::{body_wrench, ActuatorPositions, BodyKinematics};
+use crate::forces::{body_wrench, ActuatorPositions, BodyKinematics, Wrench};
 use crate::state::VehicleState;
 use crate::tank::Tank;
 use crate::vehicle::VehicleParams;
@@ -107,6 +107,15 @@ pub struct PlantFault {
     pub last_good: VehicleState,
     /// What went wrong.
     pub message: String,
+}
+
+/// A NaN or infinite number on its way to rapier: the fleet records it as a [`PlantFault`].
+#[derive(Debug, thiserror::Error)]
+enum NonFinite {
+    #[error("actuator command is not finite: {0:?}")]
+    Command(ActuatorCommand),
+    #[error("force or moment is not finite: {0:?}")]
+    Wrench(Wrench),
 }
 
 /// How the fleet takes its steps.
@@ -388,8 +397,8 @@ impl Fleet {
         let dt = self.dt;
         let time = self.time();
         for k in 0..self.vehicles.len() {
-            if let Err(message) = self.apply_forces(k) {
-                return Err(self.record_fault(k, time, message));
+            if let Err(bad) = self.apply_forces(k) {
+                return Err(self.record_fault(k, time, bad.to_string()));
             }
         }
         let pipeline = self.needs_pipeline();
@@ -474,7 +483,7 @@ impl Fleet {
     }
 
     /// Computes vehicle `k`'s wrench at the predicted mid-step state and hands it to rapier.
-    fn apply_forces(&mut self, k: usize) -> Result<(), String> {
+    fn apply_forces(&mut self, k: usize) -> Result<(), NonFinite> {
         let dt = self.dt;
         let v = &mut self.vehicles[k];
         let cmd = v.command;
@@ -482,7 +491,7 @@ impl Fleet {
             .iter()
             .all(|x| x.is_finite())
         {
-            return Err(format!("actuator command is not finite: {cmd:?}"));
+            return Err(NonFinite::Command(cmd));
         }
         let params = &v.params;
         let target = Actuators::target(params, &cmd.into());
@@ -509,7 +518,7 @@ impl Fleet {
         let kin_mid = kinematics(q_mid, vel_mid, q_mid * rates_mid, depth_mid);
         let w = body_wrench(params, &kin_mid, &act);
         if !w.is_finite() {
-            return Err(format!("force or moment is not finite: {w:?}"));
+            return Err(NonFinite::Wrench(w));
         }
         let force = q_mid * w.force;
         // rapier turns the torque into d omega / dt = I_world(q0)^-1 torque. Ask for the angular

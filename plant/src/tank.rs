@@ -73,28 +73,67 @@ pub(crate) struct Tank {
 /// Wall, floor and lid thickness (m); thick enough that nothing tunnels at these speeds.
 const SLAB: f64 = 0.5;
 
+/// A [`TankSpec`] the tank cannot be built from.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TankError {
+    /// The radius or depth is not positive and finite.
+    #[error("radius and depth must be positive, got {radius} and {depth}")]
+    Size {
+        /// The radius asked for (m).
+        radius: f64,
+        /// The depth asked for (m).
+        depth: f64,
+    },
+    /// Too few wall segments to approximate the cylinder.
+    #[error("wall_segments must be at least 8, got {0}")]
+    WallSegments(usize),
+    /// A negative friction, restitution or episode gap.
+    #[error("friction, restitution and episode_gap must not be negative")]
+    Negative,
+}
+
+/// Which boundary of the tank a starting hull crosses.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Outside {
+    /// The hull reaches past the wall.
+    #[error("{r:.3} m from the axis, hull reaches {reach:.3} m, wall at {wall} m")]
+    Wall {
+        /// The centre's distance from the axis (m).
+        r: f64,
+        /// How far from the axis the hull reaches (m).
+        reach: f64,
+        /// The wall's radius (m).
+        wall: f64,
+    },
+    /// The hull reaches below the floor.
+    #[error("depth {depth} m leaves the hull below the floor at {floor} m")]
+    Floor {
+        /// The centre's depth (m).
+        depth: f64,
+        /// The floor's depth (m).
+        floor: f64,
+    },
+}
+
 impl Tank {
     /// Adds the tank's fixed colliders to `world`, registered in `book`.
     pub(crate) fn new(
         spec: TankSpec,
         world: &mut PhysicsWorld,
         book: &mut ContactBook,
-    ) -> Result<Tank, String> {
+    ) -> Result<Tank, TankError> {
         let positive = |x: f64| x.is_finite() && x > 0.0;
         if !positive(spec.radius) || !positive(spec.depth) {
-            return Err(format!(
-                "radius and depth must be positive, got {} and {}",
-                spec.radius, spec.depth
-            ));
+            return Err(TankError::Size {
+                radius: spec.radius,
+                depth: spec.depth,
+            });
         }
         if spec.wall_segments < 8 {
-            return Err(format!(
-                "wall_segments must be at least 8, got {}",
-                spec.wall_segments
-            ));
+            return Err(TankError::WallSegments(spec.wall_segments));
         }
         if !(spec.friction >= 0.0 && spec.restitution >= 0.0 && spec.episode_gap >= 0.0) {
-            return Err("friction, restitution and episode_gap must not be negative".to_string());
+            return Err(TankError::Negative);
         }
         let tank = Tank { spec };
         let s = tank.spec.clone();
@@ -124,22 +163,22 @@ impl Tank {
         &self,
         position: DVec3,
         params: &VehicleParams,
-    ) -> Result<(), String> {
+    ) -> Result<(), Outside> {
         let (half_length, radius) = hull_capsule(params);
         let reach = half_length + radius;
         let r = position.x.hypot(position.y);
         if r + reach > self.spec.radius {
-            return Err(format!(
-                "{r:.3} m from the axis, hull reaches {:.3} m, wall at {} m",
-                r + reach,
-                self.spec.radius
-            ));
+            return Err(Outside::Wall {
+                r,
+                reach: r + reach,
+                wall: self.spec.radius,
+            });
         }
         if position.z + reach > self.spec.depth {
-            return Err(format!(
-                "depth {} m leaves the hull below the floor at {} m",
-                position.z, self.spec.depth
-            ));
+            return Err(Outside::Floor {
+                depth: position.z,
+                floor: self.spec.depth,
+            });
         }
         Ok(())
     }

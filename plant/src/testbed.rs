@@ -12,9 +12,11 @@
 //! tick, then one physics step. [`Testbed::advance`] runs whole ticks in that order for a
 //! master that hands the commands over before the ticks of a communication step.
 use crate::autopilot::YawRateAutopilot;
-use crate::mocap::{Measurement, MocapConfig, MotionCapture};
+use crate::mocap::{Measurement, MocapConfig, MocapConfigError, MotionCapture};
 use crate::state::VehicleState;
-use crate::submarine::{ActuatorCommand, Fleet, FleetBuilder, InitialState};
+use crate::submarine::{
+    ActuatorCommand, BuildError, Fleet, FleetBuilder, InitialState, PlantFault,
+};
 use crate::tank::ContactCounts;
 use crate::tank::TankSpec;
 use crate::vehicle::VehicleParams;
@@ -36,23 +38,55 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// autopilot's and the motion capture's periods.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TickRates {
+    /// The physics rate (Hz).
     pub physics_hz: u32,
+    /// Physics ticks per autopilot update.
     pub autopilot_every: u64,
+    /// Physics ticks per motion-capture sample.
     pub mocap_every: u64,
+}
+
+/// A testbed that cannot be built or stepped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TestbedError {
+    /// The physics rate is 0.
+    #[error("physics_hz must be positive")]
+    ZeroPhysicsRate,
+    /// The autopilot or motion-capture rate does not divide the physics rate.
+    #[error("{name} = {hz} must be positive and divide physics_hz = {physics_hz}")]
+    Rate {
+        /// `autopilot_hz` or `mocap_hz`.
+        name: &'static str,
+        /// Its value (Hz).
+        hz: u32,
+        /// The physics rate (Hz).
+        physics_hz: u32,
+    },
+    /// The fleet cannot be built.
+    #[error("cannot build the fleet: {0}")]
+    Build(BuildError),
+    /// The motion capture's configuration is unusable.
+    #[error("{0}")]
+    Mocap(MocapConfigError),
+    /// A vehicle's state became non-finite or ran away.
+    #[error("{0}")]
+    Fault(Box<PlantFault>),
 }
 
 impl TickRates {
     /// The rates for `physics_hz`, `autopilot_hz` and `mocap_hz`; each must divide the
     /// physics rate.
-    pub fn new(physics_hz: u32, autopilot_hz: u32, mocap_hz: u32) -> Result<Self, String> {
+    pub fn new(physics_hz: u32, autopilot_hz: u32, mocap_hz: u32) -> Result<Self, TestbedError> {
         if physics_hz == 0 {
-            return Err("physics_hz must be positive".into());
+            return Err(TestbedError::ZeroPhysicsRate);
         }
-        let every = |name: &str, hz: u32| {
+        let every = |name: &'static str, hz: u32| {
             if hz == 0 || !physics_hz.is_multiple_of(hz) {
-                Err(format!(
-                    "{name} = {hz} must be positive and divide physics_hz = {physics_hz}"
-                ))
+                Err(TestbedError::Rate {
+                    name,
+                    hz,
+                    physics_hz,
+                })
             } else {
                 Ok(u64::from(physics_hz / hz))
             }
@@ -83,11 +117,13 @@ impl TickRates {
 /// Everything a testbed is built from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestbedConfig {
+    /// The boats' model (all alike).
     pub vehicle: VehicleParams,
     /// One per boat.
     pub initial: Vec<InitialState>,
     /// The 50 ft tank of chapter 5 around the boats.
     pub tank: bool,
+    /// The physics, autopilot and motion-capture rates.
     pub rates: TickRates,
     /// `None`: ideal measurements (the true states).
     pub mocap: Option<MocapConfig>,
@@ -99,8 +135,11 @@ pub struct TestbedConfig {
 /// command to the autopilot (`None`: none received, the autopilot holds its last one).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BoatCommand {
+    /// Propeller thrust command (N), to the actuators.
     pub thrust: f64,
+    /// Elevator (stern plane) angle command (rad), to the actuators.
     pub elevator: f64,
+    /// Turn-rate command (rad/s), to the autopilot.
     pub turn_rate: Option<f64>,
 }
 
@@ -125,7 +164,7 @@ pub struct Testbed {
 }
 
 impl Testbed {
-    pub fn new(config: &TestbedConfig) -> Result<Self, String> {
+    pub fn new(config: &TestbedConfig) -> Result<Self, TestbedError> {
         let mut builder = FleetBuilder::new(config.rates.dt());
         for initial in &config.initial {
             builder = builder.vehicle(config.vehicle.clone(), *initial);
@@ -133,13 +172,13 @@ impl Testbed {
         let fleet = builder
             .tank(config.tank.then(TankSpec::default))
             .build()
-            .map_err(|e| format!("cannot build the fleet: {e}"))?;
+            .map_err(TestbedError::Build)?;
         let n = fleet.len();
         let mocap = config
             .mocap
             .map(|m| MotionCapture::try_new(m, n, config.seed))
             .transpose()
-            .map_err(|e| e.to_string())?;
+            .map_err(TestbedError::Mocap)?;
         let course = fleet.states().iter().map(|s| s.course).collect();
         let autopilot_period = 1.0 / f64::from(config.rates.autopilot_hz());
         Ok(Self {
@@ -162,18 +201,22 @@ impl Testbed {
         })
     }
 
+    /// The number of boats.
     pub fn len(&self) -> usize {
         self.fleet.len()
     }
 
+    /// Whether there is no boat.
     pub fn is_empty(&self) -> bool {
         self.fleet.is_empty()
     }
 
+    /// The tick rates it runs at.
     pub fn rates(&self) -> TickRates {
         self.rates
     }
 
+    /// The fleet the boats are simulated in.
     pub fn fleet(&self) -> &Fleet {
         &self.fleet
     }
@@ -203,6 +246,7 @@ impl Testbed {
         self.fleet.actuators(k)
     }
 
+    /// The contacts counted so far (hull to hull, wall, floor).
     pub fn contacts(&self) -> ContactCounts {
         self.fleet.contacts()
     }
@@ -266,8 +310,10 @@ impl Testbed {
     }
 
     /// One physics step of every boat.
-    pub fn step(&mut self) -> Result<(), String> {
-        self.fleet.step().map_err(|f| f.to_string())?;
+    pub fn step(&mut self) -> Result<(), TestbedError> {
+        self.fleet
+            .step()
+            .map_err(|f| TestbedError::Fault(Box::new(f)))?;
         let dt = self.rates.dt();
         for k in 0..self.fleet.len() {
             let course = self.fleet.state(k).course;
@@ -282,7 +328,7 @@ impl Testbed {
     /// the autopilot on its ticks, the physics step, and the motion capture at the end of a
     /// tick that lands on a mocap tick (so the sample at the end of a communication step is
     /// the one taken at its end). The commands in force are the ones handed over last.
-    pub fn advance(&mut self, ticks: u64) -> Result<(), String> {
+    pub fn advance(&mut self, ticks: u64) -> Result<(), TestbedError> {
         for _ in 0..ticks {
             if self.tick.is_multiple_of(self.rates.autopilot_every) {
                 self.autopilot();

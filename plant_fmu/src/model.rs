@@ -130,7 +130,8 @@ impl FleetModel {
             hz("physics_hz", p.physics_hz)?,
             hz("autopilot_hz", p.autopilot_hz)?,
             hz("mocap_hz", p.mocap_hz)?,
-        )?;
+        )
+        .map_err(|e| e.to_string())?;
         let vehicle = self.config.vehicle.params(&p.vehicle)?;
         let n = p.vehicles as usize;
         let initial = p.initial[..n]
@@ -162,7 +163,7 @@ impl FleetModel {
     /// Build the testbed and measure at tick 0.
     fn build(&mut self) -> Result<(), String> {
         let config = self.testbed_config()?;
-        let mut testbed = Testbed::new(&config)?;
+        let mut testbed = Testbed::new(&config).map_err(|e| e.to_string())?;
         testbed.measure(config.rates.time(0));
         self.truth = (0..testbed.len()).map(|k| testbed.state(k)).collect();
         self.testbed = Some(testbed);
@@ -185,7 +186,7 @@ impl FleetModel {
                 },
             );
         }
-        testbed.advance(ticks)?;
+        testbed.advance(ticks).map_err(|e| e.to_string())?;
         for (k, s) in self.truth.iter_mut().enumerate() {
             *s = testbed.state(k);
         }

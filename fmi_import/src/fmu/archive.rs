@@ -7,6 +7,7 @@ use std::path::{Component, Path, PathBuf};
 
 use tempfile::TempDir;
 
+use super::model_description::ModelDescriptionError;
 use super::FmuError;
 
 /// The largest `modelDescription.xml` read, bytes (40 MiB). fmpy gives up near 44 MB;
@@ -23,13 +24,19 @@ pub const MAX_UNPACKED_ENV: &str = "HARNESS_MAX_UNPACKED";
 
 /// The cap on the unpacked size of one FMU: `$HARNESS_MAX_UNPACKED` when set, else 1 GiB.
 /// Both the sizes the archive declares and the bytes it really inflates to count.
-pub fn max_unpacked_bytes() -> Result<u64, String> {
+pub fn max_unpacked_bytes() -> Result<u64, BadSizeLimit> {
     match std::env::var(MAX_UNPACKED_ENV) {
         Err(_) => Ok(DEFAULT_MAX_UNPACKED_BYTES),
-        Ok(text) => parse_size(&text).ok_or_else(|| {
-            format!("{MAX_UNPACKED_ENV}={text:?} is not a size (bytes, or a number with K, M or G)")
-        }),
+        Ok(text) => parse_size(&text).ok_or(BadSizeLimit { text }),
     }
+}
+
+/// `$HARNESS_MAX_UNPACKED` is not a size.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{MAX_UNPACKED_ENV}={text:?} is not a size (bytes, or a number with K, M or G)")]
+pub struct BadSizeLimit {
+    /// The variable's text.
+    pub text: String,
 }
 
 fn parse_size(text: &str) -> Option<u64> {
@@ -63,7 +70,7 @@ pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
     };
     let mut zip = open_zip(path)?;
 
-    let limit = max_unpacked_bytes().map_err(&fail)?;
+    let limit = max_unpacked_bytes().map_err(|e| fail(e.to_string()))?;
     let mut declared = 0u64;
     let mut entries = Vec::with_capacity(zip.len());
     for i in 0..zip.len() {
@@ -173,16 +180,15 @@ pub fn read_model_description(path: &Path) -> Result<(String, Vec<String>), FmuE
     let mut entry = zip
         .by_name("modelDescription.xml")
         .map_err(|_| fail("the archive has no modelDescription.xml at its top level".into()))?;
-    let md_error = |message: String| FmuError::ModelDescription {
+    let md_error = |error: ModelDescriptionError| FmuError::ModelDescription {
         path: path.to_owned(),
-        message,
+        error: Box::new(error),
     };
     let too_large = |n: u64| {
-        md_error(format!(
-            "it is {} or more, larger than the {} a model description may have",
-            size(n),
-            size(MAX_MODEL_DESCRIPTION_BYTES)
-        ))
+        md_error(ModelDescriptionError::TooLarge {
+            size: size(n),
+            limit: size(MAX_MODEL_DESCRIPTION_BYTES),
+        })
     };
     if entry.size() > MAX_MODEL_DESCRIPTION_BYTES {
         return Err(too_large(entry.size()));
@@ -192,7 +198,7 @@ pub fn read_model_description(path: &Path) -> Result<(String, Vec<String>), FmuE
         &mut io::Read::take(&mut entry, MAX_MODEL_DESCRIPTION_BYTES + 1),
         &mut bytes,
     )
-    .map_err(|e| md_error(format!("cannot read it from the archive: {e}")))?;
+    .map_err(|e| md_error(ModelDescriptionError::ReadArchive(e.to_string())))?;
     if bytes.len() as u64 > MAX_MODEL_DESCRIPTION_BYTES {
         return Err(too_large(bytes.len() as u64));
     }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use fmi::fmi2Status;
 
 use super::logger::{status_name, LogMessage};
+use super::model_description::ModelDescriptionError;
 
 /// Everything that can go wrong opening an FMU or calling it.
 #[derive(Debug, thiserror::Error)]
@@ -16,8 +17,11 @@ pub enum FmuError {
     Archive { path: PathBuf, message: String },
 
     /// `modelDescription.xml` is not well-formed or breaks a rule of FMI 2.0.
-    #[error("{}: modelDescription.xml: {message}", path.display())]
-    ModelDescription { path: PathBuf, message: String },
+    #[error("{}: modelDescription.xml: {error}", path.display())]
+    ModelDescription {
+        path: PathBuf,
+        error: Box<ModelDescriptionError>,
+    },
 
     /// The platform binary is missing or cannot be loaded.
     #[error("{}: {library}: {message}", path.display())]

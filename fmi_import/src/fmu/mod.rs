@@ -31,7 +31,8 @@ pub use instance::{DoStep3, FmuState, Instance};
 pub use logger::{status_name, LogEcho, LogMessage};
 pub use model_description::{
     Causality, CoSimulation, DefaultExperiment, FmiVersion, Initial, ModelDescription,
-    ScalarVariable, StartValue, Value, Variability, VariableType,
+    ModelDescriptionError, ScalarVariable, StartValue, UnsupportedType, Value, ValueError,
+    Variability, VariableType,
 };
 
 use library::{Library, LoadError};
@@ -66,16 +67,16 @@ impl Fmu {
     /// Unpack, parse and load the FMU at `path`.
     pub fn open(path: &Path) -> Result<Fmu, FmuError> {
         let dir = archive::unpack(path)?;
-        let md_error = |message: String| FmuError::ModelDescription {
+        let md_error = |error: ModelDescriptionError| FmuError::ModelDescription {
             path: path.to_owned(),
-            message,
+            error: Box::new(error),
         };
         let xml = std::fs::read(dir.path().join("modelDescription.xml"))
-            .map_err(|e| md_error(format!("cannot read it: {e}")))?;
+            .map_err(|e| md_error(ModelDescriptionError::Read(e.to_string())))?;
         let xml = model_description::decode(&xml).map_err(md_error)?;
         let model_description = model_description::parse(&xml).map_err(md_error)?;
         let guid = CString::new(model_description.guid.clone())
-            .map_err(|_| md_error("the guid contains NUL".into()))?;
+            .map_err(|_| md_error(ModelDescriptionError::NulInGuid))?;
 
         let fmi3 = model_description.version == FmiVersion::Fmi3;
         let platform = if fmi3 { PLATFORM3 } else { PLATFORM };
@@ -180,9 +181,9 @@ impl Fmu {
     ) -> Result<(ModelDescription, Vec<String>), FmuError> {
         let (xml, platforms) = archive::read_model_description(path)?;
         let md =
-            model_description::parse_any(&xml).map_err(|message| FmuError::ModelDescription {
+            model_description::parse_any(&xml).map_err(|error| FmuError::ModelDescription {
                 path: path.to_owned(),
-                message,
+                error: Box::new(error),
             })?;
         Ok((md, platforms))
     }

@@ -12,6 +12,7 @@
 use crate::fmu::{Causality, FmuError, Instance, ModelDescription, Variability, VariableType};
 
 use super::signals::SignalTable;
+use super::SetupError;
 
 /// `math.isclose(a, b)` with its defaults: `|a - b| <= 1e-9 * max(|a|, |b|)`.
 pub fn isclose(a: f64, b: f64) -> bool {
@@ -100,7 +101,7 @@ pub struct Input {
 impl Input {
     /// Match the table's columns to the model's variables. Inputs without a column are
     /// reported on stderr, as fmpy does; so are columns that set nothing.
-    pub fn new(md: &ModelDescription, table: &SignalTable) -> Result<Input, String> {
+    pub fn new(md: &ModelDescription, table: &SignalTable) -> Result<Input, SetupError> {
         let mut continuous: Vec<Group> = Vec::new();
         let mut discrete: Vec<Group> = Vec::new();
         let mut used = vec![false; table.names.len()];
@@ -118,11 +119,10 @@ impl Input {
             let is_continuous = v.ty == VariableType::Real
                 && !matches!(v.variability, Variability::Discrete | Variability::Tunable);
             if v.ty == VariableType::Unsupported {
-                return Err(format!(
-                    "the input column {:?}: {}",
-                    v.name,
-                    v.unsupported()
-                ));
+                return Err(SetupError::InputUnsupported {
+                    column: v.name.clone(),
+                    error: v.unsupported(),
+                });
             }
             let column = convert(&table.columns[j], v.ty, &v.name, &table.time)?;
             let groups = if is_continuous {
@@ -232,15 +232,20 @@ impl Input {
 /// A column as fmpy hands it to the FMU: doubles for Reals; for Integers and Booleans the
 /// double truncated toward zero (numpy's cast to C int), Boolean true when that is not 0.
 /// A value that C int cannot hold (NaN, infinite, out of range) is an error here.
-fn convert(column: &[f64], ty: VariableType, name: &str, time: &[f64]) -> Result<Vec<f64>, String> {
+fn convert(
+    column: &[f64],
+    ty: VariableType,
+    name: &str,
+    time: &[f64],
+) -> Result<Vec<f64>, SetupError> {
+    let refuse = |why| SetupError::InputType {
+        column: name.to_owned(),
+        why,
+    };
     match ty {
         VariableType::Real => Ok(column.to_vec()),
-        VariableType::Unsupported => Err(format!(
-            "the input column {name:?} has a type this importer does not write"
-        )),
-        VariableType::String => Err(format!(
-            "the input column {name:?} is a String variable; a CSV input cannot set it"
-        )),
+        VariableType::Unsupported => Err(refuse("has a type this importer does not write")),
+        VariableType::String => Err(refuse("is a String variable; a CSV input cannot set it")),
         VariableType::Integer | VariableType::Enumeration | VariableType::Boolean => column
             .iter()
             .zip(time)
@@ -248,9 +253,11 @@ fn convert(column: &[f64], ty: VariableType, name: &str, time: &[f64]) -> Result
                 if x.is_finite() && x > i32::MIN as f64 - 1.0 && x < i32::MAX as f64 + 1.0 {
                     Ok(x.trunc())
                 } else {
-                    Err(format!(
-                        "the input column {name:?} at time {t}: {x} is not a 32-bit integer"
-                    ))
+                    Err(SetupError::InputNotInteger {
+                        column: name.to_owned(),
+                        time: t,
+                        value: x,
+                    })
                 }
             })
             .collect(),

@@ -18,10 +18,12 @@
 //! is an error (it was not allowed), and so is any status worse than fmi3Warning. The default
 //! output interval is the CoSimulation's `fixedInternalStepSize` when it has one.
 
+mod error;
 mod input;
 mod recorder;
 mod signals;
 
+pub use error::{SetupError, SignalsError};
 use fmi::{fmi2Status, fmi2StatusKind};
 
 pub use input::{isclose, locate, Input, Pick};
@@ -64,7 +66,7 @@ pub struct Experiment {
 pub enum SimulateError {
     /// Bad options or input, found before the FMU ran.
     #[error("{0}")]
-    Setup(String),
+    Setup(SetupError),
     /// The FMU failed; `partial` holds what was recorded until then.
     #[error("at t = {time}: {source}")]
     Fmu {
@@ -99,7 +101,7 @@ pub fn auto_interval(duration: f64) -> f64 {
 pub fn experiment(
     md: &ModelDescription,
     options: &SimulationOptions,
-) -> Result<Experiment, String> {
+) -> Result<Experiment, SetupError> {
     let default = md.default_experiment.unwrap_or_default();
     let start_time = options.start_time.or(default.start_time).unwrap_or(0.0);
     let stop_time = options
@@ -108,14 +110,16 @@ pub fn experiment(
         .unwrap_or(start_time + 1.0);
     let tolerance = options.relative_tolerance.or(default.tolerance);
     if !start_time.is_finite() || !stop_time.is_finite() {
-        return Err(format!(
-            "the start time {start_time} and stop time {stop_time} must be finite"
-        ));
+        return Err(SetupError::NotFinite {
+            start: start_time,
+            stop: stop_time,
+        });
     }
     if stop_time < start_time {
-        return Err(format!(
-            "the stop time {stop_time} is before the start time {start_time}"
-        ));
+        return Err(SetupError::StopBeforeStart {
+            start: start_time,
+            stop: stop_time,
+        });
     }
     let output_interval = match options.output_interval {
         Some(h) => h,
@@ -136,9 +140,7 @@ pub fn experiment(
         },
     };
     if stop_time > start_time && !(output_interval > 0.0 && output_interval.is_finite()) {
-        return Err(format!(
-            "the output interval {output_interval} must be positive and finite"
-        ));
+        return Err(SetupError::OutputInterval(output_interval));
     }
     Ok(Experiment {
         start_time,
@@ -166,18 +168,24 @@ fn settable_in_initialization_mode(v: &ScalarVariable) -> bool {
 struct StartValues(Vec<(usize, Value)>);
 
 impl StartValues {
-    fn new(md: &ModelDescription, given: &[(String, String)]) -> Result<StartValues, String> {
+    fn new(md: &ModelDescription, given: &[(String, String)]) -> Result<StartValues, SetupError> {
         let mut values = Vec::new();
         for (name, text) in given {
-            let index = md.variable_index(name).ok_or_else(|| {
-                format!(
-                    "--start-value {name}={text}: the model {:?} has no variable {name:?}",
-                    md.model_name
-                )
-            })?;
-            let value = md.variables[index]
-                .parse_value(text)
-                .map_err(|e| format!("--start-value {name}={text}: {e}"))?;
+            let index = md
+                .variable_index(name)
+                .ok_or_else(|| SetupError::NoStartVariable {
+                    name: name.clone(),
+                    text: text.clone(),
+                    model: md.model_name.clone(),
+                })?;
+            let value =
+                md.variables[index]
+                    .parse_value(text)
+                    .map_err(|error| SetupError::StartValue {
+                        name: name.clone(),
+                        text: text.clone(),
+                        error,
+                    })?;
             values.retain(|(i, _)| *i != index); // the last one given wins, as in a dict
             values.push((index, value));
         }
@@ -264,7 +272,7 @@ pub fn simulate_into(
     let mut run = |instance: &mut Instance,
                    recorder: &mut Recorder,
                    time: &mut f64|
-     -> Result<Result<(), String>, FmuError> {
+     -> Result<Result<(), SetupError>, FmuError> {
         instance.setup_experiment(exp.tolerance, *time, Some(exp.stop_time))?;
         start_values.apply(instance, md, settable_in_instantiated)?;
         instance.enter_initialization_mode()?;
@@ -274,15 +282,12 @@ pub fn simulate_into(
         }
         instance.exit_initialization_mode()?;
         if !start_values.0.is_empty() {
-            let names: Vec<&str> = start_values
+            let names = start_values
                 .0
                 .iter()
-                .map(|(i, _)| md.variables[*i].name.as_str())
+                .map(|(i, _)| md.variables[*i].name.clone())
                 .collect();
-            return Ok(Err(format!(
-                "the start values for the following variables could not be set: {}",
-                names.join(", ")
-            )));
+            return Ok(Err(SetupError::StartValuesNotSet(names)));
         }
         recorder.sample(instance, *time)?;
         rows.row_recorded(recorder.result());
@@ -317,10 +322,7 @@ pub fn simulate_into(
             if instance.is_fmi3() {
                 let step = instance.do_step3(*time, step_size, true)?;
                 if step.early_return {
-                    return Ok(Err(
-                        "the FMU returned early from fmi3DoStep but early return is not allowed"
-                            .into(),
-                    ));
+                    return Ok(Err(SetupError::EarlyReturn));
                 }
                 *time = next_point;
                 recorder.sample(instance, *time)?;
@@ -342,9 +344,7 @@ pub fn simulate_into(
                         rows.row_recorded(recorder.result());
                         break;
                     }
-                    return Ok(Err(format!(
-                        "{e}\nThe FMU discarded the step without reporting fmi2Terminated; fmpy would retry it forever"
-                    )));
+                    return Ok(Err(SetupError::DiscardedForever(Box::new(e))));
                 }
                 Err(e) => return Err(e),
             }

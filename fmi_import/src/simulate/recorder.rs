@@ -8,6 +8,7 @@ use crate::crash::PendingOutput;
 use crate::fmu::{FmuError, Instance, ModelDescription, ScalarVariable, VariableType};
 
 use super::signals::push_python_repr;
+use super::SetupError;
 
 /// The recorded values of one variable.
 #[derive(Clone, Debug, PartialEq)]
@@ -316,15 +317,15 @@ impl Recorder {
     /// Record `names` (`None`: [`default_output_variables`]). A name the model does not have
     /// is an error; `time` is skipped as fmpy skips it, and so are String variables (fmpy's
     /// `Recorder` has no String column: see [`Recorder::skipped_strings`]).
-    pub fn new(md: &ModelDescription, names: Option<&[String]>) -> Result<Recorder, String> {
+    pub fn new(md: &ModelDescription, names: Option<&[String]>) -> Result<Recorder, SetupError> {
         let wanted: Vec<String> = match names {
             Some(names) => {
                 for n in names {
                     if n != "time" && md.variable(n).is_none() {
-                        return Err(format!(
-                            "the model {:?} has no variable {n:?} to record",
-                            md.model_name
-                        ));
+                        return Err(SetupError::NoOutputVariable {
+                            name: n.clone(),
+                            model: md.model_name.clone(),
+                        });
                     }
                 }
                 names.to_vec()
@@ -359,7 +360,7 @@ impl Recorder {
                     continue;
                 }
                 VariableType::Unsupported => {
-                    return Err(format!("{} (it cannot be recorded)", v.unsupported()))
+                    return Err(SetupError::OutputUnsupported(v.unsupported()))
                 }
             };
             list.0.push(v.name.clone());

@@ -7,6 +7,7 @@
 
 use std::path::Path;
 
+use super::SignalsError;
 use crate::fmu::model_description::parse_real;
 
 /// A table of signals: the time column and the other columns, all as doubles.
@@ -31,30 +32,38 @@ impl SignalTable {
 }
 
 /// Read a CSV file of signals; errors name the file, line and column.
-pub fn read_signals(path: &Path) -> Result<SignalTable, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    parse_signals(&text).map_err(|e| format!("{}: {e}", path.display()))
+pub fn read_signals(path: &Path) -> Result<SignalTable, SignalsError> {
+    let text = std::fs::read_to_string(path).map_err(|error| SignalsError::Read {
+        path: path.to_owned(),
+        error,
+    })?;
+    parse_signals(&text).map_err(|error| SignalsError::InFile {
+        path: path.to_owned(),
+        error: Box::new(error),
+    })
 }
 
 /// Parse the text of a CSV file of signals. Time must not decrease (fmpy's interpolation
 /// assumes it), and cannot be NaN.
-pub fn parse_signals(text: &str) -> Result<SignalTable, String> {
+pub fn parse_signals(text: &str) -> Result<SignalTable, SignalsError> {
     let mut lines = text
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines.next().ok_or("the file is empty")?;
+    let (_, header) = lines.next().ok_or(SignalsError::Empty)?;
     let all_names: Vec<String> = header
         .trim_end()
         .split(',')
         .map(|n| n.trim().trim_matches('"').to_owned())
         .collect();
     if all_names.iter().any(String::is_empty) {
-        return Err(format!("line 1: an empty column name in {header:?}"));
+        return Err(SignalsError::EmptyName {
+            header: header.to_owned(),
+        });
     }
     for (i, name) in all_names.iter().enumerate() {
         if all_names[..i].contains(name) {
-            return Err(format!("line 1: the column {name:?} appears twice"));
+            return Err(SignalsError::DuplicateColumn(name.clone()));
         }
     }
     let mut time = Vec::new();
@@ -67,22 +76,20 @@ pub fn parse_signals(text: &str) -> Result<SignalTable, String> {
             if j >= all_names.len() {
                 break;
             }
-            let value = parse_cell(cell).ok_or_else(|| {
-                format!(
-                    "line {}, column {:?}: {cell:?} is not a number",
-                    number + 1,
-                    all_names[j]
-                )
+            let value = parse_cell(cell).ok_or_else(|| SignalsError::NotANumber {
+                line: number + 1,
+                column: all_names[j].clone(),
+                cell: cell.to_owned(),
             })?;
             if j == 0 {
                 if value.is_nan() {
-                    return Err(format!("line {}: the time is NaN", number + 1));
+                    return Err(SignalsError::NanTime(number + 1));
                 }
                 if time.last().is_some_and(|&last| value < last) {
-                    return Err(format!(
-                        "line {}: the time {cell} is before the previous row's",
-                        number + 1
-                    ));
+                    return Err(SignalsError::TimeDecreases {
+                        line: number + 1,
+                        cell: cell.to_owned(),
+                    });
                 }
                 time.push(value);
             } else {
@@ -90,16 +97,15 @@ pub fn parse_signals(text: &str) -> Result<SignalTable, String> {
             }
         }
         if count != all_names.len() {
-            return Err(format!(
-                "line {}: {} values for {} columns",
-                number + 1,
-                line.trim_end().split(',').count(),
-                all_names.len()
-            ));
+            return Err(SignalsError::RowLength {
+                line: number + 1,
+                values: line.trim_end().split(',').count(),
+                columns: all_names.len(),
+            });
         }
     }
     if time.is_empty() {
-        return Err("the file has a header but no rows".into());
+        return Err(SignalsError::NoRows);
     }
     Ok(SignalTable {
         names: all_names[1..].to_vec(),
@@ -340,24 +346,31 @@ mod tests {
 
     #[test]
     fn bad_signal_files_name_the_line() {
-        let e = parse_signals("time,u\n0,1\n1,x\n").unwrap_err();
+        let e = parse_signals("time,u\n0,1\n1,x\n").unwrap_err().to_string();
         assert!(
             e.contains("line 3") && e.contains("\"u\"") && e.contains("\"x\""),
             "{e}"
         );
         assert!(parse_signals("time,u\n0,1,2\n")
             .unwrap_err()
+            .to_string()
             .contains("3 values for 2 columns"));
         assert!(parse_signals("time,u\n1,1\n0,2\n")
             .unwrap_err()
+            .to_string()
             .contains("before the previous"));
-        assert!(parse_signals("time,u\n").unwrap_err().contains("no rows"));
-        assert!(parse_signals("").unwrap_err().contains("empty"));
+        assert!(parse_signals("time,u\n")
+            .unwrap_err()
+            .to_string()
+            .contains("no rows"));
+        assert!(parse_signals("").unwrap_err().to_string().contains("empty"));
         assert!(parse_signals("time,u,u\n0,1,2\n")
             .unwrap_err()
+            .to_string()
             .contains("twice"));
         assert!(parse_signals("time,u\nnan,1\n")
             .unwrap_err()
+            .to_string()
             .contains("NaN"));
     }
 }

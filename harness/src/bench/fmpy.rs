@@ -227,7 +227,7 @@ fn run_harness(
             .iter()
             .map(|(n, v, _)| ((*n).to_owned(), (*v).to_owned()))
             .collect(),
-        input: Some(read_signals(input)?),
+        input: Some(read_signals(input).map_err(|e| e.to_string())?),
         ..SimulationOptions::default()
     };
     let mut last = None;

@@ -607,13 +607,13 @@ pub fn export(
 }
 
 /// Run the subcommand; the error is the message for the user.
-pub fn execute(args: &ExportArgs) -> Result<(), String> {
-    let scenario = Scenario::from_file(&args.scenario).map_err(|e| e.to_string())?;
+pub fn execute(args: &ExportArgs) -> anyhow::Result<()> {
+    let scenario = Scenario::from_file(&args.scenario)?;
     let controller_fmu = args
         .fmu
         .clone()
         .unwrap_or_else(|| scenario.controller.fmu.clone());
-    ensure_default_fmu(&controller_fmu).map_err(|e| e.to_string())?;
+    ensure_default_fmu(&controller_fmu)?;
     let fleet_fmu = args
         .fleet_fmu
         .clone()
@@ -624,10 +624,8 @@ pub fn execute(args: &ExportArgs) -> Result<(), String> {
         "plant_fmu",
         "the fleet FMU",
         "--fleet-fmu",
-    )
-    .map_err(|e| e.to_string())?;
-    let report =
-        export(&scenario, &controller_fmu, &fleet_fmu, &args.out).map_err(|e| e.to_string())?;
+    )?;
+    let report = export(&scenario, &controller_fmu, &fleet_fmu, &args.out)?;
     let s = &report.system;
     println!(
         "{}: {} components, {} connections, step {} s, stop {} s",

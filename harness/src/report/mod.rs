@@ -21,6 +21,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use anyhow::Context;
+
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -279,23 +281,23 @@ fn bar(len: usize, what: &str, enabled: bool) -> ProgressBar {
 }
 
 /// Run the subcommand; the error is the message for the user.
-pub fn execute(args: &ReportArgs) -> Result<(), String> {
+pub fn execute(args: &ReportArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let jobs = match args.jobs {
-        Some(0) => return Err("--jobs 0: give at least one worker".into()),
+        Some(0) => anyhow::bail!("--jobs 0: give at least one worker"),
         Some(n) => n,
         None => pool::default_jobs(),
     };
-    let files = list(&args.scenario_dir, &args.scenarios)?;
+    let files = list(&args.scenario_dir, &args.scenarios).map_err(anyhow::Error::msg)?;
     if files.is_empty() {
-        return Err(format!(
+        anyhow::bail!(
             "no scenario in {} matches `{}`",
             args.scenario_dir.display(),
             args.scenarios
-        ));
+        );
     }
     std::fs::create_dir_all(&args.out)
-        .map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
     let loaded = load(files);
     // Build the default FMU once, before the workers need it.
     let fmu_problem = loaded
@@ -335,8 +337,8 @@ pub fn execute(args: &ReportArgs) -> Result<(), String> {
     if !args.no_sweeps && args.sweep_dir.is_dir() {
         let sweep_dir = args.out.join("sweeps");
         std::fs::create_dir_all(&sweep_dir)
-            .map_err(|e| format!("cannot create {}: {e}", sweep_dir.display()))?;
-        for file in list(&args.sweep_dir, &args.sweeps)? {
+            .with_context(|| format!("cannot create {}", sweep_dir.display()))?;
+        for file in list(&args.sweep_dir, &args.sweeps).map_err(anyhow::Error::msg)? {
             match sweep_section(&file, &args.out, &sweep_dir, jobs, args) {
                 Ok((html, failed)) => {
                     if failed > 0 {
@@ -367,18 +369,18 @@ pub fn execute(args: &ReportArgs) -> Result<(), String> {
     );
     let index = args.out.join("index.html");
     std::fs::write(&index, html::page(&entries, &sections, &footer))
-        .map_err(|e| format!("cannot write {}: {e}", index.display()))?;
+        .with_context(|| format!("cannot write {}", index.display()))?;
     if !args.quiet {
         eprintln!("harness report: {footer}\n  {}", index.display());
     }
     if !failed.is_empty() || !sweep_failures.is_empty() {
         let mut names: Vec<String> = failed.iter().map(|e| e.name.clone()).collect();
         names.extend(sweep_failures);
-        return Err(format!(
+        anyhow::bail!(
             "the report is written ({}), but these failed: {}",
             index.display(),
             names.join("; ")
-        ));
+        );
     }
     Ok(())
 }

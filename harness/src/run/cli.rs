@@ -42,19 +42,20 @@ pub enum BackendArg {
     Native,
 }
 
-/// Run the subcommand; the error is the message for the user.
-pub fn execute(args: &RunArgs) -> Result<(), String> {
+/// Run the subcommand; the error (a [`ScenarioError`](crate::scenario::ScenarioError) or a
+/// [`RunError`](super::RunError) naming the file, key or simulated time) is for the user.
+pub fn execute(args: &RunArgs) -> anyhow::Result<()> {
     let path = args
         .scenario
         .clone()
         .unwrap_or_else(|| crate::scenario::project_root().join(DEFAULT_SCENARIO));
     if args.scenario.is_none() && !path.exists() {
-        return Err(format!(
+        anyhow::bail!(
             "no scenario given and {} is not there: run inside the project, or name a scenario file",
             path.display()
-        ));
+        );
     }
-    let mut scenario = Scenario::from_file(&path).map_err(|e| e.to_string())?;
+    let mut scenario = Scenario::from_file(&path)?;
     if args.log_neighbours {
         scenario.log.neighbours = true;
     }
@@ -71,7 +72,7 @@ pub fn execute(args: &RunArgs) -> Result<(), String> {
         progress: !args.quiet,
         build_missing_fmu: true,
     };
-    let report = run_scenario(&scenario, &options).map_err(|e| e.to_string())?;
+    let report = run_scenario(&scenario, &options)?;
     if !args.quiet {
         print_report(&report.out_dir, &report.summary);
     }

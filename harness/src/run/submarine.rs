@@ -169,7 +169,7 @@ impl Plant for SubmarinePlant {
     }
 
     fn step(&mut self) -> Result<(), String> {
-        self.testbed.step()
+        self.testbed.step().map_err(|e| e.to_string())
     }
 
     fn actuators(&self, k: usize) -> Option<Actuators> {

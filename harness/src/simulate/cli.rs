@@ -62,7 +62,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         .collect::<Result<Vec<_>, _>>()
         .map_err(anyhow::Error::msg)?;
     let input = match &args.input_file {
-        Some(path) => Some(read_signals(path).map_err(anyhow::Error::msg)?),
+        Some(path) => Some(read_signals(path)?),
         None => None,
     };
     let options = SimulationOptions {

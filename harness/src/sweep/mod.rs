@@ -34,6 +34,7 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
+use anyhow::Context;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -312,15 +313,16 @@ fn progress_bar(len: u64, enabled: bool) -> ProgressBar {
     bar
 }
 
-/// Run the subcommand; the error is the message for the user.
-pub fn execute(args: &SweepArgs) -> Result<(), String> {
+/// Run the subcommand; the error is the message for the user, with the file it concerns
+/// as its context.
+pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(SweepAction::Merge(merge)) = &args.action {
-        return execute_merge(merge);
+        return execute_merge(merge).map_err(anyhow::Error::msg);
     }
     let mut axes = Vec::new();
     let (scenario, mut seeds) = match &args.definition {
         Some(file) => {
-            let d = definition::Definition::from_file(file)?;
+            let d = definition::Definition::from_file(file).map_err(anyhow::Error::msg)?;
             axes = d.axes.clone();
             let seeds = if args.full { d.full_seeds } else { d.seeds };
             (d.scenario, seeds)
@@ -334,7 +336,7 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
         seeds = s.0.clone();
     }
     axes.extend(args.set.iter().map(|s| s.0.clone()));
-    let plan = Plan::new(&scenario, axes, seeds)?;
+    let plan = Plan::new(&scenario, axes, seeds).map_err(anyhow::Error::msg)?;
     let options = SweepOptions {
         fly: FlyOptions {
             backend: args.controller.map(|b| match b {
@@ -350,22 +352,26 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
         progress: !args.quiet,
     };
     if args.slurm {
-        return execute_slurm(args, &plan, &options);
+        return execute_slurm(args, &plan, &options).map_err(anyhow::Error::msg);
     }
     let result = match &args.out {
         Some(path) => {
             // A part of a sharded sweep: its manifest is written once the rows are complete.
             let sweep = match args.shard {
                 Some(_) => {
-                    part::forget(path)?;
-                    Some(part::fingerprint(&plan, &options.fly, options.header)?)
+                    part::forget(path).map_err(anyhow::Error::msg)?;
+                    Some(
+                        part::fingerprint(&plan, &options.fly, options.header)
+                            .map_err(anyhow::Error::msg)?,
+                    )
                 }
                 None => None,
             };
             let file =
-                File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+                File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
             let result = run_plan(&plan, &options, std::io::BufWriter::new(file))
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+                .map_err(anyhow::Error::msg)
+                .with_context(|| path.display().to_string())?;
             if let Some(sweep) = &sweep {
                 part::write_manifest(
                     path,
@@ -376,11 +382,12 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
                         header: options.header && options.shard.index == 1,
                         failed_runs: result.failed,
                     },
-                )?;
+                )
+                .map_err(anyhow::Error::msg)?;
             }
             result
         }
-        None => run_plan(&plan, &options, std::io::stdout().lock())?,
+        None => run_plan(&plan, &options, std::io::stdout().lock()).map_err(anyhow::Error::msg)?,
     };
     if !args.quiet {
         eprintln!(
@@ -397,14 +404,14 @@ pub fn execute(args: &SweepArgs) -> Result<(), String> {
         );
     }
     if let Some(signal) = crate::interrupt::signal() {
-        return Err(format!(
+        anyhow::bail!(
             "interrupted by {}: {} of {} run(s) in the table (an interrupted run's error column says when)",
             crate::interrupt::name(signal),
             result.rows.len(),
             plan.len()
-        ));
+        );
     }
-    failed_runs(result.failed, result.rows.len())
+    failed_runs(result.failed, result.rows.len()).map_err(anyhow::Error::msg)
 }
 
 /// `--slurm`: the sweep as a job array, merged into `--out`.

@@ -6,7 +6,7 @@ use crate::contacts::{hull_capsule, ContactBook, ContactMaterial};
 use crate::forces::ActuatorPositions;
 use crate::state::attitude_from_euler;
 use crate::submarine::{ActuatorCommand, DEFAULT_PHYSICS_DT};
-use crate::tank::{Tank, TankSpec};
+use crate::tank::{Outside, Tank, TankError, TankSpec};
 use crate::vehicle::VehicleParams;
 use rapier3d_f64::glamx::DVec3;
 use rapier3d_f64::prelude::*;
@@ -50,7 +50,7 @@ pub enum BuildError {
         /// Index of the vehicle.
         vehicle: usize,
         /// Which boundary.
-        reason: String,
+        reason: Outside,
     },
     /// A vehicle starts out of the water: its centre of mass above the free surface z = 0.
     #[error("vehicle {vehicle}: starts out of the water: depth {depth} m is above the surface (depth 0); a boat starts in the water, floating at the least")]
@@ -62,7 +62,7 @@ pub enum BuildError {
     },
     /// The tank description is unusable.
     #[error("tank: {0}")]
-    BadTank(String),
+    BadTank(TankError),
 }
 
 /// Builds a [`Fleet`]: `FleetBuilder::new(dt).vehicle(params, initial).tank(None).build()`.

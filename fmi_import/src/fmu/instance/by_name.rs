@@ -45,7 +45,7 @@ impl Instance {
                 let v = self
                     .model_description()
                     .variable(name)
-                    .map(|v| v.unsupported());
+                    .map(|v| v.unsupported().to_string());
                 return Err(self.usage(v.unwrap_or_default()));
             }
             VariableType::String => {

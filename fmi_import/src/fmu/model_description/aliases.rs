@@ -3,13 +3,13 @@
 
 use std::collections::HashMap;
 
-use super::{Causality, ScalarVariable, VariableType};
+use super::{Causality, ModelDescriptionError, ScalarVariable, VariableType};
 
 /// Value references shared by variables of one base type make them aliases of one value
 /// (FMI 2.0, section 2.2.7). Refused: an alias set with more than one variable a master sets
 /// (inputs and parameters: setting one would overwrite the other), or with different start
 /// values.
-pub(super) fn check(variables: &[ScalarVariable]) -> Result<(), String> {
+pub(super) fn check(variables: &[ScalarVariable]) -> Result<(), ModelDescriptionError> {
     // Integer and Enumeration share fmi2GetInteger/fmi2SetInteger: one base type.
     let base = |ty: VariableType| match ty {
         VariableType::Real => 0u8,
@@ -28,10 +28,15 @@ pub(super) fn check(variables: &[ScalarVariable]) -> Result<(), String> {
         let first = *first_of.entry(key).or_insert(i);
         let clash = |other: usize, why: &str| {
             let o = &variables[other];
-            Err(format!(
-                "line {}: <ScalarVariable>: variable {:?}: valueReference {} is also that of the {} {:?} on line {}, which makes them aliases of one value, but {why}",
-                v.line, v.name, v.value_reference, o.ty, o.name, o.line
-            ))
+            Err(ModelDescriptionError::Variable {
+                line: v.line,
+                element: "ScalarVariable".to_owned(),
+                variable: v.name.clone(),
+                message: format!(
+                    "valueReference {} is also that of the {} {:?} on line {}, which makes them aliases of one value, but {why}",
+                    v.value_reference, o.ty, o.name, o.line
+                ),
+            })
         };
         if first == i {
             if settable(v) {

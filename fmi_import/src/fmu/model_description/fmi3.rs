@@ -20,8 +20,8 @@ use roxmltree::{Document, Node};
 
 use super::parse::{parse_boolean, Parser};
 use super::{
-    parse_real, Causality, CoSimulation, FmiVersion, Initial, ModelDescription, ScalarVariable,
-    Value, Variability, VariableType,
+    parse_real, Causality, CoSimulation, FmiVersion, Initial, ModelDescription,
+    ModelDescriptionError, ScalarVariable, Value, Variability, VariableType,
 };
 
 /// The element names of FMI 3.0 variables (and, with `Type` appended, of type definitions).
@@ -55,7 +55,7 @@ fn value_kind(type_name: &str) -> VariableType {
 }
 
 /// Parse an FMI 3.0 `modelDescription.xml`.
-pub(super) fn parse(doc: &Document) -> Result<ModelDescription, String> {
+pub(super) fn parse(doc: &Document) -> Result<ModelDescription, ModelDescriptionError> {
     Parser { doc }.model_description3()
 }
 
@@ -77,7 +77,7 @@ fn default_initial(variability: Variability, causality: Causality) -> Result<Opt
 }
 
 impl<'a, 'input> Parser<'a, 'input> {
-    fn model_description3(&self) -> Result<ModelDescription, String> {
+    fn model_description3(&self) -> Result<ModelDescription, ModelDescriptionError> {
         let root = self.doc.root_element();
         if root.tag_name().name() != "fmiModelDescription" {
             return Err(self.err(root, "the root element must be <fmiModelDescription>"));
@@ -141,13 +141,14 @@ impl<'a, 'input> Parser<'a, 'input> {
         let mut by_name = HashMap::new();
         for (i, v) in variables.iter().enumerate() {
             if let Some(first) = by_name.insert(v.name.clone(), i) {
-                return Err(format!(
-                    "line {}: variable {:?}: the name is already used on line {}",
-                    v.line, v.name, variables[first].line
-                ));
+                return Err(ModelDescriptionError::DuplicateName {
+                    line: v.line,
+                    variable: v.name.clone(),
+                    first: variables[first].line,
+                });
             }
         }
-        let resolve = |node: Node, what: &str, vr: u32| -> Result<usize, String> {
+        let resolve = |node: Node, what: &str, vr: u32| -> Result<usize, ModelDescriptionError> {
             by_vr.get(&vr).copied().ok_or_else(|| {
                 self.err(
                     node,
@@ -161,14 +162,14 @@ impl<'a, 'input> Parser<'a, 'input> {
 
         let structure = child("ModelStructure")
             .ok_or_else(|| self.err(root, "there is no <ModelStructure> element"))?;
-        let unknowns = |name: &str| -> Result<Vec<(Node, usize)>, String> {
+        let unknowns = |name: &str| -> Result<Vec<(Node, usize)>, ModelDescriptionError> {
             structure
                 .children()
                 .filter(|n| n.has_tag_name(name))
                 .map(|n| {
                     let vr = self
                         .unsigned(n, "valueReference")?
-                        .ok_or_else(|| self.err(n, "the attribute valueReference is missing"))?;
+                        .ok_or_else(|| self.missing(n, "valueReference"))?;
                     let index = resolve(n, "valueReference", vr)?;
                     if let Some(text) = n.attribute("dependencies") {
                         for token in text.split_whitespace() {
@@ -239,7 +240,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         })
     }
 
-    fn co_simulation3(&self, node: Node) -> Result<CoSimulation, String> {
+    fn co_simulation3(&self, node: Node) -> Result<CoSimulation, ModelDescriptionError> {
         let model_identifier = self.model_identifier(node)?;
         let fixed_internal_step_size = self.real(node, "fixedInternalStepSize")?;
         if let Some(h) = fixed_internal_step_size {
@@ -275,7 +276,10 @@ impl<'a, 'input> Parser<'a, 'input> {
     }
 
     /// Type definition names and the variable type they are for (`Float64Type` -> `Float64`).
-    fn type_definitions3(&self, node: Option<Node>) -> Result<HashMap<String, String>, String> {
+    fn type_definitions3(
+        &self,
+        node: Option<Node>,
+    ) -> Result<HashMap<String, String>, ModelDescriptionError> {
         let mut types = HashMap::new();
         let Some(node) = node else { return Ok(types) };
         for def in node.children().filter(|n| n.is_element()) {
@@ -297,7 +301,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         &self,
         node: Node,
         declared_types: &HashMap<String, String>,
-    ) -> Result<(ScalarVariable, Option<u32>), String> {
+    ) -> Result<(ScalarVariable, Option<u32>), ModelDescriptionError> {
         let tag = node.tag_name().name();
         if tag == "ScalarVariable" {
             return Err(self.err(
@@ -312,7 +316,7 @@ impl<'a, 'input> Parser<'a, 'input> {
             ));
         }
         let name = self.required(node, "name")?.to_owned();
-        let fail = |message: String| Err(self.err(node, format!("variable {name:?}: {message}")));
+        let fail = |message: String| Err(self.variable_err(node, &name, message));
         let Some(value_reference) = self.unsigned(node, "valueReference")? else {
             return fail("the attribute valueReference is missing".into());
         };

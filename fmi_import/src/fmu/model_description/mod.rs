@@ -14,8 +14,11 @@
 //! error naming it.
 
 mod aliases;
+mod error;
 mod fmi3;
 mod parse;
+
+pub use error::{ModelDescriptionError, UnsupportedType, ValueError};
 
 use std::collections::HashMap;
 use std::fmt;
@@ -23,21 +26,19 @@ use std::fmt;
 /// Parse the text of a `modelDescription.xml` of FMI 2.0 or 3.0 for simulation: a
 /// Model-Exchange-only FMU is an error. The error says where and what (the caller adds the
 /// file name).
-pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+pub fn parse(xml: &str) -> Result<ModelDescription, ModelDescriptionError> {
     let md = parse_any(xml)?;
     if !md.has_co_simulation {
-        return Err(
-            "there is no <CoSimulation> element: this FMU is Model Exchange only, and the harness simulates co-simulation FMUs"
-                .into(),
-        );
+        return Err(ModelDescriptionError::ModelExchangeOnly);
     }
     Ok(md)
 }
 
 /// [`parse`], accepting a Model-Exchange-only FMU too (`has_co_simulation` false, the
 /// co-simulation capabilities all off): what `harness info` describes.
-pub fn parse_any(xml: &str) -> Result<ModelDescription, String> {
-    let doc = roxmltree::Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
+pub fn parse_any(xml: &str) -> Result<ModelDescription, ModelDescriptionError> {
+    let doc =
+        roxmltree::Document::parse(xml).map_err(|e| ModelDescriptionError::Xml(e.to_string()))?;
     let root = doc.root_element();
     match root.attribute("fmiVersion") {
         Some(v) if v.starts_with("3.") => fmi3::parse(&doc),
@@ -55,11 +56,9 @@ pub enum FmiVersion {
 
 /// The text of a `modelDescription.xml` file. FMI 2.0 requires UTF-8: anything else is an
 /// error saying where the first bad byte is. A UTF-8 byte order mark is dropped.
-pub fn decode(bytes: &[u8]) -> Result<String, String> {
+pub fn decode(bytes: &[u8]) -> Result<String, ModelDescriptionError> {
     if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
-        return Err(
-            "it is UTF-16 (it starts with a UTF-16 byte order mark); FMI 2.0 requires UTF-8".into(),
-        );
+        return Err(ModelDescriptionError::Utf16);
     }
     let bytes = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(bytes);
     match std::str::from_utf8(bytes) {
@@ -71,14 +70,13 @@ pub fn decode(bytes: &[u8]) -> Result<String, String> {
             // Complete characters before the bad byte on its line, counting from 1.
             let column =
                 std::str::from_utf8(&good[line_start..]).map_or(0, |t| t.chars().count()) + 1;
-            let declared = declared_encoding(good)
-                .filter(|enc| !enc.eq_ignore_ascii_case("UTF-8"))
-                .map(|enc| format!(" (its XML declaration says encoding=\"{enc}\")"))
-                .unwrap_or_default();
-            Err(format!(
-                "it is not UTF-8{declared}: byte 0x{:02X} at line {line}, column {column} is not valid UTF-8; FMI 2.0 requires UTF-8",
-                bytes[e.valid_up_to()]
-            ))
+            let declared = declared_encoding(good).filter(|enc| !enc.eq_ignore_ascii_case("UTF-8"));
+            Err(ModelDescriptionError::NotUtf8 {
+                declared,
+                byte: bytes[e.valid_up_to()],
+                line,
+                column,
+            })
         }
     }
 }
@@ -207,13 +205,13 @@ impl ScalarVariable {
     /// Parse `text` as a value of this variable's type, as fmpy converts a start value given as
     /// text: Real by `float()`, Integer and Enumeration as integers, Boolean as `true`/`false`
     /// (any case) or `1`/`0`.
-    pub fn parse_value(&self, text: &str) -> Result<Value, String> {
+    pub fn parse_value(&self, text: &str) -> Result<Value, ValueError> {
         let t = text.trim();
-        let bad = |what: &str| {
-            format!(
-                "{:?} is not {what} (variable {:?} is {})",
-                text, self.name, self.ty
-            )
+        let bad = |expected: &'static str| ValueError::Parse {
+            text: text.to_owned(),
+            expected,
+            variable: self.name.clone(),
+            ty: self.ty,
         };
         Ok(match self.ty {
             VariableType::Real => Value::Real(parse_real(t).ok_or_else(|| bad("a number"))?),
@@ -226,19 +224,17 @@ impl ScalarVariable {
                 _ => return Err(bad("true or false")),
             }),
             VariableType::String => Value::String(text.to_owned()),
-            VariableType::Unsupported => return Err(self.unsupported()),
+            VariableType::Unsupported => return Err(self.unsupported().into()),
         })
     }
 
     /// The error for a variable of a type this importer does not read or write.
-    pub fn unsupported(&self) -> String {
-        format!(
-            "variable {:?} (line {}) is a{} {}; this importer reads and writes FMI 3.0 scalars of type Float64, Int32, Boolean and String only",
-            self.name,
-            self.line,
-            if self.type_name.starts_with(['A', 'E', 'I', 'O', 'U']) { "n" } else { "" },
-            self.type_name
-        )
+    pub fn unsupported(&self) -> UnsupportedType {
+        UnsupportedType {
+            name: self.name.clone(),
+            line: self.line,
+            type_name: self.type_name.clone(),
+        }
     }
 }
 

@@ -7,12 +7,12 @@ use roxmltree::{Document, Node};
 
 use super::{
     default_initial, parse_real, Causality, CoSimulation, DefaultExperiment, Initial,
-    ModelDescription, ScalarVariable, Value, Variability, VariableType,
+    ModelDescription, ModelDescriptionError, ScalarVariable, Value, Variability, VariableType,
 };
 
 /// Parse an FMI 2.0 `modelDescription.xml`. The error says where and what (the caller
 /// adds the file name).
-pub(super) fn parse(doc: &Document) -> Result<ModelDescription, String> {
+pub(super) fn parse(doc: &Document) -> Result<ModelDescription, ModelDescriptionError> {
     Parser { doc }.model_description()
 }
 
@@ -27,51 +27,99 @@ impl<'a, 'input> Parser<'a, 'input> {
         self.doc.text_pos_at(node.range().start).row
     }
 
-    pub(super) fn err(&self, node: Node, message: impl std::fmt::Display) -> String {
-        format!(
-            "line {}: <{}>: {message}",
-            self.line(node),
-            node.tag_name().name()
-        )
+    /// An error at `node` breaking the rule `message`.
+    pub(super) fn err(&self, node: Node, message: impl std::fmt::Display) -> ModelDescriptionError {
+        ModelDescriptionError::Element {
+            line: self.line(node),
+            element: node.tag_name().name().to_owned(),
+            message: message.to_string(),
+        }
+    }
+
+    /// An error at the element `node` of the variable `variable`.
+    pub(super) fn variable_err(
+        &self,
+        node: Node,
+        variable: &str,
+        message: String,
+    ) -> ModelDescriptionError {
+        ModelDescriptionError::Variable {
+            line: self.line(node),
+            element: node.tag_name().name().to_owned(),
+            variable: variable.to_owned(),
+            message,
+        }
+    }
+
+    /// The attribute `name` of `node` is missing.
+    pub(super) fn missing(&self, node: Node, name: &str) -> ModelDescriptionError {
+        ModelDescriptionError::MissingAttribute {
+            line: self.line(node),
+            element: node.tag_name().name().to_owned(),
+            attribute: name.to_owned(),
+        }
+    }
+
+    fn bad_attribute(
+        &self,
+        node: Node,
+        name: &str,
+        text: &str,
+        expected: &'static str,
+    ) -> ModelDescriptionError {
+        ModelDescriptionError::BadAttribute {
+            line: self.line(node),
+            element: node.tag_name().name().to_owned(),
+            attribute: name.to_owned(),
+            value: text.to_owned(),
+            expected,
+        }
     }
 
     pub(super) fn required<'n>(
         &self,
         node: Node<'n, 'input>,
         name: &str,
-    ) -> Result<&'n str, String> {
-        node.attribute(name)
-            .ok_or_else(|| self.err(node, format!("the attribute {name} is missing")))
+    ) -> Result<&'n str, ModelDescriptionError> {
+        node.attribute(name).ok_or_else(|| self.missing(node, name))
     }
 
-    pub(super) fn boolean(&self, node: Node, name: &str) -> Result<bool, String> {
+    pub(super) fn boolean(&self, node: Node, name: &str) -> Result<bool, ModelDescriptionError> {
         match node.attribute(name) {
             None => Ok(false),
-            Some(text) => parse_boolean(text)
-                .ok_or_else(|| self.err(node, format!("{name}={text:?} is not a boolean"))),
+            Some(text) => {
+                parse_boolean(text).ok_or_else(|| self.bad_attribute(node, name, text, "a boolean"))
+            }
         }
     }
 
-    pub(super) fn real(&self, node: Node, name: &str) -> Result<Option<f64>, String> {
+    pub(super) fn real(
+        &self,
+        node: Node,
+        name: &str,
+    ) -> Result<Option<f64>, ModelDescriptionError> {
         node.attribute(name)
             .map(|text| {
-                parse_real(text)
-                    .ok_or_else(|| self.err(node, format!("{name}={text:?} is not a number")))
+                parse_real(text).ok_or_else(|| self.bad_attribute(node, name, text, "a number"))
             })
             .transpose()
     }
 
-    pub(super) fn unsigned(&self, node: Node, name: &str) -> Result<Option<u32>, String> {
+    pub(super) fn unsigned(
+        &self,
+        node: Node,
+        name: &str,
+    ) -> Result<Option<u32>, ModelDescriptionError> {
         node.attribute(name)
             .map(|text| {
-                text.trim().parse::<u32>().map_err(|_| {
-                    self.err(node, format!("{name}={text:?} is not an unsigned integer"))
-                })
+                text.trim()
+                    .parse::<u32>()
+                    .map_err(|_| self.bad_attribute(node, name, text, "an unsigned integer"))
             })
             .transpose()
     }
 
-    fn model_description(&self) -> Result<ModelDescription, String> {
+    fn model_description(&self) -> Result<ModelDescription, ModelDescriptionError> {
         let root = self.doc.root_element();
         if root.tag_name().name() != "fmiModelDescription" {
             return Err(self.err(root, "the root element must be <fmiModelDescription>"));
@@ -134,7 +182,7 @@ impl<'a, 'input> Parser<'a, 'input> {
 
         let structure = child("ModelStructure")
             .ok_or_else(|| self.err(root, "there is no <ModelStructure> element"))?;
-        let unknowns = |name: &str| -> Result<Vec<(Node, usize)>, String> {
+        let unknowns = |name: &str| -> Result<Vec<(Node, usize)>, ModelDescriptionError> {
             let Some(list) = structure.children().find(|n| n.has_tag_name(name)) else {
                 return Ok(Vec::new());
             };
@@ -143,12 +191,12 @@ impl<'a, 'input> Parser<'a, 'input> {
                 .map(|n| {
                     let index = self
                         .unsigned(n, "index")?
-                        .ok_or_else(|| self.err(n, "the attribute index is missing"))?;
+                        .ok_or_else(|| self.missing(n, "index"))?;
                     let index = self.index(n, index, variables.len())?;
                     self.dependencies(n, variables.len())?;
                     Ok((n, index))
                 })
-                .collect::<Result<Vec<_>, String>>()
+                .collect::<Result<Vec<_>, ModelDescriptionError>>()
         };
         let outputs = unknowns("Outputs")?;
         for (node, index) in &outputs {
@@ -217,7 +265,7 @@ impl<'a, 'input> Parser<'a, 'input> {
     }
 
     /// Check the `dependencies` of an Unknown: 1-based indices of existing ScalarVariables.
-    fn dependencies(&self, node: Node, count: usize) -> Result<(), String> {
+    fn dependencies(&self, node: Node, count: usize) -> Result<(), ModelDescriptionError> {
         let Some(text) = node.attribute("dependencies") else {
             return Ok(());
         };
@@ -229,13 +277,16 @@ impl<'a, 'input> Parser<'a, 'input> {
                 )
             })?;
             self.index(node, index, count)
-                .map_err(|e| format!("{e} (in dependencies {text:?})"))?;
+                .map_err(|e| ModelDescriptionError::InDependencies {
+                    index: Box::new(e),
+                    list: text.to_owned(),
+                })?;
         }
         Ok(())
     }
 
     /// A 1-based index of a ScalarVariable as a 0-based one.
-    fn index(&self, node: Node, index: u32, count: usize) -> Result<usize, String> {
+    fn index(&self, node: Node, index: u32, count: usize) -> Result<usize, ModelDescriptionError> {
         if index == 0 || index as usize > count {
             return Err(self.err(
                 node,
@@ -251,8 +302,8 @@ impl<'a, 'input> Parser<'a, 'input> {
     pub(super) fn default_experiment(
         &self,
         node: Option<Node>,
-    ) -> Result<Option<DefaultExperiment>, String> {
-        node.map(|n| -> Result<_, String> {
+    ) -> Result<Option<DefaultExperiment>, ModelDescriptionError> {
+        node.map(|n| -> Result<_, ModelDescriptionError> {
             Ok(DefaultExperiment {
                 start_time: self.real(n, "startTime")?,
                 stop_time: self.real(n, "stopTime")?,
@@ -265,7 +316,10 @@ impl<'a, 'input> Parser<'a, 'input> {
 
     /// The `modelIdentifier` of an interface element: it names the binary
     /// (`binaries/<platform>/<modelIdentifier>.so`), so paths are refused.
-    pub(super) fn model_identifier<'n>(&self, node: Node<'n, 'input>) -> Result<&'n str, String> {
+    pub(super) fn model_identifier<'n>(
+        &self,
+        node: Node<'n, 'input>,
+    ) -> Result<&'n str, ModelDescriptionError> {
         let model_identifier = self.required(node, "modelIdentifier")?;
         if model_identifier.is_empty()
             || model_identifier.contains(['/', '\\', '\0'])
@@ -279,7 +333,7 @@ impl<'a, 'input> Parser<'a, 'input> {
         Ok(model_identifier)
     }
 
-    fn co_simulation(&self, node: Node) -> Result<CoSimulation, String> {
+    fn co_simulation(&self, node: Node) -> Result<CoSimulation, ModelDescriptionError> {
         let model_identifier = self.model_identifier(node)?;
         Ok(CoSimulation {
             model_identifier: model_identifier.to_owned(),
@@ -306,7 +360,7 @@ impl<'a, 'input> Parser<'a, 'input> {
     fn type_definitions(
         &self,
         node: Option<Node>,
-    ) -> Result<HashMap<String, VariableType>, String> {
+    ) -> Result<HashMap<String, VariableType>, ModelDescriptionError> {
         let mut types = HashMap::new();
         let Some(node) = node else { return Ok(types) };
         for simple in node.children().filter(|n| n.has_tag_name("SimpleType")) {
@@ -325,9 +379,9 @@ impl<'a, 'input> Parser<'a, 'input> {
         &self,
         node: Node,
         declared_types: &HashMap<String, VariableType>,
-    ) -> Result<(ScalarVariable, Option<u32>), String> {
+    ) -> Result<(ScalarVariable, Option<u32>), ModelDescriptionError> {
         let name = self.required(node, "name")?.to_owned();
-        let fail = |message: String| Err(self.err(node, format!("variable {name:?}: {message}")));
+        let fail = |message: String| Err(self.variable_err(node, &name, message));
         let value_reference = match self.unsigned(node, "valueReference")? {
             Some(vr) => vr,
             None => return fail("the attribute valueReference is missing".into()),
