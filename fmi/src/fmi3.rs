@@ -75,10 +75,15 @@ pub const fmi3Version: &str = "3.0";
 pub struct fmi3Status(pub c_int);
 
 impl fmi3Status {
+    /// `fmi3OK`: all well.
     pub const OK: Self = Self(0);
+    /// `fmi3Warning`: something is not right, but the computation continues.
     pub const Warning: Self = Self(1);
+    /// `fmi3Discard`: the step or result is not usable.
     pub const Discard: Self = Self(2);
+    /// `fmi3Error`: the call failed; the instance may only be reset or freed.
     pub const Error: Self = Self(3);
+    /// `fmi3Fatal`: every instance of the model is unusable.
     pub const Fatal: Self = Self(4);
 
     /// The standard's name of the status (`fmi3OK`, ...), or `None` for a value it does not define.
@@ -100,11 +105,17 @@ impl fmi3Status {
 pub struct fmi3DependencyKind(pub c_int);
 
 impl fmi3DependencyKind {
+    /// `fmi3Independent`: the unknown depends on no variable.
     pub const Independent: Self = Self(0);
+    /// `fmi3Constant`: a constant factor of the variable.
     pub const Constant: Self = Self(1);
+    /// `fmi3Fixed`: a factor fixed after initialization.
     pub const Fixed: Self = Self(2);
+    /// `fmi3Tunable`: a factor that changes only at events.
     pub const Tunable: Self = Self(3);
+    /// `fmi3Discrete`: a factor that changes only at events or clock ticks.
     pub const Discrete: Self = Self(4);
+    /// `fmi3Dependent`: any dependency.
     pub const Dependent: Self = Self(5);
 }
 
@@ -114,8 +125,11 @@ impl fmi3DependencyKind {
 pub struct fmi3IntervalQualifier(pub c_int);
 
 impl fmi3IntervalQualifier {
+    /// `fmi3IntervalNotYetKnown`: the clock's interval is not known yet.
     pub const NotYetKnown: Self = Self(0);
+    /// `fmi3IntervalUnchanged`: the interval is the one reported last.
     pub const Unchanged: Self = Self(1);
+    /// `fmi3IntervalChanged`: a new interval is reported.
     pub const Changed: Self = Self(2);
 }
 

@@ -9,6 +9,7 @@
 //! associated constants: any integer a foreign caller passes is a valid value of the type,
 //! and the code that uses it decides what to do with the ones it does not know.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
+#![warn(missing_docs)]
 
 pub mod fmi3;
 
@@ -51,11 +52,17 @@ pub const fmi2Version: &str = "2.0";
 pub struct fmi2Status(pub c_int);
 
 impl fmi2Status {
+    /// `fmi2OK`: all well.
     pub const OK: Self = Self(0);
+    /// `fmi2Warning`: something is not right, but the computation continues.
     pub const Warning: Self = Self(1);
+    /// `fmi2Discard`: the step or result is not usable (e.g. a step it could not take).
     pub const Discard: Self = Self(2);
+    /// `fmi2Error`: the call failed; the instance may only be reset or freed.
     pub const Error: Self = Self(3);
+    /// `fmi2Fatal`: every instance of the model is unusable.
     pub const Fatal: Self = Self(4);
+    /// `fmi2Pending`: an asynchronous `fmi2DoStep` is still running.
     pub const Pending: Self = Self(5);
 
     /// The standard's name of the status (`fmi2OK`, ...), or `None` for a value it does not define.
@@ -78,7 +85,9 @@ impl fmi2Status {
 pub struct fmi2Type(pub c_int);
 
 impl fmi2Type {
+    /// `fmi2ModelExchange`.
     pub const ModelExchange: Self = Self(0);
+    /// `fmi2CoSimulation`.
     pub const CoSimulation: Self = Self(1);
 }
 
@@ -88,9 +97,13 @@ impl fmi2Type {
 pub struct fmi2StatusKind(pub c_int);
 
 impl fmi2StatusKind {
+    /// `fmi2DoStepStatus`: the status of an asynchronous step.
     pub const DoStepStatus: Self = Self(0);
+    /// `fmi2PendingStatus`: what a pending step is doing (a string).
     pub const PendingStatus: Self = Self(1);
+    /// `fmi2LastSuccessfulTime`: the time the last successful step reached.
     pub const LastSuccessfulTime: Self = Self(2);
+    /// `fmi2Terminated`: whether the FMU wants the simulation to end.
     pub const Terminated: Self = Self(3);
 }
 
@@ -121,10 +134,15 @@ pub type fmi2StepFinished = Option<unsafe extern "C" fn(fmi2ComponentEnvironment
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct fmi2CallbackFunctions {
+    /// Called by the FMU to log a message.
     pub logger: fmi2CallbackLogger,
+    /// The FMU's `calloc`.
     pub allocateMemory: fmi2CallbackAllocateMemory,
+    /// The FMU's `free`.
     pub freeMemory: fmi2CallbackFreeMemory,
+    /// Called when an asynchronous step ends (NULL: none is asked for).
     pub stepFinished: fmi2StepFinished,
+    /// The importer's pointer, passed back as the logger's first argument.
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 

@@ -93,6 +93,7 @@ pub enum Guid {
 }
 
 /// Builds a [`VariableTable`] row by row.
+#[must_use = "a builder does nothing until `build` is called"]
 pub struct TableBuilder<S> {
     identifier: &'static str,
     next_vr: u32,

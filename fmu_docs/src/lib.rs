@@ -23,6 +23,8 @@
 //!
 //! Nothing here is kept by hand: the list follows the dependency graph at pack time.
 
+#![warn(missing_docs)]
+
 pub mod allow;
 mod archive;
 

@@ -1,5 +1,6 @@
 //! Every package in the workspace's dependency graph (normal, build and dev dependencies, all
 //! targets) carries a licence that `deny.toml` allows; the failure names each crate.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 use std::path::Path;
 
 #[test]

@@ -1,5 +1,6 @@
 //! The licence collection on this workspace's own controller library: every crate `cargo
 //! tree` names ships a licence text, and the entries carry each of them.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 use fmu_docs::{crates_in_binary, documentation_entries, ModelInfo};
 use std::path::Path;
 

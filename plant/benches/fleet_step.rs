@@ -1,6 +1,7 @@
 //! Cost of one fleet step, printed (not asserted: the machines are shared and noisy).
 //!
 //! `cargo bench -p plant --bench fleet_step`
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a bench may unwrap
 
 use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};
 use plant::tank::TankSpec;

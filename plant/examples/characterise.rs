@@ -2,6 +2,7 @@
 //! trim elevator to hold depth, steady turn rate and radius per rudder setting.
 //!
 //! `cargo run --release -p plant --example characterise [path/to/vehicle.toml]`
+#![allow(clippy::unwrap_used, clippy::expect_used)] // an example may unwrap
 
 use plant::submarine::{ActuatorCommand, Fleet, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};
 use plant::vehicle::VehicleParams;

@@ -13,6 +13,8 @@
 //! - [`autopilot`]: the onboard yaw-rate autopilot of figure 5.4.
 //! - [`mocap`]: the motion-capture sensor of section 5.2.
 //! - [`virtual_vehicle`]: the scripted movers of section 5.3.1.
+#![warn(missing_docs)]
+
 pub mod actuators;
 pub mod autopilot;
 mod contacts;

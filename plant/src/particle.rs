@@ -11,8 +11,9 @@
 /// One particle's state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ParticleState {
-    /// Position, m.
+    /// Position x, m.
     pub x: f64,
+    /// Position y, m.
     pub y: f64,
     /// Direction of the velocity from x toward y, rad (not wrapped).
     pub course: f64,
@@ -32,13 +33,16 @@ pub enum SteeringOrder {
 /// N particles with a common speed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParticleFleet {
+    /// Which steering model every particle follows.
     pub order: SteeringOrder,
     /// Speed s, m/s (1 in the theory).
     pub speed: f64,
+    /// One state per particle.
     pub states: Vec<ParticleState>,
 }
 
 impl ParticleFleet {
+    /// Particles of steering model `order` at common `speed` (m/s), starting at `states`.
     pub fn new(order: SteeringOrder, speed: f64, states: Vec<ParticleState>) -> Self {
         Self {
             order,
@@ -47,15 +51,17 @@ impl ParticleFleet {
         }
     }
 
+    /// The number of particles.
     pub fn len(&self) -> usize {
         self.states.len()
     }
 
+    /// Whether there is no particle.
     pub fn is_empty(&self) -> bool {
         self.states.is_empty()
     }
 
-    /// One classical RK4 step of length dt with control[k] held over the step:
+    /// One classical RK4 step of length dt with `control[k]` held over the step:
     /// first order: control = nu_k (turn rate, (2.1)); second order: control = u_k = d omega/dt
     /// (2.5). A vehicle without an entry in `control` gets 0.
     pub fn step(&mut self, dt: f64, control: &[f64]) {

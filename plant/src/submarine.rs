@@ -11,7 +11,7 @@
 //! through the start-of-step world inertia. Weight is one of those forces: the rapier world has
 //! no gravity of its own.
 //!
-//! Every vehicle carries a capsule of its hull ([`crate::contacts`]), in open water as in the
+//! Every vehicle carries a capsule of its hull (`contacts`), in open water as in the
 //! tank ([`crate::tank`]), and contacts happen physically: rapier's contact solver resolves them
 //! and the fleet counts the episodes ([`Fleet::contacts`]).
 //!
@@ -19,7 +19,7 @@
 //!
 //! A step runs through rapier's pipeline (`PhysicsWorld::step`: broad phase, narrow phase,
 //! islands, the contact solver) or, in open water when no two hulls can touch, through the
-//! direct per-body integration of [`open_water`]: the same substep loop rapier's solver runs
+//! direct per-body integration of `open_water`: the same substep loop rapier's solver runs
 //! for a body no constraint touches, without the pipeline's fixed cost.
 //!
 //! - **Why the two agree to the bit.** The fast path repeats the solver's operations in its

@@ -1,6 +1,6 @@
 //! The Neutral Buoyancy Research Facility tank of chapter 5 (50 ft across, 25 ft deep) as rapier
 //! colliders: a cylinder wall and a floor. The vehicles carry their hull capsules here as in
-//! open water ([`crate::contacts`]); contacts happen physically (rapier's contact solver) and
+//! open water (`contacts`); contacts happen physically (rapier's contact solver) and
 //! are counted per run.
 //!
 //! The wall is a ring of thin fixed boxes whose inner faces are tangent to the cylinder. The
@@ -9,7 +9,7 @@
 //! floats up and lies in the surface with the freeboard its buoyancy gives. (Earlier versions
 //! had a rigid lid at z = 0; there is none now, and the wall stands 0.5 m above the water.)
 //!
-//! Contact episodes are counted as [`crate::contacts`] says, with the tank's
+//! Contact episodes are counted as `contacts` says, with the tank's
 //! [`TankSpec::episode_gap`].
 
 pub use crate::contacts::ContactCounts;

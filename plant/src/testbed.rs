@@ -164,6 +164,7 @@ pub struct Testbed {
 }
 
 impl Testbed {
+    /// The boats of `config` at their initial states, with their autopilots and the motion capture, at tick 0.
     pub fn new(config: &TestbedConfig) -> Result<Self, TestbedError> {
         let mut builder = FleetBuilder::new(config.rates.dt());
         for initial in &config.initial {

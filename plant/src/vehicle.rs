@@ -187,6 +187,10 @@ impl VehicleParams {
     }
 
     /// The 1:60 USS Albacore of Table 4.1 with the open constants of `models/albacore.toml`.
+    #[expect(
+        clippy::expect_used,
+        reason = "the file is compiled in and parsed by the tests: it cannot fail at run time"
+    )]
     pub fn albacore() -> Self {
         Self::from_toml_str(ALBACORE_TOML, "models/albacore.toml")
             .expect("the compiled-in models/albacore.toml is valid (tested)")

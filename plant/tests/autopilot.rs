@@ -1,4 +1,5 @@
 //! The yaw-rate autopilot (figure 5.4) in closed loop with the plant at cruise speed.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::autopilot::YawRateAutopilot;
 use plant::submarine::{ActuatorCommand, Fleet, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};

@@ -1,4 +1,5 @@
 //! Same inputs give the same bytes; a NaN or runaway state is reported with vehicle and time.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::mocap::{MocapConfig, MotionCapture};
 use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};

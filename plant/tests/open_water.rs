@@ -1,5 +1,6 @@
 //! Open water: the direct per-body integration (the fast path) against rapier's pipeline, and
 //! contacts between hulls.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::state::VehicleState;
 use plant::submarine::{

@@ -1,4 +1,5 @@
 //! Vehicle files: the shipped ones load, and bad ones are rejected naming file, line and key.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::vehicle::{ParamsError, VehicleParams};
 use std::path::{Path, PathBuf};

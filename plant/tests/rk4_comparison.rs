@@ -1,5 +1,6 @@
 //! The rapier plant against an independent RK4 integration of the same 6-DOF equations
 //! (tests/reference), on a 60 s run with thrust, a rudder step and a dive-plane step.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod reference;
 

@@ -1,4 +1,5 @@
 //! Motion capture (section 5.2) and virtual vehicles (section 5.3.1).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::mocap::{MocapConfig, MotionCapture};
 use plant::state::wrap_angle;

@@ -1,5 +1,6 @@
 //! Steady states of the plant against hand calculations from (4.1), deep under water (30 m:
 //! a rising boat stays clear of the free surface for the length of every test).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::submarine::{
     ActuatorCommand, Fleet, FleetBuilder, InitialMotion, InitialState, DEFAULT_PHYSICS_DT,

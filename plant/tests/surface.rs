@@ -2,6 +2,7 @@
 //! as m dv/dt = (B - W) - k v^2 says, reaches the surface and floats at the draft its weight
 //! and buoyancy give, settled; a boat may not start out of the water.
 //! Release mode: `cargo test --release -p plant --test surface -- --nocapture`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::submarine::{BuildError, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};
 use plant::vehicle::VehicleParams;

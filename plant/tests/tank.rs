@@ -1,5 +1,6 @@
 //! The tank: walls and floor as colliders (the water surface is the force model's), contacts
 //! counted per run.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, DEFAULT_PHYSICS_DT};
 use plant::tank::TankSpec;

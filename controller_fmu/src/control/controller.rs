@@ -133,6 +133,30 @@ impl Controller {
     /// back) advances nothing either: the observers keep their state, the depth integral
     /// does not grow, and the inputs given become the sample at `t`. Never panics, whatever
     /// the inputs (non-finite values propagate to the outputs; the FMI layer refuses them).
+    ///
+    /// Two vehicles a metre apart, one heading along x and its neighbour along y: without the
+    /// observer the order estimate is |p_theta| = |e^{i0} + e^{i pi/2}| / 2 = sqrt(2) / 2.
+    ///
+    /// ```
+    /// use controller_fmu::control::{Controller, Inputs, NeighbourInputs, OwnInputs, Params};
+    ///
+    /// let params = Params { use_observer: false, ..Params::default() };
+    /// let mut controller = Controller::new(params.clone(), 1)?;
+    /// let inputs = Inputs {
+    ///     own: OwnInputs { speed: 1.0, depth: 1.0, ..OwnInputs::default() },
+    ///     neighbours: vec![NeighbourInputs {
+    ///         x: 1.0,
+    ///         course: std::f64::consts::FRAC_PI_2,
+    ///         valid: true,
+    ///         ..NeighbourInputs::default()
+    ///     }],
+    /// };
+    /// let out = controller.step(0.0, &inputs);
+    /// assert!((out.order_estimate - 0.5f64.sqrt()).abs() < 1e-12);
+    /// assert!(out.turn_rate_cmd.abs() <= params.turn_rate_limit);
+    /// assert_eq!(out.neighbours.len(), 1);
+    /// # Ok::<(), controller_fmu::control::ParamError>(())
+    /// ```
     pub fn step(&mut self, t: f64, inputs: &Inputs) -> Outputs {
         let own = inputs.own;
         let neighbours: Vec<NeighbourInputs> = (0..self.capacity)

@@ -3,21 +3,21 @@
 //! does the same.
 //!
 //! [`install`] sets a `sigaction` handler for SIGSEGV, SIGBUS, SIGFPE, SIGILL and SIGABRT.
-//! Around every call into an FMU the importer marks the call in progress ([`CallSite::enter`]:
+//! Around every call into an FMU the importer marks the call in progress (`CallSite::enter`:
 //! a thread-local record of the FMU and instance (text formatted once per instance), the
 //! fmi2 function and the simulated time; no allocation per call). When a signal arrives
 //! during such a call, the handler, using only async-signal-safe operations:
 //! 1. formats `harness: <fmu>: instance "<name>": the FMU crashed (<signal>) in <fmi2 call> at
 //!    t = <time>` into a static buffer (`core::fmt`, which neither allocates nor locks) and
 //!    writes it to stderr with `write(2)`;
-//! 2. writes out the rows that writers keep in a registered buffer ([`PendingOutput`]:
+//! 2. writes out the rows that writers keep in a registered buffer (`PendingOutput`:
 //!    `harness simulate`'s CSV), with `write(2)`;
 //! 3. removes the directories the open FMUs were unpacked into (`openat`, `getdents64`,
 //!    `unlinkat`);
 //! 4. ends the process with `_exit(`[`FMU_CRASHED`]`)`.
 //!
 //! What was computed before is not lost as long as the writers put each row on disk as it
-//! is produced or keep it in a registered [`PendingOutput`] (`harness simulate` does the
+//! is produced or keep it in a registered `PendingOutput` (`harness simulate` does the
 //! latter; `harness run` hands each log tick to the system); an ordinary buffered writer's
 //! unflushed bytes are gone, since nothing in a signal handler may touch its buffer.
 //! A signal outside an FMU call is not ours: the previous handler (Rust's stack overflow
@@ -84,7 +84,7 @@ pub fn install() {
 
 /// Signals that end the process by their default action (SIGPIPE on a closed stdout or
 /// stderr; SIGINT and SIGTERM in the commands that do not stop their loops on them, see
-/// [`crate::interrupt`]): remove the unpacked FMU directories first, then die of the signal
+/// `harness::interrupt`): remove the unpacked FMU directories first, then die of the signal
 /// as the default action would (so `harness simulate X.fmu | head -1` ends quietly, as CLI
 /// tools do, and leaves no `harness-fmu-*` directory behind).
 pub fn clean_up_on(signals: &[c_int]) {

@@ -14,37 +14,54 @@ pub enum FmuError {
     /// The archive cannot be read or unpacked: missing file, not a zip, an entry escaping
     /// the directory, no `modelDescription.xml`.
     #[error("{}: {message}", path.display())]
-    Archive { path: PathBuf, message: String },
+    Archive {
+        /// The FMU file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
 
     /// `modelDescription.xml` is not well-formed or breaks a rule of FMI 2.0.
     #[error("{}: modelDescription.xml: {error}", path.display())]
     ModelDescription {
+        /// The FMU file.
         path: PathBuf,
+        /// Where and what.
         error: Box<ModelDescriptionError>,
     },
 
     /// The platform binary is missing or cannot be loaded.
     #[error("{}: {library}: {message}", path.display())]
     Library {
+        /// The FMU file.
         path: PathBuf,
+        /// The binary's path inside the archive.
         library: String,
+        /// The loader's message.
         message: String,
     },
 
     /// The binary lacks fmi2 functions.
     #[error("{}: {library} does not export {}", path.display(), symbols.join(", "))]
     MissingSymbols {
+        /// The FMU file.
         path: PathBuf,
+        /// The binary's path inside the archive.
         library: String,
+        /// The functions it lacks.
         symbols: Vec<&'static str>,
     },
 
     /// `fmi2Instantiate` (or `fmi3InstantiateCoSimulation`) returned NULL.
     #[error("{}: {call} of instance {instance:?} returned NULL{}", path.display(), log_suffix(log))]
     Instantiate {
+        /// The FMU file.
         path: PathBuf,
+        /// The instantiate function called.
         call: &'static str,
+        /// The instance name asked for.
         instance: String,
+        /// What the FMU logged during the call.
         log: Vec<LogMessage>,
     },
 
@@ -52,16 +69,25 @@ pub enum FmuError {
     /// kept as an `fmi2Status`: both enums number OK, Warning, Discard, Error, Fatal alike.
     #[error("{call} of instance {instance:?} failed with {}{}", status_text(call, *status), log_suffix(log))]
     Call {
+        /// The function called.
         call: &'static str,
+        /// The instance's name.
         instance: String,
+        /// The status it returned.
         status: fmi2Status,
+        /// What the FMU logged during the call.
         log: Vec<LogMessage>,
     },
 
     /// The caller asked for something the API cannot do (mismatched slice lengths, a
     /// string with a NUL, a state of another instance, an unknown variable name).
     #[error("instance {instance:?}: {message}")]
-    Usage { instance: String, message: String },
+    Usage {
+        /// The instance's name.
+        instance: String,
+        /// What was asked that cannot be done.
+        message: String,
+    },
 }
 
 impl FmuError {

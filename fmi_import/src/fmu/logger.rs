@@ -17,8 +17,11 @@ use fmi::{fmi2CallbackFunctions, fmi2Status};
 pub struct LogMessage {
     /// The instance name the FMU passed (normally the name given at instantiation).
     pub instance: String,
+    /// The status the FMU logged it with.
     pub status: fmi2Status,
+    /// The log category (`logStatusError`, ...), as the FMU passed it.
     pub category: String,
+    /// The message text, formatted.
     pub message: String,
     /// Logged by an FMI 3.0 FMU (its status is named `fmi3...`).
     pub fmi3: bool,

@@ -193,6 +193,7 @@ impl Fmu {
         &self.shared.path
     }
 
+    /// The parsed `modelDescription.xml`.
     pub fn model_description(&self) -> &ModelDescription {
         &self.shared.model_description
     }

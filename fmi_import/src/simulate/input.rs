@@ -25,7 +25,14 @@ pub enum Pick {
     /// The value of one row.
     Row(usize),
     /// `w0 * table[i0] + w1 * table[i0 + 1]`.
-    Blend { i0: usize, w0: f64, w1: f64 },
+    Blend {
+        /// The row before the time.
+        i0: usize,
+        /// Its weight.
+        w0: f64,
+        /// The next row's weight.
+        w1: f64,
+    },
 }
 
 /// fmpy's `Input.interpolate`, returning which rows rather than the values.
@@ -145,7 +152,8 @@ impl Input {
                         names: Vec::new(),
                         columns: Vec::new(),
                     });
-                    groups.last_mut().expect("just pushed")
+                    let last = groups.len() - 1;
+                    &mut groups[last]
                 }
             };
             group.vrs.push(v.value_reference);

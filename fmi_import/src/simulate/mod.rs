@@ -40,24 +40,34 @@ use crate::fmu::{
 /// What to simulate, besides the FMU.
 #[derive(Clone, Debug, Default)]
 pub struct SimulationOptions {
+    /// Start time, s; `None`: the DefaultExperiment's, else 0.
     pub start_time: Option<f64>,
+    /// Stop time, s; `None`: the DefaultExperiment's, else the start time + 1.
     pub stop_time: Option<f64>,
+    /// Output interval, s; `None`: derived as fmpy derives it ([`experiment`]).
     pub output_interval: Option<f64>,
+    /// Relative tolerance handed to the FMU; `None`: the DefaultExperiment's, if any.
     pub relative_tolerance: Option<f64>,
     /// Start values as text, converted by the variable's type as fmpy converts them.
     pub start_values: Vec<(String, String)>,
+    /// Input signals, applied as fmpy's `Input` applies them.
     pub input: Option<SignalTable>,
     /// Variables to record; `None`: [`default_output_variables`].
     pub output_variables: Option<Vec<String>>,
+    /// `loggingOn` at instantiation: the FMU logs its debug messages.
     pub debug_logging: bool,
 }
 
 /// The resolved times of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Experiment {
+    /// Start time, s.
     pub start_time: f64,
+    /// Stop time, s.
     pub stop_time: f64,
+    /// Output interval, s.
     pub output_interval: f64,
+    /// Relative tolerance handed to the FMU, if any.
     pub tolerance: Option<f64>,
 }
 
@@ -70,8 +80,11 @@ pub enum SimulateError {
     /// The FMU failed; `partial` holds what was recorded until then.
     #[error("at t = {time}: {source}")]
     Fmu {
+        /// The simulated time of the failed call, s.
         time: f64,
+        /// What was recorded before the failure.
         partial: Box<SimulationResult>,
+        /// The FMU's error.
         source: FmuError,
     },
 }

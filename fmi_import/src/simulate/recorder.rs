@@ -13,22 +13,29 @@ use super::SetupError;
 /// The recorded values of one variable.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Values {
+    /// A Real variable's values.
     Real(Vec<f64>),
+    /// An Integer or Enumeration variable's values.
     Integer(Vec<i32>),
+    /// A Boolean variable's values.
     Boolean(Vec<bool>),
 }
 
 /// One recorded column.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Column {
+    /// The variable's name.
     pub name: String,
+    /// One value per sample time.
     pub values: Values,
 }
 
 /// The result of a simulation: the time of every sample and one column per variable.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SimulationResult {
+    /// The sample times, s.
     pub time: Vec<f64>,
+    /// One column per recorded variable, in model order.
     pub columns: Vec<Column>,
 }
 
@@ -142,7 +149,7 @@ impl RowSink for () {
 /// the first row, so that nothing is written (no file created, with
 /// [`CsvRows::create_on_first_row`]) when the simulation fails before recording anything.
 /// Rows are formatted in place into a buffer that the crash handler writes out if an FMU
-/// crashes the process ([`PendingOutput`]), and handed to `out` when it is full and at the
+/// crashes the process (`PendingOutput`), and handed to `out` when it is full and at the
 /// end: what was recorded survives a crash without a system call per row. `out` should not
 /// buffer on its own (a `File`, or stdout, which flushes at each newline).
 /// A write error is kept for [`CsvRows::finish`] and stops further writes.
@@ -226,7 +233,11 @@ impl<W: Write + AsRawFd> CsvRows<W> {
         if !fits {
             self.hand_on();
         }
-        let pending = self.pending.as_mut().expect("opened before rows are kept");
+        // `write_pending` opened the buffer before any row is kept.
+        let Some(pending) = self.pending.as_mut() else {
+            self.line.clear();
+            return;
+        };
         if pending.fits(self.line.len()) {
             pending.push(&self.line);
         } else if let (Some(out), None) = (&mut self.out, &self.error) {
@@ -253,8 +264,8 @@ impl<W: Write + AsRawFd> CsvRows<W> {
             }
         }
         if self.pending.is_none() {
-            let fd = self.out.as_ref().expect("opened above").as_raw_fd();
-            self.pending = Some(PendingOutput::new(fd, PENDING_BYTES));
+            let Some(out) = self.out.as_ref() else { return };
+            self.pending = Some(PendingOutput::new(out.as_raw_fd(), PENDING_BYTES));
         }
         if !self.header_written {
             result.push_csv_header(&mut self.line);
@@ -266,9 +277,11 @@ impl<W: Write + AsRawFd> CsvRows<W> {
             self.keep_line();
         }
         self.rows_written = result.time.len();
-        let pending = self.pending.as_ref().expect("made above");
-        pending.publish();
-        if !pending.registered() {
+        let registered = self.pending.as_ref().is_some_and(|pending| {
+            pending.publish();
+            pending.registered()
+        });
+        if !registered {
             // The crash handler would not see the buffer: every row to the output at once.
             self.hand_on();
         }
@@ -423,9 +436,10 @@ impl Recorder {
         );
         for c in &mut self.result.columns {
             match &mut c.values {
-                Values::Real(v) => v.push(*r.next().expect("one per Real column")),
-                Values::Integer(v) => v.push(*i.next().expect("one per Integer column")),
-                Values::Boolean(v) => v.push(*b.next().expect("one per Boolean column")),
+                // One buffer entry per column of the type, in column order.
+                Values::Real(v) => v.extend(r.next()),
+                Values::Integer(v) => v.extend(i.next()),
+                Values::Boolean(v) => v.extend(b.next()),
             }
         }
         Ok(())
@@ -441,6 +455,7 @@ impl Recorder {
         &self.result
     }
 
+    /// Everything recorded, taken out of the recorder.
     pub fn into_result(self) -> SimulationResult {
         self.result
     }

@@ -135,7 +135,8 @@ fn parse_cell(cell: &str) -> Option<f64> {
 pub fn python_repr(x: f64) -> String {
     let mut out = Vec::with_capacity(24);
     push_python_repr(&mut out, x);
-    String::from_utf8(out).expect("ASCII")
+    // ASCII only: each byte is its char.
+    out.into_iter().map(char::from).collect()
 }
 
 /// [`python_repr`] appended to `out`, without allocating: the shortest digits from `ryu`,

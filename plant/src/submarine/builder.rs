@@ -66,7 +66,31 @@ pub enum BuildError {
 }
 
 /// Builds a [`Fleet`]: `FleetBuilder::new(dt).vehicle(params, initial).tank(None).build()`.
+///
+/// One Albacore at 2 m depth, heading along x at 1 m/s with its propeller stopped and its
+/// planes level, coasts: after one second it is ahead of where it started, has not turned,
+/// and is slower than at the start (the hull's drag, nothing drives it).
+///
+/// ```
+/// use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState};
+/// use plant::vehicle::VehicleParams;
+///
+/// let start = InitialState { position: [0.0, 0.0, 2.0], forward_speed: 1.0, ..InitialState::default() };
+/// let mut fleet = FleetBuilder::default()
+///     .vehicle(VehicleParams::albacore(), start)
+///     .build()?;
+/// fleet.set_command(0, ActuatorCommand { thrust: 0.0, rudder: 0.0, elevator: 0.0 });
+/// for _ in 0..200 {
+///     fleet.step()?; // 200 steps of 1/200 s
+/// }
+/// let s = fleet.state(0);
+/// assert!(s.position[0] > 0.5 && s.position[0] < 1.0, "{:?}", s.position);
+/// assert!(s.yaw.abs() < 1e-6);
+/// assert!(s.velocity_body[0] < 1.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
+#[must_use = "a builder does nothing until `build` is called"]
 pub struct FleetBuilder {
     dt: f64,
     vehicles: Vec<(VehicleParams, InitialState, Option<InitialMotion>)>,

@@ -140,10 +140,15 @@ impl Drop for Component {
 /// What `fmi3DoStep` reports besides its status.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DoStep3 {
+    /// The call's status (fmi3's numbers are fmi2's).
     pub status: fmi2Status,
+    /// `eventHandlingNeeded`: the FMU wants Event Mode (unused by this importer).
     pub event_handling_needed: bool,
+    /// `terminateSimulation`: the FMU asks to end the simulation.
     pub terminate_simulation: bool,
+    /// `earlyReturn`: the step ended before `currentCommunicationPoint + communicationStepSize`.
     pub early_return: bool,
+    /// `lastSuccessfulTime`: the time the step reached.
     pub last_successful_time: f64,
 }
 

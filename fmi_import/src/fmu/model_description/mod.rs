@@ -50,7 +50,9 @@ pub fn parse_any(xml: &str) -> Result<ModelDescription, ModelDescriptionError> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum FmiVersion {
     #[default]
+    /// FMI 2.0 (`fmi2*` functions, `binaries/linux64`).
     Fmi2,
+    /// FMI 3.0 (`fmi3*` functions, `binaries/x86_64-linux`).
     Fmi3,
 }
 
@@ -100,21 +102,28 @@ pub struct ModelDescription {
     pub fmi_version: String,
     /// Which standard: it decides the functions called and the binaries' directory.
     pub version: FmiVersion,
+    /// `modelName`.
     pub model_name: String,
     /// FMI 2.0's `guid`, FMI 3.0's `instantiationToken`: passed to the instantiate call.
     pub guid: String,
+    /// `description` of the model.
     pub description: Option<String>,
+    /// `generationTool`: what wrote the FMU.
     pub generation_tool: Option<String>,
     /// `flat` or `structured`.
     pub variable_naming_convention: String,
+    /// `numberOfEventIndicators` (FMI 2.0; 0 when absent).
     pub number_of_event_indicators: u32,
+    /// The CoSimulation element (all defaults without one).
     pub co_simulation: CoSimulation,
     /// Whether there is a CoSimulation element (only [`parse_any`] gives false: a Model
     /// Exchange FMU, `co_simulation` then all defaults).
     pub has_co_simulation: bool,
     /// The model identifier of the ModelExchange element, when there is one.
     pub model_exchange: Option<String>,
+    /// The DefaultExperiment element, when there is one.
     pub default_experiment: Option<DefaultExperiment>,
+    /// The variables in document order (FMI 3.0: aliases after the others).
     pub variables: Vec<ScalarVariable>,
     /// ModelStructure/Outputs (FMI 3.0: the Output elements), as 0-based indices into
     /// `variables`.
@@ -148,16 +157,27 @@ impl ModelDescription {
 /// The CoSimulation element: the model identifier and the capability flags.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct CoSimulation {
+    /// `modelIdentifier`: the name of the binary without its suffix.
     pub model_identifier: String,
+    /// `needsExecutionTool`.
     pub needs_execution_tool: bool,
+    /// `canHandleVariableCommunicationStepSize`: steps of any length are allowed.
     pub can_handle_variable_communication_step_size: bool,
+    /// `canInterpolateInputs`.
     pub can_interpolate_inputs: bool,
+    /// `maxOutputDerivativeOrder` (0 when absent).
     pub max_output_derivative_order: u32,
+    /// `canRunAsynchronuously` (the standard's spelling).
     pub can_run_asynchronuously: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess`.
     pub can_be_instantiated_only_once_per_process: bool,
+    /// `canNotUseMemoryManagementFunctions`.
     pub can_not_use_memory_management_functions: bool,
+    /// `canGetAndSetFMUstate`.
     pub can_get_and_set_fmu_state: bool,
+    /// `canSerializeFMUstate`.
     pub can_serialize_fmu_state: bool,
+    /// `providesDirectionalDerivative`.
     pub provides_directional_derivative: bool,
     /// FMI 3.0: `fixedInternalStepSize` (fmpy's default output interval when given).
     pub fixed_internal_step_size: Option<f64>,
@@ -172,28 +192,41 @@ pub struct CoSimulation {
 /// The DefaultExperiment element; each attribute is optional.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct DefaultExperiment {
+    /// `startTime`, s.
     pub start_time: Option<f64>,
+    /// `stopTime`, s.
     pub stop_time: Option<f64>,
+    /// `tolerance`: the relative tolerance.
     pub tolerance: Option<f64>,
+    /// `stepSize`, s.
     pub step_size: Option<f64>,
 }
 
 /// One ScalarVariable.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScalarVariable {
+    /// `name`, unique in the model.
     pub name: String,
+    /// `valueReference`: the handle the get and set calls take.
     pub value_reference: u32,
+    /// `causality` (default `local`).
     pub causality: Causality,
+    /// `variability` (defaulted as the module documentation says).
     pub variability: Variability,
     /// As declared, or the standard's default for the causality and variability; `None`
     /// only where the standard has none (the independent variable).
     pub initial: Option<Initial>,
+    /// The type element, as this importer reads it.
     pub ty: VariableType,
     /// The type as the model description names it (`Real`, `Float64`, `UInt8`, ...).
     pub type_name: String,
+    /// The `start` attribute, of the variable's type.
     pub start: Option<StartValue>,
+    /// `description` of the variable.
     pub description: Option<String>,
+    /// `declaredType`: a type of TypeDefinitions.
     pub declared_type: Option<String>,
+    /// `unit`.
     pub unit: Option<String>,
     /// For a derivative `der(x)`: the 0-based index of the state `x` (the `derivative` attribute).
     pub derivative: Option<usize>,
@@ -252,10 +285,13 @@ pub(crate) fn parse_real(text: &str) -> Option<f64> {
 /// A value of one variable.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Value {
+    /// A Real (FMI 3.0 Float64).
     Real(f64),
     /// Integer and Enumeration.
     Integer(i32),
+    /// A Boolean.
     Boolean(bool),
+    /// A String.
     String(String),
 }
 
@@ -277,7 +313,7 @@ macro_rules! attribute_enum {
     ($(#[$doc:meta])* $name:ident { $($variant:ident = $text:literal),* $(,)? }) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-        pub enum $name { $($variant),* }
+        pub enum $name { $(#[doc = concat!("`", $text, "` in the model description.")] $variant),* }
 
         impl $name {
             /// The attribute's text in the model description.
