@@ -7,7 +7,7 @@
 mod reference;
 
 use harness::bench::rk4::{rk4_step, RigidState};
-use plant::forces::ActuatorPositions;
+use plant::forces::ActuatorCommand;
 use plant::vehicle::VehicleParams;
 use rapier3d_f64::glamx::{DQuat, DVec3};
 use reference::{quat_from_euler, RefState};
@@ -41,7 +41,7 @@ fn rk4_floor_follows_the_reference_model() {
             if t >= 5.0 { 0.3 } else { 0.0 },
             if t >= 12.0 { -0.15 } else { 0.0 },
         );
-        let act = ActuatorPositions {
+        let act = ActuatorCommand {
             thrust: u.0,
             rudder: u.1,
             elevator: u.2,

@@ -10,7 +10,7 @@ mod support;
 use controller_fmu::control::depth::schedule;
 use controller_fmu::control::Params;
 use harness::scenario::Scenario;
-use plant::forces::{body_wrench, ActuatorPositions, BodyKinematics};
+use plant::forces::{body_wrench, ActuatorCommand, BodyKinematics};
 use plant::vehicle::VehicleParams;
 use rapier3d_f64::glamx::DVec3;
 #[allow(unused_imports)]
@@ -34,7 +34,7 @@ fn longitudinal(p: &VehicleParams, x: &[f64; 5], thrust: f64, elevator: f64) -> 
         down: DVec3::new(-theta.sin(), 0.0, theta.cos()),
         depth: 100.0,
     };
-    let act = ActuatorPositions {
+    let act = ActuatorCommand {
         thrust,
         rudder: 0.0,
         elevator,

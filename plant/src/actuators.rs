@@ -1,7 +1,7 @@
 //! The actuator model: commands clamped to [-1, 1], fins limited in deflection, then a
 //! first-order lag and a rate limit per actuator (see [`crate::vehicle::ActuatorDynamics`]).
 
-use crate::forces::ActuatorPositions;
+use crate::forces::ActuatorCommand;
 use crate::vehicle::{ActuatorDynamics, VehicleParams};
 
 /// Advances one actuator position by `dt` toward `target`: the exact first-order lag
@@ -22,25 +22,25 @@ pub fn advance(position: f64, target: f64, dynamics: &ActuatorDynamics, dt: f64)
 /// The three actuators of one vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuators {
-    positions: ActuatorPositions,
+    positions: ActuatorCommand,
 }
 
 impl Actuators {
     /// Actuators starting at the given positions (already within their limits).
-    pub fn new(initial: ActuatorPositions) -> Self {
+    pub fn new(initial: ActuatorCommand) -> Self {
         Actuators { positions: initial }
     }
 
     /// The current positions.
-    pub fn positions(&self) -> ActuatorPositions {
+    pub fn positions(&self) -> ActuatorCommand {
         self.positions
     }
 
     /// The target a command asks for: each input clamped to [-1, 1], the fins further to the
     /// deflection limit. Non-finite inputs are the caller's to reject.
-    pub fn target(params: &VehicleParams, command: &ActuatorPositions) -> ActuatorPositions {
+    pub fn target(params: &VehicleParams, command: &ActuatorCommand) -> ActuatorCommand {
         let fin = params.fin_input_limit();
-        ActuatorPositions {
+        ActuatorCommand {
             thrust: command.thrust.clamp(-1.0, 1.0),
             rudder: command.rudder.clamp(-fin, fin),
             elevator: command.elevator.clamp(-fin, fin),
@@ -48,7 +48,7 @@ impl Actuators {
     }
 
     /// Moves the actuators for `dt` toward what `command` asks for.
-    pub fn step(&mut self, params: &VehicleParams, command: &ActuatorPositions, dt: f64) {
+    pub fn step(&mut self, params: &VehicleParams, command: &ActuatorCommand, dt: f64) {
         let target = Self::target(params, command);
         let a = &params.actuators;
         let p = &mut self.positions;
@@ -84,7 +84,7 @@ mod tests {
         params.actuators.fin_deflection_limit = 30f64.to_radians();
         let t = Actuators::target(
             &params,
-            &ActuatorPositions {
+            &ActuatorCommand {
                 thrust: 3.0,
                 rudder: -1.0,
                 elevator: 0.5,

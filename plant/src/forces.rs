@@ -31,14 +31,20 @@ use crate::vehicle::VehicleParams;
 use rapier3d_f64::glamx::DVec3;
 use std::f64::consts::FRAC_PI_4;
 
-/// The normalised actuator positions the forces see (after clamping, limits and lag).
+/// Normalised actuator values: thrust u_t, rudder u_r, dive planes (elevator) u_e, each in
+/// [-1, 1]. Signs as in (4.1): u_r > 0 turns the boat to port, u_e > 0 pitches the nose up.
+///
+/// One type for what is asked and what is reached: as a command (`Fleet::set_command`)
+/// values outside [-1, 1] are clamped; as the positions the forces see
+/// ([`body_wrench`], [`crate::actuators::Actuators::positions`]) they are the actuators'
+/// state after clamping, deflection limits and lag.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ActuatorPositions {
-    /// u_t in [-1, 1].
+pub struct ActuatorCommand {
+    /// u_t.
     pub thrust: f64,
-    /// u_r in [-1, 1].
+    /// u_r.
     pub rudder: f64,
-    /// u_e in [-1, 1].
+    /// u_e.
     pub elevator: f64,
 }
 
@@ -235,7 +241,7 @@ pub fn immersion(params: &VehicleParams, depth: f64, down: DVec3) -> Immersion {
 pub fn wrench_terms(
     params: &VehicleParams,
     kin: &BodyKinematics,
-    act: &ActuatorPositions,
+    act: &ActuatorCommand,
 ) -> WrenchTerms {
     let wet = immersion(params, kin.depth, kin.down);
     let mut t = submerged_terms(params, kin, act);
@@ -269,7 +275,7 @@ pub fn wrench_terms(
 fn submerged_terms(
     params: &VehicleParams,
     kin: &BodyKinematics,
-    act: &ActuatorPositions,
+    act: &ActuatorCommand,
 ) -> WrenchTerms {
     let rho = params.water_density;
     let g = params.gravity;
@@ -315,11 +321,7 @@ fn submerged_terms(
 }
 
 /// The total body wrench: the sum of [`wrench_terms`].
-pub fn body_wrench(
-    params: &VehicleParams,
-    kin: &BodyKinematics,
-    act: &ActuatorPositions,
-) -> Wrench {
+pub fn body_wrench(params: &VehicleParams, kin: &BodyKinematics, act: &ActuatorCommand) -> Wrench {
     wrench_terms(params, kin, act).total()
 }
 
@@ -355,7 +357,7 @@ mod tests {
         let rudder = wrench_terms(
             &p,
             &kin,
-            &ActuatorPositions {
+            &ActuatorCommand {
                 rudder: 0.5,
                 ..Default::default()
             },
@@ -369,7 +371,7 @@ mod tests {
         let elevator = wrench_terms(
             &p,
             &kin,
-            &ActuatorPositions {
+            &ActuatorCommand {
                 elevator: 0.5,
                 ..Default::default()
             },
@@ -385,7 +387,7 @@ mod tests {
         let back = wrench_terms(
             &p,
             &level(DVec3::new(-2.0, 0.5, -0.3)),
-            &ActuatorPositions::default(),
+            &ActuatorCommand::default(),
         );
         assert!(back.drag.force.x > 0.0 && back.drag.force.y < 0.0 && back.drag.force.z > 0.0);
         assert!((back.drag.force.x - 0.5 * 998.0 * 4.0 * 0.0214 * 0.2).abs() < 1e-12);
@@ -397,7 +399,7 @@ mod tests {
             down: DVec3::new(0.0, roll.sin(), roll.cos()),
             depth: 2.0,
         };
-        let t = wrench_terms(&p, &kin, &ActuatorPositions::default());
+        let t = wrench_terms(&p, &kin, &ActuatorCommand::default());
         assert!(t.buoyancy.moment.x < 0.0);
         let hand = -998.0 * 7.845e-3 * 9.81 * 0.01 * roll.sin();
         assert!((t.buoyancy.moment.x - hand).abs() < 1e-12);

@@ -52,7 +52,8 @@ pub use builder::{BuildError, FleetBuilder, InitialMotion, InitialState};
 
 use crate::actuators::Actuators;
 use crate::contacts::{ContactBook, ContactCounts};
-use crate::forces::{body_wrench, ActuatorPositions, BodyKinematics, Wrench};
+pub use crate::forces::ActuatorCommand;
+use crate::forces::{body_wrench, BodyKinematics, Wrench};
 use crate::state::VehicleState;
 use crate::tank::Tank;
 use crate::vehicle::VehicleParams;
@@ -61,39 +62,6 @@ use rapier3d_f64::prelude::*;
 
 /// Default physics rate: 200 Hz.
 pub const DEFAULT_PHYSICS_DT: f64 = 1.0 / 200.0;
-
-/// Normalised actuator command: thrust u_t, rudder u_r, dive planes (elevator) u_e, each in
-/// [-1, 1] (values outside are clamped). Signs as in (4.1): u_r > 0 turns the boat to port,
-/// u_e > 0 pitches the nose up.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ActuatorCommand {
-    /// u_t.
-    pub thrust: f64,
-    /// u_r.
-    pub rudder: f64,
-    /// u_e.
-    pub elevator: f64,
-}
-
-impl From<ActuatorCommand> for ActuatorPositions {
-    fn from(c: ActuatorCommand) -> Self {
-        ActuatorPositions {
-            thrust: c.thrust,
-            rudder: c.rudder,
-            elevator: c.elevator,
-        }
-    }
-}
-
-impl From<ActuatorPositions> for ActuatorCommand {
-    fn from(p: ActuatorPositions) -> Self {
-        ActuatorCommand {
-            thrust: p.thrust,
-            rudder: p.rudder,
-            elevator: p.elevator,
-        }
-    }
-}
 
 /// A vehicle whose state became non-finite or ran away. The fleet refuses to step after it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -343,7 +311,7 @@ impl Fleet {
 
     /// The actual actuator positions of `vehicle` after clamping, limits and lag.
     pub fn actuators(&self, vehicle: usize) -> ActuatorCommand {
-        self.vehicles[vehicle].actuators.positions().into()
+        self.vehicles[vehicle].actuators.positions()
     }
 
     /// The current state of `vehicle`.
@@ -494,7 +462,7 @@ impl Fleet {
             return Err(NonFinite::Command(cmd));
         }
         let params = &v.params;
-        let target = Actuators::target(params, &cmd.into());
+        let target = Actuators::target(params, &cmd);
         // The actuators at mid-step drive the forces; their state advances a full step.
         let mut half = v.actuators;
         half.step(params, &target, 0.5 * dt);

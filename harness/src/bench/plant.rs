@@ -6,7 +6,6 @@
 
 use std::time::Instant;
 
-use plant::forces::ActuatorPositions;
 use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, Stepping, DEFAULT_PHYSICS_DT};
 use plant::tank::TankSpec;
 use plant::vehicle::VehicleParams;
@@ -127,7 +126,7 @@ pub fn fleet_cost(case: Case, n: usize, steps: usize) -> Result<(f64, f64), Stri
 /// Seconds per vehicle-step of the RK4 floor, `n` vehicles stepped one after the other.
 pub fn rk4_cost(n: usize, steps: usize) -> Result<f64, String> {
     let params = VehicleParams::albacore();
-    let act = ActuatorPositions {
+    let act = ActuatorCommand {
         thrust: COMMAND.thrust,
         rudder: COMMAND.rudder,
         elevator: COMMAND.elevator,

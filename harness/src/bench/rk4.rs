@@ -11,7 +11,7 @@
 //!
 //! Commands are applied as given (ideal actuators).
 
-use plant::forces::{body_wrench, ActuatorPositions, BodyKinematics};
+use plant::forces::{body_wrench, ActuatorCommand, BodyKinematics};
 use plant::vehicle::VehicleParams;
 use rapier3d_f64::glamx::{DQuat, DVec3};
 
@@ -37,7 +37,7 @@ struct Rate {
     body_rates: DVec3,
 }
 
-fn derivative(p: &VehicleParams, s: &RigidState, act: &ActuatorPositions) -> Rate {
+fn derivative(p: &VehicleParams, s: &RigidState, act: &ActuatorCommand) -> Rate {
     let kin = BodyKinematics {
         velocity: s.velocity_body,
         rates: s.body_rates,
@@ -66,7 +66,7 @@ fn advance(s: &RigidState, d: &Rate, h: f64) -> RigidState {
 
 /// One classical RK4 step of length `h` with the actuator positions `act` held; the
 /// attitude is renormalised after the step.
-pub fn rk4_step(p: &VehicleParams, s: &RigidState, act: &ActuatorPositions, h: f64) -> RigidState {
+pub fn rk4_step(p: &VehicleParams, s: &RigidState, act: &ActuatorCommand, h: f64) -> RigidState {
     let k1 = derivative(p, s, act);
     let k2 = derivative(p, &advance(s, &k1, 0.5 * h), act);
     let k3 = derivative(p, &advance(s, &k2, 0.5 * h), act);

@@ -4,7 +4,9 @@
 
 use controller_fmu::control::{Inputs, Outputs};
 
-use super::record::{Actuators, Measured, TrueState};
+use plant::submarine::ActuatorCommand;
+
+use super::record::{Measured, TrueState};
 
 /// The vehicles being flown.
 pub trait Plant {
@@ -22,24 +24,37 @@ pub trait Plant {
     fn autopilot(&mut self) {}
     /// Advance one physics step.
     fn step(&mut self) -> Result<(), String>;
-    /// Actuator positions of vehicle `k`, where the plant has actuators.
-    fn actuators(&self, _k: usize) -> Option<Actuators> {
-        None
+    /// What vehicle `k` reports now beyond its state (none by default).
+    fn vehicle_extras(&self, _k: usize) -> VehicleExtras {
+        VehicleExtras::default()
     }
-    /// The commands vehicle `k` acts on now, where they can differ from the ones handed to
+    /// What the plant reports of the run so far beyond the states (none by default).
+    fn extras(&self) -> PlantExtras {
+        PlantExtras::default()
+    }
+}
+
+/// What a plant reports of one vehicle beyond its state, each field where the plant has it.
+/// A new kind of report is a new field here, not a new method of [`Plant`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VehicleExtras {
+    /// Actuator positions, where the plant has actuators.
+    pub actuators: Option<ActuatorCommand>,
+    /// The commands the vehicle acts on now, where they can differ from the ones handed to
     /// [`Plant::command`] (the submarine's radio link); `None`: those.
-    fn acting_command(&self, _k: usize) -> Option<ControlCommand> {
-        None
-    }
+    pub acting: Option<ControlCommand>,
+}
+
+/// What a plant reports of the whole run so far, each field where the plant has it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlantExtras {
+    /// Vehicle-vehicle contacts, where the plant has bodies.
+    pub collisions: Option<u64>,
+    /// Vehicle-wall and vehicle-floor contacts, where the plant has bodies.
+    pub wall_contacts: Option<u64>,
     /// Per vehicle, the control periods with the command link down, where the plant has a
     /// radio (`[radio]`).
-    fn radio_loss_periods(&self) -> Option<Vec<u64>> {
-        None
-    }
-    /// (vehicle-vehicle, vehicle-wall) contacts so far, where the plant has bodies.
-    fn contacts(&self) -> (Option<u64>, Option<u64>) {
-        (None, None)
-    }
+    pub radio_loss_periods: Option<Vec<u64>>,
 }
 
 /// The commands a controller sends to its vehicle.

@@ -287,7 +287,8 @@ fn make_sample(
                 }
             })
             .collect();
-        let cmd = plant.acting_command(k).unwrap_or(in_force[k]);
+        let extras = plant.vehicle_extras(k);
+        let cmd = extras.acting.unwrap_or(in_force[k]);
         rows.push(VehicleRow {
             is_virtual: false,
             truth: truths[k],
@@ -300,7 +301,7 @@ fn make_sample(
                 order_estimate: out.order_estimate,
                 k_effective: out.k_effective,
             }),
-            actuators: plant.actuators(k),
+            actuators: extras.actuators,
             neighbours,
         });
     }

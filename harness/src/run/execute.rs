@@ -155,7 +155,7 @@ pub fn run_with(
     let wall = started.elapsed().as_secs_f64();
     let flushed = writer.flush();
 
-    let (collisions, walls) = plant.contacts();
+    let extras = plant.extras();
     let failure = result.as_ref().err().map(|e| RunFailure {
         message: e.message.clone(),
         time_s: e.time,
@@ -206,8 +206,8 @@ pub fn run_with(
             f64::INFINITY
         },
         metrics: MetricsSummary {
-            radio_loss_periods: plant.radio_loss_periods(),
-            ..recorder.summary(collisions, walls)
+            radio_loss_periods: extras.radio_loss_periods,
+            ..recorder.summary(extras.collisions, extras.wall_contacts)
         },
         error: failure,
     };

@@ -2,6 +2,8 @@
 //! (the controlled ones first, then the virtual ones). The CSV writer, the metrics and the
 //! plots all read these.
 
+use plant::submarine::ActuatorCommand;
+
 /// A vehicle's true state (from the plant, not the sensor).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrueState {
@@ -47,14 +49,6 @@ pub struct Commands {
     pub k_effective: f64,
 }
 
-/// Actual actuator positions of a submarine (after limits and lag), normalised.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Actuators {
-    pub thrust: f64,
-    pub rudder: f64,
-    pub elevator: f64,
-}
-
 /// Neighbour j as seen from vehicle k in k's path frame B_k: position (x, y), path-frame
 /// velocity (s, v) of (3.4), relative course theta_j - theta_k.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -87,7 +81,8 @@ pub struct VehicleRow {
     /// Controlled vehicles only.
     pub commands: Option<Commands>,
     /// Submarines only.
-    pub actuators: Option<Actuators>,
+    /// Actual actuator positions of a submarine (after limits and lag), normalised.
+    pub actuators: Option<ActuatorCommand>,
     /// Controlled vehicles only, in the controller's neighbour order.
     pub neighbours: Vec<NeighbourRow>,
 }

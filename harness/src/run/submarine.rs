@@ -17,10 +17,10 @@ use plant::submarine::InitialState;
 use plant::testbed::{BoatCommand, Testbed, TestbedConfig, TickRates};
 use plant::vehicle::VehicleParams;
 
-use super::backend::{ControlCommand, Plant};
+use super::backend::{ControlCommand, Plant, PlantExtras, VehicleExtras};
 use super::execute::RunError;
 use super::radio::RadioLink;
-use super::record::{Actuators, Measured, TrueState};
+use super::record::{Measured, TrueState};
 use crate::scenario::{PlantConfig, Scenario};
 
 /// N submarines with their autopilots and the motion capture ([`Testbed`]), and the radio.
@@ -160,32 +160,23 @@ impl Plant for SubmarinePlant {
         self.testbed.autopilot();
     }
 
-    fn acting_command(&self, k: usize) -> Option<ControlCommand> {
-        Some(self.acting(k))
-    }
-
-    fn radio_loss_periods(&self) -> Option<Vec<u64>> {
-        self.radio.as_ref().map(|r| r.loss_periods().to_vec())
-    }
-
     fn step(&mut self) -> Result<(), String> {
         self.testbed.step().map_err(|e| e.to_string())
     }
 
-    fn actuators(&self, k: usize) -> Option<Actuators> {
-        let a = self.testbed.actuators(k);
-        Some(Actuators {
-            thrust: a.thrust,
-            rudder: a.rudder,
-            elevator: a.elevator,
-        })
+    fn vehicle_extras(&self, k: usize) -> VehicleExtras {
+        VehicleExtras {
+            actuators: Some(self.testbed.actuators(k)),
+            acting: Some(self.acting(k)),
+        }
     }
 
-    fn contacts(&self) -> (Option<u64>, Option<u64>) {
+    fn extras(&self) -> PlantExtras {
         let c = self.testbed.contacts();
-        (
-            Some(c.vehicle_vehicle),
-            Some(c.vehicle_wall + c.vehicle_floor),
-        )
+        PlantExtras {
+            collisions: Some(c.vehicle_vehicle),
+            wall_contacts: Some(c.vehicle_wall + c.vehicle_floor),
+            radio_loss_periods: self.radio.as_ref().map(|r| r.loss_periods().to_vec()),
+        }
     }
 }

@@ -85,10 +85,10 @@ pub fn fly_in_memory(scenario: &Scenario, options: &FlyOptions) -> Flight {
         },
         &mut |_| {},
     );
-    let (collisions, walls) = plant.contacts();
+    let extras = plant.extras();
     Flight {
         duration_s: scenario.duration,
-        metrics: recorder.summary(collisions, walls),
+        metrics: recorder.summary(extras.collisions, extras.wall_contacts),
         last_half: last_half(&recorder),
         error: result
             .err()

@@ -3,7 +3,6 @@
 use super::{Fleet, Motion, Proximity, RunawayLimits, Stepping, Vehicle};
 use crate::actuators::Actuators;
 use crate::contacts::{hull_capsule, ContactBook, ContactMaterial};
-use crate::forces::ActuatorPositions;
 use crate::state::attitude_from_euler;
 use crate::submarine::{ActuatorCommand, DEFAULT_PHYSICS_DT};
 use crate::tank::{Outside, Tank, TankError, TankSpec};
@@ -241,7 +240,7 @@ impl FleetBuilder {
             vehicles.push(Vehicle {
                 params,
                 handle,
-                actuators: Actuators::new(ActuatorPositions::default()),
+                actuators: Actuators::new(ActuatorCommand::default()),
                 command: ActuatorCommand::default(),
                 last_good: Motion {
                     position,
