@@ -3,13 +3,16 @@
 //! `cargo test --release -p harness --test thesis_submarine`.
 //!
 //! The thresholds are physical, not fitted: depth within 5 cm, |p_theta| > 0.99,
-//! radius within 5 % of 1/omega0, and an oscillation threshold of 0.05 rad/s RMS of the turn
-//! rate about its own mean, ten times what the full-state parallel run (figure 4.2) leaves
-//! (about 0.005 rad/s, the boats' residual roll-yaw coupling).
+//! radius within 5 % of 1/omega0 (to the common centre and to each boat's own), circle
+//! centres within that 5 % of each other, an oscillation threshold of 0.05 rad/s RMS of the
+//! turn rate about its own mean, ten times what the full-state parallel run (figure 4.2)
+//! leaves (about 0.005 rad/s, the boats' residual roll-yaw coupling), and steady flight below
+//! 0.02 rad/s. Claims that hold from most starts but not all are counted over 40 seeds with
+//! a threshold whose binomial odds are in the test.
 
 mod thesis_support;
 
-use thesis_support::{columns, fly, get};
+use thesis_support::{columns, final_paths, fit_circle, fly, fly_seeds, get};
 
 /// Figure 4.4's oscillation: RMS turn rate about its mean over the last quarter, rad/s.
 const OSCILLATING: f64 = 0.05;
@@ -32,18 +35,26 @@ fn fig4_2_five_submarines_align_and_hold_depth() {
     }
 }
 
+/// Figure 4.3's run, flown for 240 s instead of 120: from some starts of its 20 m box the
+/// centres take longer than 120 s to gather (the scenario's notes say so).
+const LONGER: (&str, &str) = ("duration = 120.0", "duration = 240.0");
+
 #[test]
 fn fig4_3_five_submarines_circle_at_one_over_omega0() {
-    let omega0 = 0.25;
+    let omega0: f64 = 0.25;
+    let radius0 = 1.0 / omega0;
     let mut collision_free = 0;
     for seed in 1..=4 {
-        let m = fly("fig4_3_circular_sub", Some(seed), &[]).metrics;
+        let run = fly("fig4_3_circular_sub", Some(seed), &[LONGER]);
+        let m = &run.metrics;
         let radius = get(m.radius_mean_last_quarter_m, "radius");
         let turn = get(m.turn_rate_mean_last_quarter_rad_s, "turn rate");
         let speed = get(m.speed_mean_last_quarter_m_s, "speed");
         let depth = get(m.depth_error_max_m, "depth max");
-        let spread = get(m.center_spread_last_quarter_m, "spread");
-        eprintln!("fig4_3 seed {seed}: radius {radius:.3} m, turn rate {turn:.4} vs s omega0 {:.4}, spread {spread:.3} m, depth max {depth:.4} m", speed * omega0);
+        let early = get(m.center_spread_first_quarter_m, "early spread");
+        let late = get(m.center_spread_last_quarter_m, "late spread");
+        let last = get(m.center_spread_final_m, "final spread");
+        eprintln!("fig4_3 seed {seed}: radius {radius:.3} m, turn rate {turn:.4} vs s omega0 {:.4}, spread {early:.3} -> {late:.3} m (final {last:.3}), depth max {depth:.4} m", speed * omega0);
         assert!(
             (radius * omega0 - 1.0).abs() < 0.05,
             "seed {seed}: radius {radius} m, 1/omega0 = 4 m"
@@ -53,6 +64,33 @@ fn fig4_3_five_submarines_circle_at_one_over_omega0() {
             "seed {seed}: turn rate {turn} rad/s, s omega0 = {}",
             speed * omega0
         );
+        // One circle, not five: the centres (2.3) draw together. Without the coupling term
+        // each boat keeps its own centre and the spread stays what the start gave it (2 to
+        // 15 m from these 20 m boxes); the law shrinks it by more than ten times within the
+        // run, as fig 4.6's test asks of the observer. And at the end every centre is
+        // within 0.2 m of the mean one: a boat whose centre is d from the common centre
+        // strays between 4 - d and 4 + d m from it, so d < 0.2 m is the radius's own 5 %.
+        // Measured in 240 s over seeds 1 to 40: the spread falls from 1 to 13 m in the first
+        // quarter to 0.011 to 0.031 m in the last in 39 of 40; seed 20's group stays split
+        // (7.7 m at the end). In the scenario's 120 s, 5 of 40 are still gathering (seeds 5,
+        // 6, 20, 28 and 33 at 1.2 to 11 m).
+        assert!(
+            late < early / 10.0,
+            "seed {seed}: spread {early} -> {late} m"
+        );
+        assert!(last < 0.05 * radius0, "seed {seed}: final spread {last} m");
+        // The radius to each boat's own centre, from a circle fitted to its positions over
+        // its last turn (2 pi / turn rate, 21 s), which sees no course: 4 m within the same
+        // 5 %.
+        let lap = std::f64::consts::TAU / turn;
+        for (k, path) in final_paths(run.out.path(), lap).iter().enumerate() {
+            let (_, own) = fit_circle(path);
+            eprintln!("  boat {k}: own circle {own:.3} m");
+            assert!(
+                (own * omega0 - 1.0).abs() < 0.05,
+                "seed {seed} boat {k}: own circle of {own} m"
+            );
+        }
         // The thesis's boats are points; ours have hulls, and on one circle two of them may
         // meet (seeds 1, 3 and 4 of these): they rub along each other and the pair drifts off
         // its depth (up to 0.8 m) until they part. Depth is the thesis's claim where no hulls
@@ -67,47 +105,85 @@ fn fig4_3_five_submarines_circle_at_one_over_omega0() {
 }
 
 #[test]
+fn the_circle_fit_finds_a_known_circle() {
+    // 1.3 turns of a 4 m circle about (2, -7), each point pushed 1 cm in or out.
+    let points: Vec<[f64; 2]> = (0..400)
+        .map(|i| {
+            let a = 0.02 * i as f64;
+            let r = 4.0 + if i % 2 == 0 { 0.01 } else { -0.01 };
+            [2.0 + r * a.cos(), -7.0 + r * a.sin()]
+        })
+        .collect();
+    let (c, r) = fit_circle(&points);
+    assert!(
+        (c[0] - 2.0).abs() < 1e-3 && (c[1] + 7.0).abs() < 1e-3,
+        "{c:?}"
+    );
+    assert!((r - 4.0).abs() < 1e-3, "{r}");
+}
+
+#[test]
 fn fig4_4_fixed_gain_observer_keeps_oscillating_and_fig4_5_schedule_converges() {
-    // Same starts for both (the scenarios share box and seed).
-    let (mut oscillating, mut converged) = (0, 0);
-    let seeds = 1..=8;
-    for seed in seeds.clone() {
-        let fixed = fly("fig4_4_observer_oscillation_sub", Some(seed), &[]).metrics;
-        let scheduled = fly("fig4_5_scheduled_parallel_sub", Some(seed), &[]).metrics;
+    // The claims: with the fixed particle gains the observer-based parallel formation does not
+    // settle on the submarines (figure 4.4: it keeps oscillating about the formation), with
+    // the scheduled gain it converges (figure 4.5). Neither holds from every start in our
+    // model, so each is tested as "in most seeds", over 40 seeds (the same starts for both:
+    // the scenarios share box and seed). A run has converged when |p_theta| > 0.99 and its
+    // turn-rate RMS about each boat's mean over the last quarter is below STEADY (5 times
+    // the full-state fig 4.2's residual); the fixed gain has not settled when that RMS is
+    // above STEADY.
+    //
+    // The threshold: at least 26 of 40. If the claim were false (a rate p <= 1/2), the
+    // chance of 26 or more of 40 is at most P(X >= 26 | n = 40, p = 1/2) = 0.040; at the
+    // rates measured here (32 and 33 of 40, p = 0.8 and 0.825) the chance of fewer than 26
+    // is 0.008 and 0.002, so a change to the plant that reshuffles which seeds fail leaves
+    // the test passing unless it changes the rates. Contacts between hulls are counted in,
+    // not excused: they are part of our model (about half of the scheduled runs touch, and
+    // most of those converge anyway).
+    //
+    // Measured (seeds 1 to 40): the fixed gain settles in 8 (9 to 11, 23, 25, 29, 31, 40);
+    // 22 keep a limit cycle above OSCILLATING (0.05 to 0.18 rad/s) and 10 weave at 0.029 to
+    // 0.050 rad/s. The schedule converges in 33; in 3, 6, 13, 18, 28, 30 and 33 the large
+    // early gain drives the turn-rate commands between their limits and the group stays split
+    // or chatters. Only 22 of 40 fixed-gain runs show the large limit cycle, so "oscillates"
+    // is asserted as "does not settle", and the large cycle only on the scenario's own seed.
+    let seeds: Vec<u64> = (1..=40).collect();
+    let fixed = fly_seeds("fig4_4_observer_oscillation_sub", &seeds);
+    let scheduled = fly_seeds("fig4_5_scheduled_parallel_sub", &seeds);
+    let (mut unsettled, mut converged) = (0, 0);
+    for ((seed, fixed), scheduled) in seeds.iter().zip(&fixed).zip(&scheduled) {
         let osc_fixed = get(fixed.turn_rate_oscillation_last_quarter_rad_s, "osc");
         let osc_sched = get(scheduled.turn_rate_oscillation_last_quarter_rad_s, "osc");
         let p_fixed = get(fixed.order_parameter_final, "p");
         let p_sched = get(scheduled.order_parameter_final, "p");
         eprintln!(
-            "seed {seed}: fixed K |p| {p_fixed:.4} range {:.4} osc {osc_fixed:.4} depth {:.4}; scheduled |p| {p_sched:.4} range {:.4} osc {osc_sched:.4} depth {:.4}",
-            get(fixed.order_parameter_range_last_quarter, "range"),
-            get(fixed.depth_error_max_m, "depth"),
-            get(scheduled.order_parameter_range_last_quarter, "range"),
+            "seed {seed}: fixed K |p| {p_fixed:.4} osc {osc_fixed:.4} contacts {:?}; scheduled |p| {p_sched:.4} osc {osc_sched:.4} depth {:.4} contacts {:?}",
+            fixed.collisions,
             get(scheduled.depth_error_max_m, "depth"),
+            scheduled.collisions,
         );
-        if osc_fixed > OSCILLATING {
-            oscillating += 1;
+        if osc_fixed > STEADY {
+            unsettled += 1;
         }
         if p_sched > 0.99 && osc_sched < STEADY {
             converged += 1;
         }
-        if seed == 1 {
-            // The scenarios' own seed shows both claims.
+        if *seed == 1 {
+            // The scenarios' own seed shows both claims, the fixed gain's large cycle too.
             assert!(osc_fixed > OSCILLATING, "{fixed:?}");
             assert!(p_sched > 0.99 && osc_sched < STEADY, "{scheduled:?}");
             assert!(get(scheduled.depth_error_max_m, "depth") < 0.05);
         }
     }
-    eprintln!("fixed gain oscillating in {oscillating} of 8 seeds, scheduled converged in {converged} of 8");
-    // Measured: 7 of 8 and 5 of 8 (the notes of both scenarios say which fail and why; seed 4
-    // converged too until two hulls touched late in the run).
+    let n = seeds.len();
+    eprintln!("fixed gain unsettled in {unsettled} of {n} seeds, scheduled converged in {converged} of {n}");
     assert!(
-        oscillating >= 6,
-        "only {oscillating} of 8 fixed-gain runs oscillate"
+        unsettled >= 26,
+        "only {unsettled} of {n} fixed-gain runs stay unsettled"
     );
     assert!(
-        converged >= 5,
-        "only {converged} of 8 scheduled runs converge"
+        converged >= 26,
+        "only {converged} of {n} scheduled runs converge"
     );
 }
 

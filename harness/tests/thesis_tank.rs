@@ -33,12 +33,18 @@ fn fig5_8_the_submarine_circles_with_a_small_steady_offset() {
         let radius = get(m.virtual_radius_offset_m, "radius offset");
         let turn = get(m.turn_rate_mean_last_quarter_rad_s, "turn rate");
         eprintln!("fig5_8 seed {seed}: centre offset {centre:.3} m, radius offset {radius:+.3} m, turn rate {turn:.3} rad/s, walls {:?}", m.wall_contacts);
-        // The tank showed about 0.1 m: an order-of-magnitude band, not a fitted value.
+        // The thesis's tank run settled at an offset of about 0.1 m, which it puts down to
+        // the measurement noise; ours, with our guess of that noise, has about half of it:
+        // 0.037 to 0.076 m for the centres and 0.024 to 0.062 m inside the virtual circle
+        // (seeds 1 to 20). The bounds: the centres 0.02 m apart at least (the noise leaves an
+        // offset; noise-free the law closes it) and at most 0.15 m, the thesis's offset and
+        // half of it again; the radius within the thesis's 0.1 m. Without the coupling term
+        // (K = 0) the boat keeps the centre it started with, 0.44 to 0.55 m off (seeds 1 to 3).
         assert!(
-            (0.01..0.5).contains(&centre),
+            (0.02..0.15).contains(&centre),
             "seed {seed}: centre offset {centre} m"
         );
-        assert!(radius.abs() < 0.5, "seed {seed}: radius offset {radius} m");
+        assert!(radius.abs() < 0.1, "seed {seed}: radius offset {radius} m");
         assert!(turn > 0.0, "seed {seed}: turning clockwise");
         assert_eq!(m.wall_contacts, Some(0), "seed {seed}");
     }
@@ -87,20 +93,44 @@ fn fig5_11_two_submarines_turn_parallel_with_the_observer() {
     two_boats_align("fig5_11_two_sub_parallel_observer");
 }
 
+/// The same run with the coupling term of the circular law (2.4) off (K = 0): each boat
+/// keeps its own centre, and only the noise moves it.
+const UNCOUPLED: [(&str, &str); 1] = [("\nK = 1.0\n", "\nK = 0.0\n")];
+
 fn two_boats_circle(name: &str) {
+    let radius0 = 3.0; // 1 / omega0
     for seed in SEEDS {
         let m = fly(name, Some(seed), &[]).metrics;
         let turn = get(m.turn_rate_mean_last_quarter_rad_s, "turn rate");
         let early = get(m.center_spread_first_quarter_m, "early spread");
         let late = get(m.center_spread_last_quarter_m, "late spread");
         let radius = get(m.radius_mean_last_quarter_m, "radius");
-        eprintln!("{name} seed {seed}: turn rate {turn:.3} rad/s, spread {early:.3} -> {late:.3} m, radius {radius:.3} m, walls {:?}, collisions {:?}", m.wall_contacts, m.collisions);
+        let alone = fly(name, Some(seed), &UNCOUPLED).metrics;
+        let alone_early = get(alone.center_spread_first_quarter_m, "early spread");
+        let alone_late = get(alone.center_spread_last_quarter_m, "late spread");
+        eprintln!("{name} seed {seed}: turn rate {turn:.3} rad/s, spread {early:.3} -> {late:.3} m (uncoupled {alone_early:.3} -> {alone_late:.3} m), radius {radius:.3} m, walls {:?}, collisions {:?}", m.wall_contacts, m.collisions);
         // omega0 = 1/3 > 0: counter-clockwise, a positive turn rate.
         assert!(turn > 0.0, "{name} seed {seed}: turning the wrong way");
-        // The centroid difference does not grow.
+        // The thesis: the centroid difference does not grow. Ours shrinks, and by more than
+        // the noise can shrink it: the spread of the last quarter is under half that of the
+        // first (measured over seeds 1 to 20: 0.18 to 0.29 of it with the true states, 0.25
+        // to 0.53 with the observer; 0.3 -> under 0.1 m and 0.4 -> 0.13 m as the notes say),
+        // where the same noise leaves an uncoupled pair's spread (K = 0, flown here from the
+        // same start) at more than three quarters of its first-quarter value.
         assert!(
-            late <= early,
+            late < early / 2.0,
             "{name} seed {seed}: spread {early} -> {late} m"
+        );
+        assert!(
+            alone_late > 0.75 * alone_early,
+            "{name} seed {seed}: uncoupled spread {alone_early} -> {alone_late} m"
+        );
+        // The claim's 3 m circle within 0.2 m: twice the radius offset the thesis measured in
+        // the tank and put down to the measurement noise (figure 5.8, 0.1 m). Ours sits 0.05
+        // to 0.16 m inside (seeds 1 to 20; 2.9 m as the notes say).
+        assert!(
+            (radius - radius0).abs() < 0.2,
+            "{name} seed {seed}: radius {radius} m, 1/omega0 = 3 m"
         );
         assert_eq!(m.wall_contacts, Some(0), "{name} seed {seed}");
         assert_eq!(m.collisions, Some(0), "{name} seed {seed}");
