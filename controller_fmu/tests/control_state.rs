@@ -1,6 +1,7 @@
-//! Parameters (defaults, refusals, warnings), repeated calls, odd inputs, and the state
-//! save and restore of `Controller`.
+//! Parameters (defaults, refusals, warnings), repeated calls, odd inputs (in `Controller`
+//! and through the FMU's C API), and the state save and restore of `Controller`.
 mod control_support;
+mod robust_support;
 use control_support::*;
 use controller_fmu::control::{
     Controller, Formation, Inputs, ObserverIntegrator, ObserverKind, OwnInputs, Params,
@@ -105,8 +106,10 @@ fn garbage_state_is_refused_and_leaves_the_controller_alone() {
     }
 }
 
+/// The control crate itself takes whatever it is given without panicking (the FMU refuses
+/// non-finite numbers before they reach it: next test).
 #[test]
-fn never_panics_on_odd_inputs() {
+fn the_controller_never_panics_on_odd_inputs() {
     let params = Params {
         use_observer: true,
         ..Params::default()
@@ -135,6 +138,140 @@ fn never_panics_on_odd_inputs() {
     c.reset();
     let mut fresh = Controller::new(c.params().clone(), 3).unwrap();
     assert_eq!(c.step(0.0, &too_many), fresh.step(0.0, &too_many));
+}
+
+/// The FMU's state as bytes (fmi2GetFMUstate, fmi2SerializeFMUstate), through the C API.
+fn fmu_state_bytes(host: &mut robust_support::Host) -> Vec<u8> {
+    use controller_fmu::fmi2;
+    use fmi::{fmi2FMUstate, fmi2Status};
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    let mut size = 0usize;
+    // SAFETY: a live instance, pointers to locals, a buffer of `size` bytes.
+    let bytes = unsafe {
+        assert_eq!(fmi2::fmi2GetFMUstate(host.c, &mut state), fmi2Status::OK);
+        assert_eq!(
+            fmi2::fmi2SerializedFMUstateSize(host.c, state, &mut size),
+            fmi2Status::OK
+        );
+        let mut bytes = vec![0u8; size];
+        let s = fmi2::fmi2SerializeFMUstate(host.c, state, bytes.as_mut_ptr() as *mut _, size);
+        assert_eq!(s, fmi2Status::OK);
+        assert_eq!(fmi2::fmi2FreeFMUstate(host.c, &mut state), fmi2Status::OK);
+        bytes
+    };
+    assert!(host.log().is_empty());
+    bytes
+}
+
+/// NaN and infinite inputs through the FMU's C API, after some steps with the observer:
+/// fmi2SetReal answers fmi2Error with one error line that names the variable and the value;
+/// the refusal is all or nothing (a good value in the same call is not taken either); the
+/// instance does not enter the error state (the next fmi2DoStep is fmi2OK); and the FMU
+/// state it serializes afterwards is byte for byte the one before, so the refused values
+/// changed nothing a future step depends on.
+#[test]
+fn the_fmu_refuses_non_finite_inputs_by_name_and_keeps_its_state() {
+    use controller_fmu::fmi2;
+    use fmi::{fmi2False, fmi2Status, fmi2True};
+    use robust_support::{output_vrs, table, vr, Host};
+    let h = 0.05;
+    let mut host = Host::new("odd inputs", false);
+    let set = |host: &Host, names: &[&str], values: &[f64]| {
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        // SAFETY: a live instance, arrays of vrs.len() elements.
+        unsafe { fmi2::fmi2SetReal(host.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    };
+    let outputs = |host: &Host| {
+        let vrs = output_vrs();
+        let mut values = vec![0.0; vrs.len()];
+        // SAFETY: a live instance, arrays of vrs.len() elements.
+        let s = unsafe { fmi2::fmi2GetReal(host.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        assert_eq!(s, fmi2Status::OK);
+        values
+    };
+    // SAFETY: a live instance; arrays of one element.
+    unsafe {
+        fmi2::fmi2SetBoolean(host.c, &vr("use_observer"), 1, &fmi2True);
+        fmi2::fmi2SetupExperiment(host.c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+        fmi2::fmi2EnterInitializationMode(host.c);
+        assert_eq!(fmi2::fmi2ExitInitializationMode(host.c), fmi2Status::OK);
+        fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &fmi2True);
+    }
+    let own = ["x", "y", "course", "speed", "turn_rate", "depth"];
+    let nbr = ["nbr[1].x", "nbr[1].y", "nbr[1].course"];
+    for n in 0..20 {
+        let t = n as f64 * h;
+        let s = set(&host, &own, &[t, 0.1 * t, 0.2, 1.0, 0.05, 1.5]);
+        assert_eq!(s, fmi2Status::OK);
+        assert_eq!(set(&host, &nbr, &[3.0 + t, 1.0, 0.4]), fmi2Status::OK);
+        // SAFETY: a live instance.
+        assert_eq!(
+            unsafe { fmi2::fmi2DoStep(host.c, t, h, fmi2True) },
+            fmi2Status::OK
+        );
+    }
+    assert!(host.log().is_empty(), "{:?}", host.log());
+    let before = fmu_state_bytes(&mut host);
+    let outputs_before = outputs(&host);
+
+    // Every neighbour slot of the default FMU (15: a group of 16).
+    let slots = (1..).take_while(|j| table().by_name(&format!("nbr[{j}].x")).is_some());
+    let names: Vec<String> = own
+        .iter()
+        .map(|n| n.to_string())
+        .chain(slots.flat_map(|j| ["x", "y", "course"].map(|f| format!("nbr[{j}].{f}"))))
+        .chain(["K".to_string()]) // a tunable parameter is refused the same way
+        .collect();
+    assert_eq!(names.len(), own.len() + 3 * 15 + 1, "{names:?}");
+    for name in &names {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            // Alone, and after a good value in the same call.
+            for call in [vec![name.as_str()], vec!["x", name.as_str()]] {
+                let mut values = vec![bad; call.len()];
+                values[0] = if call.len() == 2 { 123.0 } else { bad };
+                let s = set(&host, &call, &values);
+                let log = host.log();
+                assert_eq!(s, fmi2Status::Error, "{name} = {bad}: {log:?}");
+                let want = format!("fmi2SetReal: {name} = {bad} refused: not a finite number");
+                assert!(
+                    log.len() == 1
+                        && log[0].status == fmi2Status::Error.0
+                        && log[0].message == want,
+                    "{name} = {bad}: {log:?}"
+                );
+            }
+        }
+    }
+    assert_eq!(
+        fmu_state_bytes(&mut host),
+        before,
+        "a refused value changed the state"
+    );
+    assert_eq!(outputs(&host), outputs_before);
+
+    // Still stepping (no error state), and the same future as a twin restored from `before`.
+    let mut twin = Host::new("twin", false);
+    let mut state = std::ptr::null_mut();
+    // SAFETY: live instances, the buffer `before`, a pointer to a local.
+    unsafe {
+        let s = fmi2::fmi2DeSerializeFMUstate(
+            twin.c,
+            before.as_ptr() as *const _,
+            before.len(),
+            &mut state,
+        );
+        assert_eq!(s, fmi2Status::OK, "{:?}", twin.log());
+        assert_eq!(fmi2::fmi2SetFMUstate(twin.c, state), fmi2Status::OK);
+        assert_eq!(fmi2::fmi2FreeFMUstate(twin.c, &mut state), fmi2Status::OK);
+    }
+    let t = 20.0 * h;
+    for host in [&host, &twin] {
+        // SAFETY: a live instance.
+        let s = unsafe { fmi2::fmi2DoStep(host.c, t, h, fmi2True) };
+        assert_eq!(s, fmi2Status::OK);
+    }
+    assert_eq!(outputs(&host), outputs(&twin));
+    assert!(host.log().is_empty() && twin.log().is_empty());
 }
 
 #[test]

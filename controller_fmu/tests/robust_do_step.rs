@@ -1,16 +1,16 @@
-//! fmi2DoStep returning anything but fmi2OK is explained in the log, and no FMU of this
-//! project returns fmi2Discard without reporting fmi2Terminated (fmpy retries a
-//! discarded step forever); the controller FMU never returns it at all.
+//! fmi2DoStep returning anything but fmi2OK is explained in the log, and the controller FMU
+//! never returns fmi2Discard (fmpy retries a discarded step until fmi2Terminated says true).
 //!
 //! Every way fmi2DoStep can fail is provoked here, and each must give fmi2Error with a line
-//! "fmi2DoStep: ..." that says why. The sources of the FMUs are searched for fmi2Discard; the
-//! fuzzer (robust_fuzz.rs) checks at run time that no call of any kind ever returns it.
+//! "fmi2DoStep: ..." that says why, and the status queries an importer makes after it
+//! (fmi2Terminated, fmi2LastSuccessfulTime, fmi2DoStepStatus) must say the step was not
+//! taken and nothing is pending; the fuzzer (robust_fuzz.rs) checks at run time that no call
+//! of any kind ever returns fmi2Discard.
 mod robust_support;
 
 use controller_fmu::fmi2;
 use fmi::*;
 use robust_support::{vr, Host};
-use std::path::{Path, PathBuf};
 
 const H: f64 = 0.05;
 
@@ -146,91 +146,118 @@ fn a_good_step_logs_no_warning_or_error() {
     assert_eq!((s, terminated), (fmi2Status::OK, fmi2False));
 }
 
-/// Lines of Rust source that are code, not comments.
-fn code_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.split("//").next().unwrap_or("")))
+/// What an importer asks after a step that was not fmi2OK (fmpy: fmi2GetBooleanStatus
+/// with fmi2Terminated when the step returned fmi2Discard, then it retries the step).
+struct AfterStep {
+    terminated: (fmi2Status, fmi2Boolean),
+    last_successful: (fmi2Status, f64),
+    do_step_status: fmi2Status,
 }
 
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
-        let path = entry.unwrap().path();
-        if path.is_dir() {
-            rust_files(&path, out);
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
-}
-
-/// Lines (1-based number, code) of the non-comment code of `file` containing "Discard".
-fn discard_lines(text: &str) -> Vec<(usize, String)> {
-    code_lines(text)
-        .filter(|(_, code)| code.contains("Discard") || code.contains("fmi2Status(2)"))
-        .map(|(n, code)| (n, code.trim().to_string()))
-        .collect()
-}
-
-/// fmpy retries a step that returned fmi2Discard until fmi2GetBooleanStatus(fmi2Terminated)
-/// says true. The rule, checked on the sources: the controller FMU never returns fmi2Discard
-/// (the fuzzer checks that at run time too); a test FMU (test_fmus/*) may, but only right
-/// after setting its `terminated` flag (within the 3 lines before), and its
-/// fmi2GetBooleanStatus must report that flag.
-#[test]
-fn no_fmi2_discard_without_fmi2_terminated() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let mut files = Vec::new();
-    rust_files(&root.join("controller_fmu/src"), &mut files);
-    assert!(files.len() > 10, "found only {files:?}");
-    let mut offending = Vec::new();
-    for file in &files {
-        let text = std::fs::read_to_string(file).unwrap();
-        for (n, code) in discard_lines(&text) {
-            offending.push(format!("{}:{n}: {code}", file.display()));
-        }
-    }
-    assert!(
-        offending.is_empty(),
-        "fmi2Discard in the controller FMU (fmpy would retry the step forever):\n{}",
-        offending.join("\n")
-    );
-
-    let Ok(test_fmus) = std::fs::read_dir(root.join("test_fmus")) else {
-        return;
+fn after_step(host: &mut Host) -> AfterStep {
+    let (mut terminated, mut last, mut pending) = (-1, f64::NAN, fmi2Status(-1));
+    // SAFETY: a live instance, pointers to locals.
+    let (a, b, c) = unsafe {
+        (
+            fmi2::fmi2GetBooleanStatus(host.c, fmi2StatusKind::Terminated, &mut terminated),
+            fmi2::fmi2GetRealStatus(host.c, fmi2StatusKind::LastSuccessfulTime, &mut last),
+            fmi2::fmi2GetStatus(host.c, fmi2StatusKind::DoStepStatus, &mut pending),
+        )
     };
-    for fmu in test_fmus
-        .map(|e| e.unwrap().path().join("src"))
-        .filter(|p| p.is_dir())
-    {
-        let mut files = Vec::new();
-        rust_files(&fmu, &mut files);
-        let mut discards = 0;
-        let mut reports_terminated = false;
-        for file in &files {
-            let text = std::fs::read_to_string(file).unwrap();
-            let lines: Vec<&str> = text.lines().collect();
-            for (n, code) in discard_lines(&text) {
-                discards += 1;
-                let before = &lines[n.saturating_sub(4)..n - 1];
-                assert!(
-                    before.iter().any(|l| l.contains("terminated = true")),
-                    "{}:{n}: `{code}` without setting `terminated = true` just before",
-                    file.display()
-                );
-            }
-            if let Some(at) = text.find("fn fmi2GetBooleanStatus") {
-                let body: String = text[at..].lines().take(25).collect();
-                reports_terminated = body.contains(".terminated");
-            }
-        }
-        if discards > 0 {
-            assert!(
-                reports_terminated,
-                "{}: returns fmi2Discard but its fmi2GetBooleanStatus does not report the \
-                 terminated flag",
-                fmu.display()
-            );
-        }
+    AfterStep {
+        terminated: (a, terminated),
+        last_successful: (b, last),
+        do_step_status: c,
     }
+}
+
+/// The controller FMU never returns fmi2Discard: a step it cannot take is fmi2Error, never
+/// "discarded, try again" (fmpy would retry a discarded step for as long as fmi2Terminated
+/// says false, and this FMU's fmi2Terminated is always false). Every step it refuses is
+/// driven here, each followed by the status queries an importer makes: the step is
+/// fmi2Error, fmi2Terminated is false, fmi2LastSuccessfulTime is the end of the last step
+/// that was taken, and fmi2GetStatus(fmi2DoStepStatus) is refused (no asynchronous step);
+/// the next good step is fmi2OK. A step whose outputs diverge puts the instance in the error
+/// state, where the standard allows no status query: those are refused as illegal, and
+/// fmi2Reset leads out. The fuzzer (robust_fuzz.rs) checks that no call of any kind returns
+/// fmi2Discard. (The feedthrough test FMU does discard a step on request; importer_instance.rs
+/// in the harness drives that and asserts fmi2Terminated = true and the last successful time.)
+#[test]
+fn no_refused_step_is_discarded() {
+    let mut host = initialized(1.0);
+    for n in 0..4 {
+        assert_eq!(do_step(&host, 1.0 + n as f64 * H, H), fmi2Status::OK);
+    }
+    let mut t = 1.0 + 4.0 * H;
+    let refused: [(f64, f64); 8] = [
+        (t, 0.0),
+        (t, -H),
+        (t, f64::NAN),
+        (t, f64::INFINITY),
+        (f64::NAN, H),
+        (t + H, H),
+        (t - H, H),
+        (f64::MAX, f64::MAX),
+    ];
+    for (at, h) in refused {
+        let s = do_step(&host, at, h);
+        assert_eq!(s, fmi2Status::Error, "step ({at}, {h}): {:?}", host.log());
+        host.log();
+        let after = after_step(&mut host);
+        assert_eq!(after.terminated, (fmi2Status::OK, fmi2False), "({at}, {h})");
+        assert_eq!(after.last_successful, (fmi2Status::OK, t), "({at}, {h})");
+        assert_eq!(after.do_step_status, fmi2Status::Error, "({at}, {h})");
+        let log = host.log();
+        assert!(
+            log.len() == 1 && log[0].message.starts_with("fmi2GetStatus: "),
+            "{log:?}"
+        );
+        // A good step right after is taken.
+        assert_eq!(do_step(&host, t, H), fmi2Status::OK, "{:?}", host.log());
+        t += H;
+        let after = after_step(&mut host);
+        assert_eq!(after.last_successful, (fmi2Status::OK, t));
+        host.log();
+    }
+
+    // Diverging outputs (forward Euler at K2 = 1e4): fmi2Error and the error state.
+    let mut host = Host::new("diverging", false);
+    // SAFETY: a live instance; arrays of one element.
+    unsafe {
+        fmi2::fmi2SetInteger(host.c, &vr("observer_integrator"), 1, &1);
+        fmi2::fmi2SetReal(host.c, &vr("K2"), 1, &1e4);
+        fmi2::fmi2EnterInitializationMode(host.c);
+        fmi2::fmi2ExitInitializationMode(host.c);
+        fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &1);
+    }
+    let mut n = 0;
+    let status = loop {
+        // SAFETY: as above.
+        unsafe { fmi2::fmi2SetReal(host.c, &vr("nbr[1].x"), 1, &(n as f64).sin()) };
+        let s = do_step(&host, n as f64 * H, H);
+        if s != fmi2Status::OK {
+            break s;
+        }
+        let after = after_step(&mut host);
+        assert_eq!(after.last_successful, (fmi2Status::OK, n as f64 * H + H));
+        host.log();
+        n += 1;
+        assert!(n < 10_000, "never diverged");
+    };
+    assert_eq!(status, fmi2Status::Error);
+    host.log();
+    let after = after_step(&mut host);
+    assert_eq!(after.terminated.0, fmi2Status::Error);
+    assert_eq!(after.last_successful.0, fmi2Status::Error);
+    assert_eq!(after.do_step_status, fmi2Status::Error);
+    let log = host.log();
+    assert_eq!(log.len(), 3, "{log:?}");
+    assert!(
+        log.iter().all(|l| l
+            .message
+            .contains("illegal call sequence: not allowed in state error")),
+        "{log:?}"
+    );
+    // SAFETY: a live instance.
+    assert_eq!(unsafe { fmi2::fmi2Reset(host.c) }, fmi2Status::OK);
 }
