@@ -55,15 +55,6 @@ fn fig4_3_five_submarines_circle_at_one_over_omega0() {
         let late = get(m.center_spread_last_quarter_m, "late spread");
         let last = get(m.center_spread_final_m, "final spread");
         eprintln!("fig4_3 seed {seed}: radius {radius:.3} m, turn rate {turn:.4} vs s omega0 {:.4}, spread {early:.3} -> {late:.3} m (final {last:.3}), depth max {depth:.4} m", speed * omega0);
-        assert!(
-            (radius * omega0 - 1.0).abs() < 0.05,
-            "seed {seed}: radius {radius} m, 1/omega0 = 4 m"
-        );
-        assert!(
-            (turn / (speed * omega0) - 1.0).abs() < 0.05,
-            "seed {seed}: turn rate {turn} rad/s, s omega0 = {}",
-            speed * omega0
-        );
         // One circle, not five: the centres (2.3) draw together. Without the coupling term
         // each boat keeps its own centre and the spread stays what the start gave it (2 to
         // 15 m from these 20 m boxes); the law shrinks it by more than ten times within the
@@ -91,6 +82,16 @@ fn fig4_3_five_submarines_circle_at_one_over_omega0() {
                 "seed {seed} boat {k}: own circle of {own} m"
             );
         }
+        // The common circle's radius, and the turn rate s_k omega0 (4.4).
+        assert!(
+            (radius * omega0 - 1.0).abs() < 0.05,
+            "seed {seed}: radius {radius} m, 1/omega0 = 4 m"
+        );
+        assert!(
+            (turn / (speed * omega0) - 1.0).abs() < 0.05,
+            "seed {seed}: turn rate {turn} rad/s, s omega0 = {}",
+            speed * omega0
+        );
         // The thesis's boats are points; ours have hulls, and on one circle two of them may
         // meet (seeds 1, 3 and 4 of these): they rub along each other and the pair drifts off
         // its depth (up to 0.8 m) until they part. Depth is the thesis's claim where no hulls
@@ -168,12 +169,6 @@ fn fig4_4_fixed_gain_observer_keeps_oscillating_and_fig4_5_schedule_converges() 
         if p_sched > 0.99 && osc_sched < STEADY {
             converged += 1;
         }
-        if *seed == 1 {
-            // The scenarios' own seed shows both claims, the fixed gain's large cycle too.
-            assert!(osc_fixed > OSCILLATING, "{fixed:?}");
-            assert!(p_sched > 0.99 && osc_sched < STEADY, "{scheduled:?}");
-            assert!(get(scheduled.depth_error_max_m, "depth") < 0.05);
-        }
     }
     let n = seeds.len();
     eprintln!("fixed gain unsettled in {unsettled} of {n} seeds, scheduled converged in {converged} of {n}");
@@ -185,6 +180,14 @@ fn fig4_4_fixed_gain_observer_keeps_oscillating_and_fig4_5_schedule_converges() 
         converged >= 26,
         "only {converged} of {n} scheduled runs converge"
     );
+    // The scenarios' own seed shows both claims, the fixed gain's large cycle too.
+    let (fixed, scheduled) = (&fixed[0], &scheduled[0]);
+    let osc_fixed = get(fixed.turn_rate_oscillation_last_quarter_rad_s, "osc");
+    let osc_sched = get(scheduled.turn_rate_oscillation_last_quarter_rad_s, "osc");
+    assert!(osc_fixed > OSCILLATING, "{fixed:?}");
+    let p_sched = get(scheduled.order_parameter_final, "p");
+    assert!(p_sched > 0.99 && osc_sched < STEADY, "{scheduled:?}");
+    assert!(get(scheduled.depth_error_max_m, "depth") < 0.05);
 }
 
 #[test]
