@@ -39,7 +39,7 @@ fn value_references_are_unique_and_match_the_table() {
             assert_eq!(e.attribute("causality"), Some(v.causality().name()));
             assert_eq!(e.attribute("variability"), Some(v.variability().name()));
             let typed = e.children().find(|c| c.is_element()).unwrap();
-            assert_eq!(typed.tag_name().name(), v.ty().name());
+            assert_eq!(typed.tag_name().name(), v.ty().fmi2_name());
             assert_eq!(
                 typed.attribute("start").is_some(),
                 v.start.is_some(),

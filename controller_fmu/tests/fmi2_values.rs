@@ -216,7 +216,7 @@ fn every_input_round_trips_through_its_own_value_reference() {
         .collect();
     let reals: Vec<_> = inputs
         .iter()
-        .filter(|v| v.ty() == fmi2::variables::VarType::Real)
+        .filter(|v| v.ty() == fmi2::variables::VarType::Float64)
         .collect();
     let vrs: Vec<u32> = reals.iter().map(|v| v.value_reference).collect();
     let values: Vec<f64> = (0..vrs.len()).map(|i| 0.5 + i as f64).collect();

@@ -212,9 +212,12 @@ fn no_fmi2_discard_without_fmi2_terminated() {
             let lines: Vec<&str> = text.lines().collect();
             for (n, code) in discard_lines(&text) {
                 discards += 1;
-                let before = &lines[n.saturating_sub(4)..n - 1];
+                // Set just before, or (on the export frame) `terminate: true` in the
+                // Failure::Discard just after.
+                let near = &lines[n.saturating_sub(4)..(n + 4).min(lines.len())];
                 assert!(
-                    before.iter().any(|l| l.contains("terminated = true")),
+                    near.iter()
+                        .any(|l| l.contains("terminated = true") || l.contains("terminate: true")),
                     "{}:{n}: `{code}` without setting `terminated = true` just before",
                     file.display()
                 );
@@ -223,6 +226,13 @@ fn no_fmi2_discard_without_fmi2_terminated() {
                 let body: String = text[at..].lines().take(25).collect();
                 reports_terminated = body.contains(".terminated");
             }
+        }
+        // On the export frame, fmi2GetBooleanStatus answers from the instance's flag.
+        let frame = std::fs::read_to_string(root.join("fmi_export/src/fmi2/instance.rs"))
+            .unwrap_or_default();
+        if let Some(at) = frame.find("fn boolean_status") {
+            let body: String = frame[at..].lines().take(12).collect();
+            reports_terminated |= body.contains(".terminated");
         }
         if discards > 0 {
             assert!(

@@ -364,7 +364,7 @@ fn model_layout_is_the_variable_table() {
             robust_model::Ty::Integer => "Integer",
             robust_model::Ty::Boolean => "Boolean",
         };
-        assert_eq!(v.ty().name(), ty, "vr {vr}");
+        assert_eq!(v.ty().fmi2_name(), ty, "vr {vr}");
     }
     assert!(robust_model::var(robust_model::N_VARS).is_none());
 }

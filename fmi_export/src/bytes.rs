@@ -1,4 +1,21 @@
-//! Reading the little-endian bytes of a saved state.
+//! Writing and reading the little-endian bytes of a saved state: numbers, flags, values of
+//! the variable types and text (String variables).
+use crate::model::{Value, VarType};
+
+/// A value as bytes: Float64 as f64, Int32 as i32, Boolean as one byte 0 or 1.
+pub fn put_value(out: &mut Vec<u8>, value: Value) {
+    match value {
+        Value::Float64(x) => out.extend_from_slice(&x.to_le_bytes()),
+        Value::Int32(i) => out.extend_from_slice(&i.to_le_bytes()),
+        Value::Boolean(b) => out.push(b as u8),
+    }
+}
+
+/// Text (a String variable's value) as bytes: u32 length, then the UTF-8 bytes.
+pub fn put_str(out: &mut Vec<u8>, text: &str) {
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(text.as_bytes());
+}
 
 /// A cursor over the bytes of a state, with messages that say where it ran out. Models use it
 /// for their own part too.
@@ -64,6 +81,29 @@ impl<'a> Reader<'a> {
             1 => Ok(true),
             b => Err(format!("{what} flag = {b}, not 0 or 1")),
         }
+    }
+
+    /// A value of type `ty` written by [`put_value`]; `what` names it in the error (a Float64
+    /// must be finite, a Boolean 0 or 1).
+    pub fn value(&mut self, ty: VarType, what: &str) -> Result<Value, String> {
+        Ok(match ty {
+            VarType::Float64 => Value::Float64(self.finite(what)?),
+            VarType::Int32 => Value::Int32(self.i32()?),
+            VarType::Boolean => Value::Boolean(self.flag(what)?),
+            VarType::String => return Err(format!("{what} is a String: read it with str")),
+        })
+    }
+
+    /// Text written by [`put_str`]; `what` names it in the error (it must be UTF-8 without
+    /// NUL, as an FMI string is).
+    pub fn str(&mut self, what: &str) -> Result<&'a str, String> {
+        let len = self.u32()? as usize;
+        let bytes = self.take(len)?;
+        let text = std::str::from_utf8(bytes).map_err(|e| format!("{what}: not UTF-8 ({e})"))?;
+        if text.contains('\0') {
+            return Err(format!("{what}: contains a NUL byte"));
+        }
+        Ok(text)
     }
 
     /// Whether every byte was read.

@@ -3,15 +3,20 @@
 //! bytes and back. It sees plain Rust types only; the frame owns every FMI concern (value
 //! references, the state machine, callbacks, the archive).
 use crate::variables::VariableTable;
+use std::ffi::CStr;
 use std::path::Path;
 
 /// The scalar types a model's variables have, named by what they hold. The FMI 2.0 layer
-/// calls them Real, Integer and Boolean; FMI 3.0 Float64, Int32 and Boolean.
+/// calls them Real, Integer, Boolean and String; FMI 3.0 Float64, Int32, Boolean and String.
+///
+/// String values do not travel as [`Value`]s: a model hands out its text by
+/// [`Model::get_string`] and takes new text by [`Model::set_string`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum VarType {
     Float64,
     Int32,
     Boolean,
+    String,
 }
 
 impl VarType {
@@ -22,11 +27,23 @@ impl VarType {
             Self::Float64 => "Real",
             Self::Int32 => "Integer",
             Self::Boolean => "Boolean",
+            Self::String => "String",
+        }
+    }
+
+    /// The FMI 3.0 name (`Float64`, `Int32`, `Boolean`, `String`): the XML element and the
+    /// `fmi3Get*`/`fmi3Set*` suffix.
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            Self::Float64 => "Float64",
+            Self::Int32 => "Int32",
+            Self::Boolean => "Boolean",
+            Self::String => "String",
         }
     }
 }
 
-/// A value of one of the [`VarType`]s.
+/// A value of one of the numeric [`VarType`]s (and Boolean).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value {
     Float64(f64),
@@ -190,6 +207,22 @@ pub trait Model: Sized + 'static {
     }
     /// Store a value that [`Model::check`] and [`Model::check_parameters`] accepted.
     fn set(&mut self, slot: Self::Slot, value: Value);
+
+    /// The text in a String slot. The importer reads it through the returned pointer until
+    /// its next call on the instance (FMI 2.0, 2.1.7; FMI 3.0, 2.2.6.1), so the text lives in
+    /// the model. A model whose table has String variables implements this, and
+    /// [`Model::set_string`] for those that can be set (and saves them in [`Model::save`]).
+    fn get_string(&self, _slot: Self::Slot) -> &CStr {
+        c""
+    }
+    /// Whether `value` may go into the String slot `slot`; nothing changes. Called for every
+    /// value of a set before any is written.
+    fn check_string(&self, _slot: Self::Slot, _value: &str) -> Result<(), String> {
+        Ok(())
+    }
+    /// Store text that [`Model::check_string`] accepted (copied: the importer's string is
+    /// valid only during the call).
+    fn set_string(&mut self, _slot: Self::Slot, _value: &str) {}
     /// Called after a set call wrote its values; `initializing` is true between entering
     /// and leaving initialization mode (where outputs may follow inputs at once).
     fn values_set(&mut self, _initializing: bool) {}

@@ -24,6 +24,24 @@ pub fn write_fmu(
     library: &[u8],
     resources: &[(String, Vec<u8>)],
 ) -> Result<(), String> {
+    write_archive(
+        out,
+        model_description,
+        &library_path_in_fmu(model_identifier),
+        library,
+        resources,
+    )
+}
+
+/// The archive of either FMI version: `modelDescription.xml`, the library at
+/// `library_path` and `resources`, with a fixed date on every entry.
+pub fn write_archive(
+    out: &Path,
+    model_description: &str,
+    library_path: &str,
+    library: &[u8],
+    resources: &[(String, Vec<u8>)],
+) -> Result<(), String> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
@@ -38,7 +56,7 @@ pub fn write_fmu(
             model_description.as_bytes(),
             0o644,
         ),
-        (library_path_in_fmu(model_identifier), library, 0o755),
+        (library_path.to_string(), library, 0o755),
     ];
     for (name, bytes) in resources {
         entries.push((format!("resources/{name}"), bytes, 0o644));

@@ -54,7 +54,9 @@ pub struct Variable<S> {
     causality: Causality,
     variability: Variability,
     /// Parameters and inputs carry a start value; outputs (initial="calculated") none.
+    /// Always `None` for a String variable, whose start is [`Variable::string_start`].
     pub start: Option<Value>,
+    string_start: Option<String>,
     unit: Option<&'static str>,
     pub description: String,
 }
@@ -79,6 +81,17 @@ impl<S> Variable<S> {
     }
     pub fn unit(&self) -> Option<&'static str> {
         self.unit
+    }
+    /// The start text of a String parameter or input.
+    pub fn string_start(&self) -> Option<&str> {
+        self.string_start.as_deref()
+    }
+    /// The start attribute as written in the XML (unescaped), of any type.
+    pub fn start_literal(&self) -> Option<String> {
+        match self.ty {
+            VarType::String => self.string_start.clone(),
+            _ => self.start.map(Value::xml_literal),
+        }
     }
 }
 
@@ -133,9 +146,36 @@ impl<S: Copy> TableBuilder<S> {
             causality,
             variability,
             start,
+            string_start: None,
             unit,
             description: description.into(),
         });
+        self
+    }
+
+    /// Add a String variable (parameters and inputs have a start text, outputs none).
+    pub fn add_string(
+        &mut self,
+        name: impl Into<String>,
+        slot: S,
+        causality: Causality,
+        variability: Variability,
+        start: Option<&str>,
+        description: impl Into<String>,
+    ) -> &mut Self {
+        self.add(
+            name,
+            slot,
+            VarType::String,
+            causality,
+            variability,
+            None,
+            None,
+            description,
+        );
+        if let Some(v) = self.variables.last_mut() {
+            v.string_start = start.map(str::to_string);
+        }
         self
     }
 
@@ -147,17 +187,24 @@ impl<S: Copy> TableBuilder<S> {
             if !names.insert(v.name.as_str()) {
                 return Err(format!("variable name {} appears twice", v.name));
             }
-            match (v.causality, v.start) {
-                (Causality::Output, Some(_)) => {
+            let has_start = v.start.is_some() || v.string_start.is_some();
+            if v.ty == VarType::String && v.start.is_some() {
+                return Err(format!("{} is a String: its start is a text", v.name));
+            }
+            match (v.causality, has_start) {
+                (Causality::Output, true) => {
                     return Err(format!("output {} must not have a start value", v.name))
                 }
-                (Causality::Parameter | Causality::Input, None) => {
+                (Causality::Parameter | Causality::Input, false) => {
                     return Err(format!("{} needs a start value", v.name))
                 }
-                (_, Some(s)) if s.ty() != v.ty => {
-                    return Err(format!("start value of {} is not of its type", v.name))
-                }
                 _ => {}
+            }
+            if let Some(s) = v.start.filter(|s| s.ty() != v.ty) {
+                return Err(format!(
+                    "start value {s:?} of {} is not of its type",
+                    v.name
+                ));
             }
             if v.ty != VarType::Float64 && v.unit.is_some() {
                 return Err(format!(
@@ -237,6 +284,7 @@ impl<S> VariableTable<S> {
 /// size) changes the GUID.
 fn guid_of<S>(identifier: &str, variables: &[Variable<S>]) -> String {
     let mut hasher = Sha256::new();
+    // The FMI 2.0 names of the types: GUIDs made before the FMI 3.0 layer stay as they were.
     hasher.update(format!("{identifier} fmi 2.0 variable table v1\n"));
     for v in variables {
         hasher.update(format!(
@@ -247,7 +295,7 @@ fn guid_of<S>(identifier: &str, variables: &[Variable<S>]) -> String {
             v.causality().name(),
             v.variability().name(),
             v.initial(),
-            v.start.map(Value::xml_literal),
+            v.start_literal(),
             v.unit(),
             v.description,
         ));

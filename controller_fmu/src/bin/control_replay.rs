@@ -16,12 +16,15 @@
 //! outputs of `step(t_n)` at time `t_{n+1}`. Row 0, at the start time, holds the outputs
 //! before any step: zeros, and `thrust_cmd` = `thrust` (the FMU's documented behaviour).
 //!
-//! The column names are parsed here independently of the FMU's variable table (the README's "The controller FMU"
-//! names), so a mistake in the table's mapping cannot hide in both. Every input column
-//! must be present; tunable Real parameters may appear as columns too.
-use controller_fmu::control::{
-    Controller, Formation, Inputs, NeighbourInputs, ObserverIntegrator, ObserverKind, Outputs,
-    Params,
+//! The parameter, input and output names come from the FMU's variable table
+//! (`controller_fmu::fmi2::variables`), the one place they are written; the fuzzer's
+//! reference model (`tests/robust_model/layout.rs`) rebuilds the layout independently and
+//! checks the table against it. Every input column must be present; tunable Real parameters
+//! may appear as columns too.
+use controller_fmu::control::{Controller, Inputs, NeighbourInputs, Outputs, Params};
+use controller_fmu::fmi2::params::ParamSlot;
+use controller_fmu::fmi2::variables::{
+    NeighbourInput, NeighbourOutput, Output, OwnInput, Slot, Value, VarType,
 };
 use std::fmt::Write as _;
 use std::process::ExitCode;
@@ -170,70 +173,28 @@ impl Table {
     }
 }
 
-/// A Real parameter by its FMU name.
-fn real_param<'a>(params: &'a mut Params, name: &str) -> Option<&'a mut f64> {
-    Some(match name {
-        "K" => &mut params.k,
-        "Kp" => &mut params.kp,
-        "omega0" => &mut params.omega0,
-        "K1" => &mut params.k1,
-        "K2" => &mut params.k2,
-        "ekf_position_noise" => &mut params.ekf_position_noise,
-        "ekf_accel_noise" => &mut params.ekf_accel_noise,
-        "schedule_slope" => &mut params.schedule_slope,
-        "schedule_offset" => &mut params.schedule_offset,
-        "depth_setpoint" => &mut params.depth_setpoint,
-        "depth_kp" => &mut params.depth_kp,
-        "depth_ki" => &mut params.depth_ki,
-        "elevator_limit" => &mut params.elevator_limit,
-        "thrust" => &mut params.thrust,
-        "turn_rate_limit" => &mut params.turn_rate_limit,
-        _ => return None,
-    })
-}
-
+/// `NAME=VALUE` into `params`, the name and type from the FMU's variable table.
 fn set_param(params: &mut Params, assignment: &str) -> Result<(), String> {
     let (name, value) = assignment
         .split_once('=')
         .ok_or(format!("--param {assignment}: expected NAME=VALUE"))?;
     let bad = || format!("--param {assignment}: bad value");
-    let flag = || match value {
-        "1" | "true" | "True" => Ok(true),
-        "0" | "false" | "False" => Ok(false),
-        _ => Err(bad()),
+    let slot = ParamSlot::ALL
+        .into_iter()
+        .find(|p| p.name() == name)
+        .ok_or(format!("--param {name}: unknown parameter"))?;
+    let value = match slot.ty() {
+        VarType::Boolean => Value::Boolean(match value {
+            "1" | "true" | "True" => true,
+            "0" | "false" | "False" => false,
+            _ => return Err(bad()),
+        }),
+        VarType::Int32 => Value::Int32(value.parse().map_err(|_| bad())?),
+        VarType::Float64 => Value::Float64(value.parse().map_err(|_| bad())?),
+        // The controller has no String parameters.
+        VarType::String => return Err(bad()),
     };
-    let code = || value.parse::<i32>().map_err(|_| bad());
-    match name {
-        "formation" => {
-            params.formation = match code()? {
-                1 => Formation::Parallel,
-                2 => Formation::Circular,
-                _ => return Err(bad()),
-            }
-        }
-        "observer_integrator" => {
-            params.observer_integrator = match code()? {
-                1 => ObserverIntegrator::Euler,
-                2 => ObserverIntegrator::Exact,
-                _ => return Err(bad()),
-            }
-        }
-        "observer_kind" => {
-            params.observer_kind = match code()? {
-                1 => ObserverKind::Thesis,
-                2 => ObserverKind::OwnTurnFeedForward,
-                3 => ObserverKind::Ekf,
-                _ => return Err(bad()),
-            }
-        }
-        "use_observer" => params.use_observer = flag()?,
-        "gain_schedule" => params.gain_schedule = flag()?,
-        _ => {
-            *real_param(params, name).ok_or(format!("--param {name}: unknown parameter"))? =
-                value.parse().map_err(|_| bad())?
-        }
-    }
-    Ok(())
+    slot.set(params, value).map_err(|_| bad())
 }
 
 struct Options {
@@ -289,18 +250,17 @@ fn input_columns(table: &Table, m: usize) -> Result<(Vec<usize>, Vec<[usize; 4]>
             .column(name)
             .ok_or(format!("{}: input column {name} is missing", table.path))
     };
-    let own = ["x", "y", "course", "speed", "turn_rate", "depth"]
+    let own = OwnInput::ALL
         .iter()
-        .map(|n| find(n))
+        .map(|&o| find(&Slot::Own(o).name()))
         .collect::<Result<Vec<_>, _>>()?;
     let mut neighbours = Vec::with_capacity(m);
-    for j in 1..=m {
-        neighbours.push([
-            find(&format!("nbr[{j}].x"))?,
-            find(&format!("nbr[{j}].y"))?,
-            find(&format!("nbr[{j}].course"))?,
-            find(&format!("nbr[{j}].valid"))?,
-        ]);
+    for j in 0..m {
+        let mut columns = [0; 4];
+        for (c, f) in columns.iter_mut().zip(NeighbourInput::ALL) {
+            *c = find(&Slot::NeighbourIn(j, f).name())?;
+        }
+        neighbours.push(columns);
     }
     Ok((own, neighbours))
 }
@@ -328,12 +288,17 @@ fn run(opts: Options) -> Result<(), String> {
         .checked_sub(1)
         .ok_or("--max-vehicles must be >= 1")?;
     let (own, neighbours) = input_columns(&table, m)?;
-    let tunable: Vec<(usize, String)> = table
+    // The tunable (Real) parameters that appear as columns.
+    let tunable: Vec<(usize, ParamSlot)> = table
         .names
         .iter()
         .enumerate()
-        .filter(|(_, n)| real_param(&mut Params::default(), n).is_some())
-        .map(|(c, n)| (c, n.clone()))
+        .filter_map(|(c, n)| {
+            ParamSlot::ALL
+                .into_iter()
+                .find(|p| p.name() == n && p.tunable())
+                .map(|p| (c, p))
+        })
         .collect();
     let mut discrete: Vec<usize> = neighbours.iter().map(|n| n[3]).collect();
     discrete.extend(tunable.iter().map(|(c, _)| *c));
@@ -341,10 +306,12 @@ fn run(opts: Options) -> Result<(), String> {
 
     let params_at = |base: &Params, time: f64, after_event: bool| {
         let mut p = base.clone();
-        for (c, name) in &tunable {
-            if let Some(field) = real_param(&mut p, name) {
-                *field = table.value(*c, time, true, after_event);
-            }
+        for (c, slot) in &tunable {
+            // A Real into a Real parameter: never refused.
+            let _ = slot.set(
+                &mut p,
+                Value::Float64(table.value(*c, time, true, after_event)),
+            );
         }
         p
     };
@@ -373,12 +340,14 @@ fn run(opts: Options) -> Result<(), String> {
     let mut controller = Controller::new(initial.clone(), m)
         .map_err(|e| format!("parameter {}: {}", e.name, e.message))?;
 
-    let mut out = String::from(
-        "time,turn_rate_cmd,steer_cmd,elevator_cmd,thrust_cmd,order_estimate,K_effective",
-    );
-    for j in 1..=m {
-        for f in ["rel_course", "est_x", "est_y", "est_s", "est_v"] {
-            let _ = write!(out, ",nbr[{j}].{f}");
+    // The columns in the order write_row writes them: the table's output order.
+    let mut out = String::from("time");
+    for o in Output::ALL {
+        let _ = write!(out, ",{}", Slot::Out(o).name());
+    }
+    for j in 0..m {
+        for f in NeighbourOutput::ALL {
+            let _ = write!(out, ",{}", Slot::NeighbourOut(j, f).name());
         }
     }
     out.push('\n');

@@ -15,8 +15,9 @@
 use clap::Parser;
 use controller_fmu::fmi2::{write_fmu, VariableTable, DEFAULT_MAX_VEHICLES, MODEL_IDENTIFIER};
 use controller_fmu::fmi3::{write_fmu3, FMU_FILE_STEM};
+use fmi_export::package::{add_documentation, build_library, publish, target_dir, workspace_root};
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -34,55 +35,12 @@ struct Args {
     fmi_version: u8,
 }
 
-fn workspace_root() -> PathBuf {
-    // controller_fmu/ is a direct member of the workspace.
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
-/// `$CARGO_TARGET_DIR` (relative to the workspace when relative), else `<workspace>/target`.
-fn target_dir(root: &Path) -> PathBuf {
-    match std::env::var_os("CARGO_TARGET_DIR").filter(|d| !d.is_empty()) {
-        Some(dir) => root.join(dir),
-        None => root.join("target"),
-    }
-}
-
-fn build_library(root: &Path, target: &Path) -> Result<PathBuf, String> {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = Command::new(&cargo)
-        .current_dir(root)
-        .args([
-            "build",
-            "--release",
-            "-p",
-            "controller_fmu",
-            "--lib",
-            "--target-dir",
-        ])
-        .arg(target)
-        .status()
-        .map_err(|e| format!("cannot run {}: {e}", cargo.to_string_lossy()))?;
-    if !status.success() {
-        return Err(format!(
-            "cargo build of the controller_fmu library failed ({status})"
-        ));
-    }
-    let library = target.join("release").join("libcontroller_fmu.so");
-    if !library.is_file() {
-        return Err(format!("{} was not built", library.display()));
-    }
-    Ok(library)
-}
-
 fn run(args: Args) -> Result<PathBuf, String> {
     // Refuse a bad size before spending a build on it.
     VariableTable::new(args.max_vehicles).map_err(|e| format!("--max-vehicles: {e}"))?;
-    let root = workspace_root();
+    let root = workspace_root(Path::new(env!("CARGO_MANIFEST_DIR")));
     let target = target_dir(&root);
-    let library = build_library(&root, &target)?;
+    let library = build_library(&root, &target, "controller_fmu", "controller_fmu")?;
     let bytes = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
     let stem = if args.fmi_version == 3 {
         FMU_FILE_STEM
@@ -92,13 +50,13 @@ fn run(args: Args) -> Result<PathBuf, String> {
     let out = args
         .out
         .unwrap_or_else(|| target.join("fmu").join(format!("{stem}.fmu")));
-    fmi_export::package::publish(&out, |tmp| {
+    publish(&out, |tmp| {
         if args.fmi_version == 3 {
             write_fmu3(tmp, &bytes, args.max_vehicles)?;
         } else {
             write_fmu(tmp, &bytes, args.max_vehicles)?;
         }
-        fmi_export::package::add_documentation(&root, tmp, "controller_fmu")
+        add_documentation(&root, tmp, "controller_fmu")
     })?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }

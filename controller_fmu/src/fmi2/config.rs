@@ -26,20 +26,9 @@ pub fn config_text(max_vehicles: usize) -> String {
 /// Parse `text` (read from `origin`): `key = value` lines, `#` comments.
 pub fn parse_config(text: &str, origin: &str) -> Result<usize, String> {
     let mut max_vehicles = None;
-    for (i, line) in text.lines().enumerate() {
-        let line_no = i + 1;
-        let line = line.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let Some((key, value)) = line.split_once('=') else {
-            return Err(format!(
-                "{origin}:{line_no}: expected `key = value`, got `{line}`"
-            ));
-        };
-        match key.trim() {
+    for (line_no, key, value) in fmi_export::resources::key_values(text, origin)? {
+        match key {
             "max_vehicles" => {
-                let value = value.trim();
                 let n: usize = value.parse().map_err(|_| {
                     format!("{origin}:{line_no}: max_vehicles = `{value}` is not a whole number")
                 })?;
@@ -56,47 +45,7 @@ pub fn parse_config(text: &str, origin: &str) -> Result<usize, String> {
     max_vehicles.ok_or_else(|| format!("{origin}: no max_vehicles line"))
 }
 
-/// The directory named by a `fmuResourceLocation` URI: `file:///abs/dir`, `file:/abs/dir`
-/// or `file://localhost/abs/dir`, with or without a trailing slash, percent-encoded.
-pub fn resource_dir(uri: &str) -> Result<PathBuf, String> {
-    let rest = if let Some(rest) = uri.strip_prefix("file://localhost/") {
-        format!("/{rest}")
-    } else if let Some(rest) = uri.strip_prefix("file:///") {
-        format!("/{rest}")
-    } else if let Some(rest) = uri.strip_prefix("file:/") {
-        if rest.starts_with('/') {
-            return Err(format!(
-                "resource location {uri}: a host other than localhost is not supported"
-            ));
-        }
-        format!("/{rest}")
-    } else {
-        return Err(format!("resource location {uri} is not a file: URI"));
-    };
-    Ok(PathBuf::from(
-        percent_decode(&rest).map_err(|e| format!("resource location {uri}: {e}"))?,
-    ))
-}
-
-fn percent_decode(text: &str) -> Result<String, String> {
-    let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = text
-                .get(i + 1..i + 3)
-                .and_then(|h| u8::from_str_radix(h, 16).ok())
-                .ok_or_else(|| format!("bad percent escape at byte {i}"))?;
-            out.push(hex);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).map_err(|_| "the decoded path is not UTF-8".to_string())
-}
+pub use fmi_export::resources::resource_dir;
 
 /// Where the group size came from, for the log.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,22 +55,12 @@ pub enum ConfigSource {
     File(PathBuf),
 }
 
-/// The group size for an instance whose importer passed `resource_location`.
-pub fn max_vehicles_for(resource_location: Option<&str>) -> Result<(usize, ConfigSource), String> {
-    let Some(uri) = resource_location.filter(|u| !u.is_empty()) else {
+/// The group size for an instance whose importer named the resource directory `resources`.
+pub fn max_vehicles_for(resources: Option<&Path>) -> Result<(usize, ConfigSource), String> {
+    let Some(dir) = resources else {
         return Ok((DEFAULT_MAX_VEHICLES, ConfigSource::NoResourceLocation));
     };
-    let path = resource_dir(uri)?.join(CONFIG_FILE);
-    read_config(&path)
-}
-
-/// The group size for an FMI 3.0 instance: `resource_path` is a directory path (FMI 3.0
-/// passes a path, not a URI, normally with a trailing `/`).
-pub fn max_vehicles_for_path(resource_path: Option<&str>) -> Result<(usize, ConfigSource), String> {
-    let Some(path) = resource_path.filter(|p| !p.is_empty()) else {
-        return Ok((DEFAULT_MAX_VEHICLES, ConfigSource::NoResourceLocation));
-    };
-    read_config(&Path::new(path).join(CONFIG_FILE))
+    read_config(&dir.join(CONFIG_FILE))
 }
 
 fn read_config(path: &Path) -> Result<(usize, ConfigSource), String> {

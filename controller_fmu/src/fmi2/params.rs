@@ -81,9 +81,9 @@ impl ParamSlot {
 
     pub fn ty(self) -> VarType {
         match self {
-            Self::Formation | Self::ObserverIntegrator | Self::ObserverKind => VarType::Integer,
+            Self::Formation | Self::ObserverIntegrator | Self::ObserverKind => VarType::Int32,
             Self::UseObserver | Self::GainSchedule => VarType::Boolean,
-            _ => VarType::Real,
+            _ => VarType::Float64,
         }
     }
 
@@ -91,7 +91,7 @@ impl ParamSlot {
     /// fmi2ExitInitializationMode only. The real-valued gains are `tunable`: settable between
     /// steps, applied at the next fmi2DoStep.
     pub fn tunable(self) -> bool {
-        self.ty() == VarType::Real
+        self.ty() == VarType::Float64
     }
 
     pub fn unit(self) -> Option<&'static str> {
@@ -151,26 +151,26 @@ impl ParamSlot {
     /// The parameter's value in `params`.
     pub fn get(self, params: &Params) -> Value {
         match self {
-            Self::Formation => Value::Integer(params.formation as i32),
+            Self::Formation => Value::Int32(params.formation as i32),
             Self::UseObserver => Value::Boolean(params.use_observer),
-            Self::ObserverIntegrator => Value::Integer(params.observer_integrator as i32),
-            Self::ObserverKind => Value::Integer(params.observer_kind as i32),
-            Self::K => Value::Real(params.k),
-            Self::Kp => Value::Real(params.kp),
-            Self::Omega0 => Value::Real(params.omega0),
-            Self::K1 => Value::Real(params.k1),
-            Self::K2 => Value::Real(params.k2),
-            Self::EkfPositionNoise => Value::Real(params.ekf_position_noise),
-            Self::EkfAccelNoise => Value::Real(params.ekf_accel_noise),
+            Self::ObserverIntegrator => Value::Int32(params.observer_integrator as i32),
+            Self::ObserverKind => Value::Int32(params.observer_kind as i32),
+            Self::K => Value::Float64(params.k),
+            Self::Kp => Value::Float64(params.kp),
+            Self::Omega0 => Value::Float64(params.omega0),
+            Self::K1 => Value::Float64(params.k1),
+            Self::K2 => Value::Float64(params.k2),
+            Self::EkfPositionNoise => Value::Float64(params.ekf_position_noise),
+            Self::EkfAccelNoise => Value::Float64(params.ekf_accel_noise),
             Self::GainSchedule => Value::Boolean(params.gain_schedule),
-            Self::ScheduleSlope => Value::Real(params.schedule_slope),
-            Self::ScheduleOffset => Value::Real(params.schedule_offset),
-            Self::DepthSetpoint => Value::Real(params.depth_setpoint),
-            Self::DepthKp => Value::Real(params.depth_kp),
-            Self::DepthKi => Value::Real(params.depth_ki),
-            Self::ElevatorLimit => Value::Real(params.elevator_limit),
-            Self::Thrust => Value::Real(params.thrust),
-            Self::TurnRateLimit => Value::Real(params.turn_rate_limit),
+            Self::ScheduleSlope => Value::Float64(params.schedule_slope),
+            Self::ScheduleOffset => Value::Float64(params.schedule_offset),
+            Self::DepthSetpoint => Value::Float64(params.depth_setpoint),
+            Self::DepthKp => Value::Float64(params.depth_kp),
+            Self::DepthKi => Value::Float64(params.depth_ki),
+            Self::ElevatorLimit => Value::Float64(params.elevator_limit),
+            Self::Thrust => Value::Float64(params.thrust),
+            Self::TurnRateLimit => Value::Float64(params.turn_rate_limit),
         }
     }
 
@@ -180,21 +180,21 @@ impl ParamSlot {
     pub fn set(self, params: &mut Params, value: Value) -> Result<(), String> {
         let name = self.name();
         match (self, value) {
-            (Self::Formation, Value::Integer(code)) => {
+            (Self::Formation, Value::Int32(code)) => {
                 params.formation = match code {
                     1 => Formation::Parallel,
                     2 => Formation::Circular,
                     _ => return Err(bad_code(name, code, "1 (parallel) or 2 (circular)")),
                 }
             }
-            (Self::ObserverIntegrator, Value::Integer(code)) => {
+            (Self::ObserverIntegrator, Value::Int32(code)) => {
                 params.observer_integrator = match code {
                     1 => ObserverIntegrator::Euler,
                     2 => ObserverIntegrator::Exact,
                     _ => return Err(bad_code(name, code, "1 (Euler) or 2 (exact)")),
                 }
             }
-            (Self::ObserverKind, Value::Integer(code)) => {
+            (Self::ObserverKind, Value::Int32(code)) => {
                 params.observer_kind = match code {
                     1 => ObserverKind::Thesis,
                     2 => ObserverKind::OwnTurnFeedForward,
@@ -210,7 +210,7 @@ impl ParamSlot {
             }
             (Self::UseObserver, Value::Boolean(on)) => params.use_observer = on,
             (Self::GainSchedule, Value::Boolean(on)) => params.gain_schedule = on,
-            (slot, Value::Real(x)) if slot.real_field(params).is_some() => {
+            (slot, Value::Float64(x)) if slot.real_field(params).is_some() => {
                 if let Some(field) = slot.real_field(params) {
                     *field = x;
                 }
@@ -219,8 +219,8 @@ impl ParamSlot {
                 return Err(format!(
                     "{} is {}, not {}",
                     slot.name(),
-                    slot.ty().name(),
-                    value.ty().name()
+                    slot.ty().fmi2_name(),
+                    value.ty().fmi2_name()
                 ))
             }
         }

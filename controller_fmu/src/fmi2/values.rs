@@ -1,7 +1,5 @@
 //! The current value of every variable of an instance, addressed by [`Slot`].
-use super::variables::{
-    NeighbourInput, NeighbourOutput, Output, OwnInput, Slot, Value, VariableTable,
-};
+use super::variables::{own_start, NeighbourInput, NeighbourOutput, Output, OwnInput, Slot, Value};
 use crate::control::{Inputs, NeighbourInputs, NeighbourOutputs, Outputs, Params};
 
 /// Parameters, inputs and the outputs of the last step.
@@ -17,23 +15,18 @@ pub struct Values {
 }
 
 impl Values {
-    /// Every variable at its start value of `table`.
-    pub fn start(table: &VariableTable) -> Self {
-        let mut values = Self {
+    /// Every variable at its start value, for `m` neighbour slots.
+    pub fn start(m: usize) -> Self {
+        let mut own = crate::control::OwnInputs::default();
+        own.speed = own_start(OwnInput::Speed);
+        Self {
             params: Params::default(),
             inputs: Inputs {
-                own: Default::default(),
-                neighbours: vec![NeighbourInputs::default(); table.neighbours()],
+                own,
+                neighbours: vec![NeighbourInputs::default(); m],
             },
             outputs: None,
-        };
-        for v in table.variables() {
-            if let Some(start) = v.start {
-                // Start values come from the same table, so their types always match.
-                let _ = values.set(v.slot, start);
-            }
         }
-        values
     }
 
     /// Outputs with `m` zero neighbour entries.
@@ -49,7 +42,7 @@ impl Values {
             Slot::Param(p) => p.get(&self.params),
             Slot::Own(o) => {
                 let own = &self.inputs.own;
-                Value::Real(match o {
+                Value::Float64(match o {
                     OwnInput::X => own.x,
                     OwnInput::Y => own.y,
                     OwnInput::Course => own.course,
@@ -61,13 +54,13 @@ impl Values {
             Slot::NeighbourIn(j, f) => {
                 let n = self.inputs.neighbours.get(j).copied().unwrap_or_default();
                 match f {
-                    NeighbourInput::X => Value::Real(n.x),
-                    NeighbourInput::Y => Value::Real(n.y),
-                    NeighbourInput::Course => Value::Real(n.course),
+                    NeighbourInput::X => Value::Float64(n.x),
+                    NeighbourInput::Y => Value::Float64(n.y),
+                    NeighbourInput::Course => Value::Float64(n.course),
                     NeighbourInput::Valid => Value::Boolean(n.valid),
                 }
             }
-            Slot::Out(o) => Value::Real(match &self.outputs {
+            Slot::Out(o) => Value::Float64(match &self.outputs {
                 None => match o {
                     Output::ThrustCmd => self.params.thrust,
                     _ => 0.0,
@@ -87,7 +80,7 @@ impl Values {
                     .as_ref()
                     .and_then(|out| out.neighbours.get(j).copied())
                     .unwrap_or_default();
-                Value::Real(match f {
+                Value::Float64(match f {
                     NeighbourOutput::RelCourse => n.rel_course,
                     NeighbourOutput::EstX => n.est_x,
                     NeighbourOutput::EstY => n.est_y,
@@ -106,13 +99,13 @@ impl Values {
             return Err(format!(
                 "{} is {}, not {}",
                 slot.name(),
-                slot.ty().name(),
-                value.ty().name()
+                slot.ty().fmi2_name(),
+                value.ty().fmi2_name()
             ));
         }
         match (slot, value) {
             (Slot::Param(p), v) => p.set(&mut self.params, v)?,
-            (Slot::Own(o), Value::Real(x)) => {
+            (Slot::Own(o), Value::Float64(x)) => {
                 let own = &mut self.inputs.own;
                 *match o {
                     OwnInput::X => &mut own.x,
@@ -130,14 +123,14 @@ impl Values {
                     .get_mut(j)
                     .ok_or_else(|| format!("{} has no slot", slot.name()))?;
                 match (f, v) {
-                    (NeighbourInput::X, Value::Real(x)) => n.x = x,
-                    (NeighbourInput::Y, Value::Real(y)) => n.y = y,
-                    (NeighbourInput::Course, Value::Real(c)) => n.course = c,
+                    (NeighbourInput::X, Value::Float64(x)) => n.x = x,
+                    (NeighbourInput::Y, Value::Float64(y)) => n.y = y,
+                    (NeighbourInput::Course, Value::Float64(c)) => n.course = c,
                     (NeighbourInput::Valid, Value::Boolean(b)) => n.valid = b,
                     _ => return Err(format!("{}: type mismatch", slot.name())),
                 }
             }
-            (Slot::Out(o), Value::Real(x)) => {
+            (Slot::Out(o), Value::Float64(x)) => {
                 let m = self.inputs.neighbours.len();
                 let out = self.outputs.get_or_insert_with(|| Self::zero_outputs(m));
                 *match o {
@@ -149,7 +142,7 @@ impl Values {
                     Output::KEffective => &mut out.k_effective,
                 } = x;
             }
-            (Slot::NeighbourOut(j, f), Value::Real(x)) => {
+            (Slot::NeighbourOut(j, f), Value::Float64(x)) => {
                 let m = self.inputs.neighbours.len();
                 let out = self.outputs.get_or_insert_with(|| Self::zero_outputs(m));
                 let n = out

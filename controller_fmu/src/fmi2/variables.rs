@@ -10,7 +10,8 @@
 //! in the table, so the references are dense and unique by construction.
 use super::params::ParamSlot;
 use crate::control::Params;
-use sha2::{Digest, Sha256};
+pub use fmi_export::{Causality, Value, VarType, Variability};
+use fmi_export::{Guid, TableBuilder};
 
 /// The model identifier: the library is `binaries/linux64/FormationController.so`.
 pub const MODEL_IDENTIFIER: &str = "FormationController";
@@ -18,89 +19,6 @@ pub const MODEL_IDENTIFIER: &str = "FormationController";
 pub const DEFAULT_MAX_VEHICLES: usize = 16;
 /// The largest group size `pack` accepts (9 value references per neighbour).
 pub const MAX_MAX_VEHICLES: usize = 1000;
-
-/// The FMI 2.0 scalar types this FMU uses (no String variables).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum VarType {
-    Real,
-    Integer,
-    Boolean,
-}
-
-impl VarType {
-    /// The XML element name (`Real`, `Integer`, `Boolean`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Real => "Real",
-            Self::Integer => "Integer",
-            Self::Boolean => "Boolean",
-        }
-    }
-}
-
-/// A value of one of the [`VarType`]s.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-}
-
-impl Value {
-    pub fn ty(self) -> VarType {
-        match self {
-            Self::Real(_) => VarType::Real,
-            Self::Integer(_) => VarType::Integer,
-            Self::Boolean(_) => VarType::Boolean,
-        }
-    }
-
-    /// The start attribute as written in the XML: integers as integer literals, reals in
-    /// Rust's shortest round-trip form, booleans as `true`/`false`.
-    pub fn xml_literal(self) -> String {
-        match self {
-            Self::Real(x) => format!("{x:?}"),
-            Self::Integer(i) => i.to_string(),
-            Self::Boolean(b) => b.to_string(),
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Causality {
-    Parameter,
-    Input,
-    Output,
-}
-
-impl Causality {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Parameter => "parameter",
-            Self::Input => "input",
-            Self::Output => "output",
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Variability {
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-impl Variability {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Fixed => "fixed",
-            Self::Tunable => "tunable",
-            Self::Discrete => "discrete",
-            Self::Continuous => "continuous",
-        }
-    }
-}
 
 /// The vehicle's own inputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -113,6 +31,18 @@ pub enum OwnInput {
     Depth,
 }
 
+impl OwnInput {
+    /// In the order of the table.
+    pub const ALL: [OwnInput; 6] = [
+        Self::X,
+        Self::Y,
+        Self::Course,
+        Self::Speed,
+        Self::TurnRate,
+        Self::Depth,
+    ];
+}
+
 /// The inputs per neighbour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum NeighbourInput {
@@ -120,6 +50,11 @@ pub enum NeighbourInput {
     Y,
     Course,
     Valid,
+}
+
+impl NeighbourInput {
+    /// In the order of the table.
+    pub const ALL: [NeighbourInput; 4] = [Self::X, Self::Y, Self::Course, Self::Valid];
 }
 
 /// The scalar outputs.
@@ -133,6 +68,18 @@ pub enum Output {
     KEffective,
 }
 
+impl Output {
+    /// In the order of the table.
+    pub const ALL: [Output; 6] = [
+        Self::TurnRateCmd,
+        Self::SteerCmd,
+        Self::ElevatorCmd,
+        Self::ThrustCmd,
+        Self::OrderEstimate,
+        Self::KEffective,
+    ];
+}
+
 /// The outputs per neighbour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum NeighbourOutput {
@@ -141,6 +88,17 @@ pub enum NeighbourOutput {
     EstY,
     EstS,
     EstV,
+}
+
+impl NeighbourOutput {
+    /// In the order of the table.
+    pub const ALL: [NeighbourOutput; 5] = [
+        Self::RelCourse,
+        Self::EstX,
+        Self::EstY,
+        Self::EstS,
+        Self::EstV,
+    ];
 }
 
 /// Where a variable's value lives. Neighbour indices are 0-based here (`nbr[j]` is index
@@ -159,7 +117,7 @@ impl Slot {
         match self {
             Self::Param(p) => p.ty(),
             Self::NeighbourIn(_, NeighbourInput::Valid) => VarType::Boolean,
-            _ => VarType::Real,
+            _ => VarType::Float64,
         }
     }
 
@@ -180,15 +138,6 @@ impl Slot {
             Self::NeighbourIn(_, NeighbourInput::Valid) => Variability::Discrete,
             Self::Own(_) | Self::NeighbourIn(..) => Variability::Continuous,
             Self::Out(_) | Self::NeighbourOut(..) => Variability::Discrete,
-        }
-    }
-
-    /// `initial`: parameters exact, outputs calculated, inputs none (fmpy requires that).
-    pub fn initial(self) -> Option<&'static str> {
-        match self.causality() {
-            Causality::Parameter => Some("exact"),
-            Causality::Input => None,
-            Causality::Output => Some("calculated"),
         }
     }
 
@@ -306,49 +255,42 @@ impl Slot {
 }
 
 /// One row of the table.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Variable {
-    pub name: String,
-    pub value_reference: u32,
-    pub slot: Slot,
-    /// Parameters and inputs carry a start value; outputs (initial="calculated") none.
-    pub start: Option<Value>,
-    pub description: String,
-}
-
-impl Variable {
-    pub fn ty(&self) -> VarType {
-        self.slot.ty()
-    }
-    pub fn causality(&self) -> Causality {
-        self.slot.causality()
-    }
-    pub fn variability(&self) -> Variability {
-        self.slot.variability()
-    }
-    pub fn initial(&self) -> Option<&'static str> {
-        self.slot.initial()
-    }
-    pub fn unit(&self) -> Option<&'static str> {
-        self.slot.unit()
-    }
-}
+pub type Variable = fmi_export::Variable<Slot>;
 
 /// Start value of an own input. Speed starts at 1 m/s, the unit-speed vehicle of chapter 2;
 /// everything else at 0.
-fn own_start(input: OwnInput) -> f64 {
+pub(super) fn own_start(input: OwnInput) -> f64 {
     match input {
         OwnInput::Speed => 1.0,
         _ => 0.0,
     }
 }
 
+/// Every slot of an FMU with `m` neighbour slots, in the order of the table (the order of
+/// the value references).
+pub fn slots(m: usize) -> impl Iterator<Item = Slot> {
+    ParamSlot::ALL
+        .into_iter()
+        .map(Slot::Param)
+        .chain(OwnInput::ALL.into_iter().map(Slot::Own))
+        .chain(Output::ALL.into_iter().map(Slot::Out))
+        .chain((0..m).flat_map(|j| {
+            NeighbourInput::ALL
+                .into_iter()
+                .map(move |f| Slot::NeighbourIn(j, f))
+                .chain(
+                    NeighbourOutput::ALL
+                        .into_iter()
+                        .map(move |f| Slot::NeighbourOut(j, f)),
+                )
+        }))
+}
+
 /// The variables of an FMU for groups of up to `max_vehicles` vehicles.
 #[derive(Clone, Debug)]
 pub struct VariableTable {
     max_vehicles: usize,
-    variables: Vec<Variable>,
-    guid: String,
+    table: fmi_export::VariableTable<Slot>,
 }
 
 impl VariableTable {
@@ -361,52 +303,29 @@ impl VariableTable {
             ));
         }
         let defaults = Params::default();
-        let mut slots: Vec<(Slot, Option<Value>)> = Vec::new();
-        for p in ParamSlot::ALL {
-            slots.push((Slot::Param(p), Some(p.get(&defaults))));
-        }
-        use OwnInput as O;
-        for o in [O::X, O::Y, O::Course, O::Speed, O::TurnRate, O::Depth] {
-            slots.push((Slot::Own(o), Some(Value::Real(own_start(o)))));
-        }
-        use Output as Out;
-        for o in [
-            Out::TurnRateCmd,
-            Out::SteerCmd,
-            Out::ElevatorCmd,
-            Out::ThrustCmd,
-            Out::OrderEstimate,
-            Out::KEffective,
-        ] {
-            slots.push((Slot::Out(o), None));
-        }
-        for j in 0..max_vehicles - 1 {
-            use NeighbourInput as N;
-            for f in [N::X, N::Y, N::Course] {
-                slots.push((Slot::NeighbourIn(j, f), Some(Value::Real(0.0))));
-            }
-            slots.push((Slot::NeighbourIn(j, N::Valid), Some(Value::Boolean(false))));
-            use NeighbourOutput as NO;
-            for f in [NO::RelCourse, NO::EstX, NO::EstY, NO::EstS, NO::EstV] {
-                slots.push((Slot::NeighbourOut(j, f), None));
-            }
-        }
-        let variables: Vec<Variable> = slots
-            .into_iter()
-            .enumerate()
-            .map(|(index, (slot, start))| Variable {
-                name: slot.name(),
-                value_reference: index as u32,
+        let mut builder = TableBuilder::new(MODEL_IDENTIFIER, 0);
+        for slot in slots(max_vehicles - 1) {
+            let start = match slot {
+                Slot::Param(p) => Some(p.get(&defaults)),
+                Slot::Own(o) => Some(Value::Float64(own_start(o))),
+                Slot::NeighbourIn(_, NeighbourInput::Valid) => Some(Value::Boolean(false)),
+                Slot::NeighbourIn(..) => Some(Value::Float64(0.0)),
+                Slot::Out(_) | Slot::NeighbourOut(..) => None,
+            };
+            builder.add(
+                slot.name(),
                 slot,
+                slot.ty(),
+                slot.causality(),
+                slot.variability(),
                 start,
-                description: slot.description(),
-            })
-            .collect();
-        let guid = guid_of(&variables);
+                slot.unit(),
+                slot.description(),
+            );
+        }
         Ok(Self {
             max_vehicles,
-            variables,
-            guid,
+            table: builder.build(Guid::Hash)?,
         })
     }
 
@@ -419,54 +338,27 @@ impl VariableTable {
         self.max_vehicles - 1
     }
 
+    /// The frame's table (what the export layer resolves value references through).
+    pub fn table(&self) -> &fmi_export::VariableTable<Slot> {
+        &self.table
+    }
+
     pub fn variables(&self) -> &[Variable] {
-        &self.variables
+        self.table.variables()
     }
 
     /// The variable with value reference `vr`, if any.
     pub fn get(&self, vr: u32) -> Option<&Variable> {
-        self.variables.get(vr as usize)
+        self.table.get(vr)
     }
 
     /// The variable called `name`, if any.
     pub fn by_name(&self, name: &str) -> Option<&Variable> {
-        self.variables.iter().find(|v| v.name == name)
+        self.table.by_name(name)
     }
 
     /// `{8-4-4-4-12}` hex digits of the SHA-256 of the table's canonical text.
     pub fn guid(&self) -> &str {
-        &self.guid
+        self.table.guid()
     }
-}
-
-/// The GUID: SHA-256 over one line per variable with everything the model description says
-/// about it, so that any change of the table (a name, a reference, a start value, the group
-/// size) changes the GUID.
-fn guid_of(variables: &[Variable]) -> String {
-    let mut hasher = Sha256::new();
-    hasher.update(format!("{MODEL_IDENTIFIER} fmi 2.0 variable table v1\n"));
-    for v in variables {
-        hasher.update(format!(
-            "{}|{}|{}|{}|{}|{:?}|{:?}|{:?}|{}\n",
-            v.value_reference,
-            v.name,
-            v.ty().name(),
-            v.causality().name(),
-            v.variability().name(),
-            v.initial(),
-            v.start.map(Value::xml_literal),
-            v.unit(),
-            v.description,
-        ));
-    }
-    let digest = hasher.finalize();
-    let hex: String = digest[..16].iter().map(|b| format!("{b:02x}")).collect();
-    format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &hex[0..8],
-        &hex[8..12],
-        &hex[12..16],
-        &hex[16..20],
-        &hex[20..32]
-    )
 }

@@ -2,13 +2,13 @@
 //! `binaries/x86_64-linux/FormationController.so` (the same library as the FMI 2.0 FMU's,
 //! which exports both versions' functions) and `resources/config.txt`.
 use super::model_description::model_description_xml3;
-use crate::fmi2::package::write_archive;
+use crate::fmi2::package::resources;
 use crate::fmi2::variables::{VariableTable, MODEL_IDENTIFIER};
 use std::path::Path;
 
 /// The path of the library inside an FMI 3.0 archive (FMI 3.0's platform tuple).
 pub fn library_path_in_fmu3() -> String {
-    format!("binaries/x86_64-linux/{MODEL_IDENTIFIER}.so")
+    fmi_export::fmi3::library_path_in_fmu3(MODEL_IDENTIFIER)
 }
 
 /// Write the FMI 3.0 FMU for groups of up to `max_vehicles` to `out`, with `library` the
@@ -16,5 +16,11 @@ pub fn library_path_in_fmu3() -> String {
 pub fn write_fmu3(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(), String> {
     let table = VariableTable::new(max_vehicles)?;
     let xml = model_description_xml3(&table)?;
-    write_archive(out, &xml, &library_path_in_fmu3(), library, max_vehicles)
+    fmi_export::package::write_archive(
+        out,
+        &xml,
+        &library_path_in_fmu3(),
+        library,
+        &resources(max_vehicles),
+    )
 }

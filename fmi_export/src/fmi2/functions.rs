@@ -13,13 +13,13 @@
 //! functions are not reentrant for one instance (the standard does not allow concurrent calls
 //! on one instance); different instances are independent.
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
-use super::guard::{c_string, in_slice, out_slice, run};
-use super::instance::{CallResult, Instance};
-use super::logger::Logger;
-use super::state::{self, FmuState};
+use crate::guard::{c_str, c_string, in_slice, out_slice};
+use crate::instance::{configured, CallResult, Configured, Instance, Version};
+use crate::logger::Logger;
 use crate::machine::Call;
-use crate::model::{Failure, Model, Value, VarType};
+use crate::model::{Model, Value, VarType};
 use crate::resources::resource_dir;
+use crate::state;
 use fmi::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -50,9 +50,12 @@ pub unsafe fn instantiate<M: Model>(
         };
         let log = Logger::new(&callbacks, name.as_deref().unwrap_or(""), loggingOn != 0);
         match configure::<M>(&log, name, fmuType, guid, location.as_deref()) {
-            Ok((config, table)) => {
-                Box::into_raw(Box::new(Instance::<M>::new(log, config, table))) as fmi2Component
-            }
+            Ok((config, table)) => Box::into_raw(Box::new(Instance::<M>::new(
+                Version::Fmi2,
+                log,
+                config,
+                table,
+            ))) as fmi2Component,
             Err(message) => {
                 log.error(&format!("fmi2Instantiate: {message}"));
                 ptr::null_mut()
@@ -61,11 +64,6 @@ pub unsafe fn instantiate<M: Model>(
     }))
     .unwrap_or(ptr::null_mut())
 }
-
-type Configured<M> = (
-    <M as Model>::Config,
-    crate::VariableTable<<M as Model>::Slot>,
-);
 
 fn configure<M: Model>(
     log: &Logger,
@@ -87,34 +85,24 @@ fn configure<M: Model>(
         None => None,
         Some(uri) => Some(resource_dir(uri)?),
     };
-    let config = M::configure(resources.as_deref())?;
-    let table = M::table(&config)?;
     let guid = guid.ok_or("fmuGUID is NULL")?;
-    if guid != table.guid() {
-        return Err(format!(
-            "GUID {guid} does not match {} of this binary {}; the modelDescription.xml and \
-             the binary or its resources do not belong together",
-            table.guid(),
-            M::describe(&config)
-        ));
-    }
-    log.event(&format!("fmi2Instantiate: {}", M::describe(&config)));
-    Ok((config, table))
+    configured::<M>(log, "fmi2Instantiate", "GUID", &guid, resources.as_deref())
 }
 
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     run::<M>(c, Call::FreeInstance, |_| Ok(fmi2Status::OK));
-    if c.is_null() {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: a live instance from fmi2Instantiate, freed exactly once (importer's contract).
-        let instance = unsafe { Box::from_raw(c as *mut Instance<M>) };
-        for address in &instance.snapshots {
-            // SAFETY: every address in `snapshots` is a Box<FmuState> handed out and not freed.
-            drop(unsafe { Box::from_raw(*address as *mut FmuState) });
-        }
-    }));
+    // SAFETY: forwarded contract.
+    unsafe { crate::instance::free::<M>(c) }
+}
+
+/// The guard with the FMI 2.0 table.
+#[inline]
+fn run<M: Model>(
+    c: fmi2Component,
+    call: Call,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> fmi2Status {
+    crate::guard::run::<M, Call>(c, call, body)
 }
 
 pub unsafe fn set_debug_logging<M: Model>(
@@ -191,7 +179,7 @@ pub unsafe fn get<M: Model, T>(
                 out_slice(value, nvr, "value[]")?,
             )
         };
-        inst.get_values(vrs, out, ty, convert)
+        inst.get_values(vrs, out, ty, None, convert)
     })
 }
 
@@ -315,104 +303,63 @@ pub unsafe fn set_boolean<M: Model>(
     }
 }
 
-/// No model of the frame has String variables: every value reference is refused.
-pub unsafe fn strings<M: Model>(
+/// The texts of String variables: pointers into the model, valid until the next call on
+/// the instance.
+pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
-    call: Call,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    run::<M>(c, Call::GetString, |inst| {
+        // SAFETY: both arrays hold nvr elements.
+        let (vrs, out) = unsafe {
+            (
+                in_slice(vr, nvr, "vr[]")?,
+                out_slice(value, nvr, "value[]")?,
+            )
+        };
+        inst.get_strings(vrs, out)
+    })
+}
+
+/// Each value a NUL-terminated UTF-8 string (NULL refused), copied by the model.
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    run::<M>(c, call, |inst| {
+    run::<M>(c, Call::SetString, |inst| {
         // SAFETY: both arrays hold nvr elements.
-        let (vrs, _) = unsafe { (in_slice(vr, nvr, "vr[]")?, in_slice(value, nvr, "value[]")?) };
-        inst.string_refused(vrs)
+        let (vrs, vals) = unsafe { (in_slice(vr, nvr, "vr[]")?, in_slice(value, nvr, "value[]")?) };
+        // SAFETY: each entry is NULL or a NUL-terminated string valid during the call.
+        inst.set_strings(vrs, &|i| unsafe {
+            c_str(vals[i], &|| format!("value[{i}]"))
+        })
     })
 }
 
 // ---- FMU states ----
 
-/// The state behind `state`, if it is one this instance handed out and has not freed.
-fn own_state<M: Model>(inst: &Instance<M>, state: fmi2FMUstate) -> CallResult<*mut FmuState> {
-    if state.is_null() {
-        return Err("FMUstate is NULL".into());
-    }
-    if inst.snapshots.contains(&(state as usize)) {
-        Ok(state as *mut FmuState)
-    } else {
-        Err("FMUstate is not an FMU state of this instance (or was freed)".into())
-    }
-}
-
-/// Store `bytes` in `*target`: a new allocation when `*target` is NULL, otherwise
-/// overwriting the instance's own state there (FMI 2.0, 2.1.8).
-///
-/// # Safety
-/// `target` is non-null and points to a writable fmi2FMUstate.
-unsafe fn place<M: Model>(
-    inst: &mut Instance<M>,
-    target: *mut fmi2FMUstate,
-    fill: impl FnOnce(&Instance<M>, &mut Vec<u8>),
-) -> CallResult {
-    // SAFETY: `target` is valid for reads and writes by the caller's contract.
-    let current = unsafe { *target };
-    if current.is_null() {
-        let mut state = FmuState::default();
-        fill(inst, &mut state.bytes);
-        let address = Box::into_raw(Box::new(state));
-        inst.snapshots.insert(address as usize);
-        // SAFETY: as above.
-        unsafe { *target = address as fmi2FMUstate };
-    } else {
-        let existing = own_state(inst, current)
-            .map_err(|_| "*FMUstate is neither NULL nor an FMU state of this instance")?;
-        // SAFETY: a live Box<FmuState> of this instance, not aliased during the call.
-        fill(inst, unsafe { &mut (*existing).bytes });
-    }
-    Ok(fmi2Status::OK)
-}
-
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    run::<M>(c, Call::GetFMUstate, |inst| {
-        if FMUstate.is_null() {
-            return Err("FMUstate (the pointer to fill) is NULL".into());
-        }
-        // SAFETY: non-null pointer to the importer's fmi2FMUstate.
-        unsafe { place(inst, FMUstate, |inst, out| state::save(inst, out)) }
+    // SAFETY: forwarded contract.
+    run::<M>(c, Call::GetFMUstate, |inst| unsafe {
+        state::get(inst, FMUstate)
     })
 }
 
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    run::<M>(c, Call::SetFMUstate, |inst| {
-        let saved = own_state(inst, FMUstate)?;
-        // SAFETY: a live Box<FmuState> of this instance, read before the instance changes.
-        let (header, model) = state::read(inst, unsafe { &(*saved).bytes })
-            .map_err(|e| Failure::Refused(format!("FMU state refused: {e}")))?;
-        state::apply(inst, header, model);
-        Ok(fmi2Status::OK)
-    })
+    run::<M>(c, Call::SetFMUstate, |inst| state::set(inst, FMUstate))
 }
 
 pub unsafe fn free_fmu_state<M: Model>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    run::<M>(c, Call::FreeFMUstate, |inst| {
-        if FMUstate.is_null() {
-            return Err("FMUstate (the pointer to the state) is NULL".into());
-        }
-        // SAFETY: non-null pointer to the importer's fmi2FMUstate.
-        let state = unsafe { *FMUstate };
-        if state.is_null() {
-            return Ok(fmi2Status::OK);
-        }
-        let saved = own_state(inst, state)?;
-        inst.snapshots.remove(&(state as usize));
-        // SAFETY: a live Box<FmuState> of this instance, now removed from the set: freed once.
-        drop(unsafe { Box::from_raw(saved) });
-        // SAFETY: as above.
-        unsafe { *FMUstate = ptr::null_mut() };
-        Ok(fmi2Status::OK)
+    // SAFETY: forwarded contract.
+    run::<M>(c, Call::FreeFMUstate, |inst| unsafe {
+        state::free(inst, FMUstate)
     })
 }
 
@@ -421,14 +368,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    run::<M>(c, Call::SerializedFMUstateSize, |inst| {
-        if size.is_null() {
-            return Err("size is NULL".into());
-        }
-        let saved = own_state(inst, FMUstate)?;
-        // SAFETY: non-null pointer to the importer's size_t; a live state of this instance.
-        unsafe { *size = (*saved).bytes.len() };
-        Ok(fmi2Status::OK)
+    // SAFETY: forwarded contract.
+    run::<M>(c, Call::SerializedFMUstateSize, |inst| unsafe {
+        state::size(inst, FMUstate, size)
     })
 }
 
@@ -438,21 +380,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    run::<M>(c, Call::SerializeFMUstate, |inst| {
-        let saved = own_state(inst, FMUstate)?;
-        // SAFETY: a live state of this instance.
-        let bytes = unsafe { &(*saved).bytes };
-        if size != bytes.len() {
-            return Err(format!(
-                "size = {size} is not the serialized size {} (see fmi2SerializedFMUstateSize)",
-                bytes.len()
-            )
-            .into());
-        }
-        // SAFETY: the importer's buffer holds `size` bytes.
-        let out = unsafe { out_slice(serializedState as *mut u8, size, "serializedState[]")? };
-        out.copy_from_slice(bytes);
-        Ok(fmi2Status::OK)
+    // SAFETY: forwarded contract.
+    run::<M>(c, Call::SerializeFMUstate, |inst| unsafe {
+        state::serialize(inst, FMUstate, serializedState as *mut u8, size)
     })
 }
 
@@ -462,20 +392,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    run::<M>(c, Call::DeSerializeFMUstate, |inst| {
-        if FMUstate.is_null() {
-            return Err("FMUstate (the pointer to fill) is NULL".into());
-        }
-        // SAFETY: the importer's buffer holds `size` bytes.
-        let bytes = unsafe { in_slice(serializedState as *const u8, size, "serializedState[]")? };
-        state::read(inst, bytes).map_err(|e| format!("serialized state refused: {e}"))?;
-        // SAFETY: non-null pointer to the importer's fmi2FMUstate.
-        unsafe {
-            place(inst, FMUstate, |_, out| {
-                out.clear();
-                out.extend_from_slice(bytes);
-            })
-        }
+    // SAFETY: forwarded contract.
+    run::<M>(c, Call::DeSerializeFMUstate, |inst| unsafe {
+        state::deserialize(inst, serializedState as *const u8, size, FMUstate)
     })
 }
 

@@ -1,6 +1,6 @@
-//! The FMI 2.0 co-simulation layer: one [`instance::Instance`] per `fmi2Component` around
-//! the model, the call guard, the logger, FMU states, the generic function bodies and the
-//! generated `modelDescription.xml`.
+//! The FMI 2.0 co-simulation layer: the generic bodies of the 34 functions around the shared
+//! [`crate::instance::Instance`] (with the guard, the logger and the FMU states of the
+//! crate root) and the generated `modelDescription.xml`.
 //!
 //! Behaviour worth knowing as an importer, common to every FMU of the frame:
 //! - No function returns fmi2Pending; fmi2CancelStep is never legal.
@@ -9,13 +9,9 @@
 //! - The log categories are `logEvents` (debug logging), `logStatusWarning` and
 //!   `logStatusError`; the logger is always called with `"%s"` as the format.
 pub mod functions;
-pub mod guard;
-pub mod instance;
-pub mod logger;
 pub mod model_description;
-pub mod state;
 
-pub use instance::Instance;
+pub use crate::instance::Instance;
 pub use model_description::{model_description_xml, Description};
 
 /// The FMI 2.0 C types, for the code [`crate::export_fmi2!`] generates.
@@ -171,7 +167,7 @@ macro_rules! __export_fmi2_body {
             unsafe { __f::get_boolean::<$model>(c, vr, nvr, value) }
         }
 
-        /// No String variables: every value reference is refused.
+        /// The pointers stay valid until the next call on the instance.
         ///
         /// # Safety
         /// FMI 2.0 calling convention: both arrays hold nvr elements.
@@ -183,7 +179,7 @@ macro_rules! __export_fmi2_body {
             value: *mut fmi2String,
         ) -> fmi2Status {
             // SAFETY: forwarded contract.
-            unsafe { __f::strings::<$model>(c, __Call::GetString, vr, nvr, value) }
+            unsafe { __f::get_string::<$model>(c, vr, nvr, value) }
         }
 
         /// # Safety
@@ -237,7 +233,7 @@ macro_rules! __export_fmi2_body {
             value: *const fmi2String,
         ) -> fmi2Status {
             // SAFETY: forwarded contract.
-            unsafe { __f::strings::<$model>(c, __Call::SetString, vr, nvr, value) }
+            unsafe { __f::set_string::<$model>(c, vr, nvr, value) }
         }
 
         /// # Safety

@@ -6,7 +6,7 @@
 //! (CoSimulation, UnitDefinitions, LogCategories, DefaultExperiment, ModelVariables,
 //! ModelStructure); ModelStructure/Outputs exactly the outputs and InitialUnknowns exactly
 //! the outputs with `initial="calculated"` (the set fmpy expects); every unit declared.
-use super::logger::Category;
+use crate::logger::Category;
 use crate::variables::{Causality, VariableTable};
 use std::fmt::Write;
 
@@ -30,7 +30,7 @@ pub struct Description {
 }
 
 /// The SI base-unit exponents (kg, m, s, rad) of every unit string the table uses.
-fn base_unit(unit: &str) -> Option<&'static str> {
+pub(crate) fn base_unit(unit: &str) -> Option<&'static str> {
     Some(match unit {
         "m" => r#"m="1""#,
         "rad" => r#"rad="1""#,
@@ -60,7 +60,7 @@ fn base_unit(unit: &str) -> Option<&'static str> {
 }
 
 /// XML attribute escaping.
-fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -75,11 +75,9 @@ fn escape(text: &str) -> String {
     out
 }
 
-/// The complete `modelDescription.xml` for `table`.
-pub fn model_description_xml<S>(
-    info: &Description,
-    table: &VariableTable<S>,
-) -> Result<String, String> {
+/// The units the table uses, in first-use order; an error for one without a base-unit
+/// definition. Shared with the FMI 3.0 description.
+pub(crate) fn declared_units<S>(table: &VariableTable<S>) -> Result<Vec<&'static str>, String> {
     let mut units: Vec<&'static str> = Vec::new();
     for v in table.variables() {
         if let Some(u) = v.unit() {
@@ -94,7 +92,47 @@ pub fn model_description_xml<S>(
             }
         }
     }
+    Ok(units)
+}
 
+/// `<UnitDefinitions>` (left out when no variable has a unit: the schema wants at least one
+/// `<Unit>` in it). The same element in FMI 2.0 and 3.0.
+pub(crate) fn write_units(x: &mut String, units: &[&str]) -> std::fmt::Result {
+    if units.is_empty() {
+        return Ok(());
+    }
+    writeln!(x, "  <UnitDefinitions>")?;
+    for u in units {
+        let base = base_unit(u).unwrap_or_default();
+        writeln!(
+            x,
+            r#"    <Unit name="{}"><BaseUnit {base}/></Unit>"#,
+            escape(u)
+        )?;
+    }
+    writeln!(x, "  </UnitDefinitions>")
+}
+
+/// `<LogCategories>`: the same in FMI 2.0 and 3.0.
+pub(crate) fn write_log_categories(x: &mut String) -> std::fmt::Result {
+    writeln!(x, "  <LogCategories>")?;
+    for c in Category::ALL {
+        writeln!(
+            x,
+            r#"    <Category name="{}" description="{}"/>"#,
+            c.name(),
+            escape(c.description())
+        )?;
+    }
+    writeln!(x, "  </LogCategories>")
+}
+
+/// The complete `modelDescription.xml` for `table`.
+pub fn model_description_xml<S>(
+    info: &Description,
+    table: &VariableTable<S>,
+) -> Result<String, String> {
+    let units = declared_units(table)?;
     let mut x = String::new();
     // Writing to a String cannot fail.
     let _ = write_xml(&mut x, info, table, &units);
@@ -129,27 +167,9 @@ fn write_xml<S>(
         variable = info.variable_step_size,
     )?;
 
-    writeln!(x, "  <UnitDefinitions>")?;
-    for u in units {
-        let base = base_unit(u).unwrap_or_default();
-        writeln!(
-            x,
-            r#"    <Unit name="{}"><BaseUnit {base}/></Unit>"#,
-            escape(u)
-        )?;
-    }
-    writeln!(x, "  </UnitDefinitions>")?;
+    write_units(x, units)?;
 
-    writeln!(x, "  <LogCategories>")?;
-    for c in Category::ALL {
-        writeln!(
-            x,
-            r#"    <Category name="{}" description="{}"/>"#,
-            c.name(),
-            escape(c.description())
-        )?;
-    }
-    writeln!(x, "  </LogCategories>")?;
+    write_log_categories(x)?;
 
     writeln!(
         x,
@@ -173,8 +193,8 @@ fn write_xml<S>(
             write!(x, r#" initial="{initial}""#)?;
         }
         write!(x, ">\n      <{}", v.ty().fmi2_name())?;
-        if let Some(start) = v.start {
-            write!(x, r#" start="{}""#, start.xml_literal())?;
+        if let Some(start) = v.start_literal() {
+            write!(x, r#" start="{}""#, escape(&start))?;
         }
         if let Some(u) = v.unit() {
             write!(x, r#" unit="{}""#, escape(u))?;

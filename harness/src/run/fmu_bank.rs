@@ -6,23 +6,13 @@
 use std::path::Path;
 
 use controller_fmu::control::{Inputs, NeighbourOutputs, Outputs};
+use controller_fmu::fmi2::variables::{NeighbourInput, NeighbourOutput, Output, OwnInput, Slot};
 
 use super::backend::ControllerBank;
 use super::execute::RunError;
 use crate::fmu::model_description::{Causality, VariableType};
 use crate::fmu::{Fmu, Instance, ModelDescription};
 use crate::scenario::{ParamValue, Scenario};
-
-const OWN_INPUTS: [&str; 6] = ["x", "y", "course", "speed", "turn_rate", "depth"];
-const OUTPUTS: [&str; 6] = [
-    "turn_rate_cmd",
-    "steer_cmd",
-    "elevator_cmd",
-    "thrust_cmd",
-    "order_estimate",
-    "K_effective",
-];
-const NEIGHBOUR_OUTPUTS: [&str; 5] = ["rel_course", "est_x", "est_y", "est_s", "est_v"];
 
 /// Value references of everything the harness sets and gets, for the neighbour slots in
 /// use only (the first `used` of the FMU's slots).
@@ -90,13 +80,17 @@ impl FmuBank {
             ))
         })?;
         let md = fmu.model_description();
-        let capacity = (1..)
-            .take_while(|j| md.variable(&format!("nbr[{j}].x")).is_some())
+        let capacity = (0..)
+            .take_while(|&j| {
+                md.variable(&Slot::NeighbourIn(j, NeighbourInput::X).name())
+                    .is_some()
+            })
             .count();
         if capacity == 0 {
             return Err(RunError::setup(format!(
-                "{}: this is not the formation controller: no variable `nbr[1].x` (the FMU is model {:?})",
+                "{}: this is not the formation controller: no variable `{}` (the FMU is model {:?})",
                 path.display(),
+                Slot::NeighbourIn(0, NeighbourInput::X).name(),
                 md.model_name
             )));
         }
@@ -110,15 +104,15 @@ impl FmuBank {
         let input = |name: &str, ty| lookup(md, name, ty, Causality::Input, path);
         let output = |name: &str| lookup(md, name, VariableType::Real, Causality::Output, path);
         let mut refs = References {
-            own: OWN_INPUTS
+            own: OwnInput::ALL
                 .iter()
-                .map(|n| input(n, VariableType::Real))
+                .map(|&o| input(&Slot::Own(o).name(), VariableType::Real))
                 .collect::<Result<_, _>>()?,
             neighbour_reals: Vec::new(),
             neighbour_valid: Vec::new(),
-            outputs: OUTPUTS
+            outputs: Output::ALL
                 .iter()
-                .map(|n| output(n))
+                .map(|&o| output(&Slot::Out(o).name()))
                 .collect::<Result<_, _>>()?,
         };
         // More neighbours than slots is the scheduler's error to report (it names the
@@ -126,19 +120,26 @@ impl FmuBank {
         let used = (scenario.vehicles() - 1 + scenario.virtual_vehicles.len()).min(capacity);
         let mut unused_reals = Vec::new();
         let mut unused_valid = Vec::new();
-        for j in 1..=capacity {
-            let (reals, valid) = if j <= used {
+        for j in 0..capacity {
+            let (reals, valid) = if j < used {
                 (&mut refs.neighbour_reals, &mut refs.neighbour_valid)
             } else {
                 (&mut unused_reals, &mut unused_valid)
             };
-            for part in ["x", "y", "course"] {
-                reals.push(input(&format!("nbr[{j}].{part}"), VariableType::Real)?);
+            for part in [NeighbourInput::X, NeighbourInput::Y, NeighbourInput::Course] {
+                reals.push(input(
+                    &Slot::NeighbourIn(j, part).name(),
+                    VariableType::Real,
+                )?);
             }
-            valid.push(input(&format!("nbr[{j}].valid"), VariableType::Boolean)?);
-            if j <= used {
-                for part in NEIGHBOUR_OUTPUTS {
-                    refs.outputs.push(output(&format!("nbr[{j}].{part}"))?);
+            valid.push(input(
+                &Slot::NeighbourIn(j, NeighbourInput::Valid).name(),
+                VariableType::Boolean,
+            )?);
+            if j < used {
+                for part in NeighbourOutput::ALL {
+                    refs.outputs
+                        .push(output(&Slot::NeighbourOut(j, part).name())?);
                 }
             }
         }
@@ -250,7 +251,7 @@ impl ControllerBank for FmuBank {
             for (n, c) in all
                 .neighbours
                 .iter_mut()
-                .zip(v[OUTPUTS.len()..].chunks_exact(NEIGHBOUR_OUTPUTS.len()))
+                .zip(v[Output::ALL.len()..].chunks_exact(NeighbourOutput::ALL.len()))
             {
                 *n = NeighbourOutputs {
                     rel_course: c[0],

@@ -2,6 +2,9 @@
 //! types, and how a value is written into [`Params`] for the native backend.
 
 use controller_fmu::control::{Formation, ObserverIntegrator, ObserverKind, Params};
+use controller_fmu::fmi2::params::ParamSlot;
+use controller_fmu::fmi2::variables::VarType;
+use std::sync::LazyLock;
 
 /// The FMI type of a parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,29 +22,21 @@ pub enum ParamValue {
     Boolean(bool),
 }
 
-/// Every parameter of the controller FMU, by its variable name, with its type.
-pub const PARAMETERS: &[(&str, ParamType)] = &[
-    ("formation", ParamType::Integer),
-    ("use_observer", ParamType::Boolean),
-    ("observer_integrator", ParamType::Integer),
-    ("observer_kind", ParamType::Integer),
-    ("K", ParamType::Real),
-    ("Kp", ParamType::Real),
-    ("omega0", ParamType::Real),
-    ("K1", ParamType::Real),
-    ("K2", ParamType::Real),
-    ("ekf_position_noise", ParamType::Real),
-    ("ekf_accel_noise", ParamType::Real),
-    ("gain_schedule", ParamType::Boolean),
-    ("schedule_slope", ParamType::Real),
-    ("schedule_offset", ParamType::Real),
-    ("depth_setpoint", ParamType::Real),
-    ("depth_kp", ParamType::Real),
-    ("depth_ki", ParamType::Real),
-    ("elevator_limit", ParamType::Real),
-    ("thrust", ParamType::Real),
-    ("turn_rate_limit", ParamType::Real),
-];
+/// Every parameter of the controller FMU, by its variable name, with its type: read from
+/// the FMU's variable table, in its order.
+pub static PARAMETERS: LazyLock<Vec<(&'static str, ParamType)>> = LazyLock::new(|| {
+    ParamSlot::ALL
+        .into_iter()
+        .map(|p| {
+            let ty = match p.ty() {
+                VarType::Float64 => ParamType::Real,
+                VarType::Int32 => ParamType::Integer,
+                VarType::Boolean => ParamType::Boolean,
+            };
+            (p.name(), ty)
+        })
+        .collect()
+});
 
 /// The type of parameter `name`, or `None` when the controller has no such parameter.
 pub fn param_type(name: &str) -> Option<ParamType> {

@@ -2,6 +2,14 @@
 //! `modelDescription.xml`. One source of truth: the XML is written from [`VARIABLES`].
 
 use crate::model::vr;
+use fmi_export::fmi2::Description;
+use fmi_export::{Causality, Guid, TableBuilder, Value, VarType, Variability, VariableTable};
+
+const REAL: VarType = VarType::Float64;
+const PARAMETER: Causality = Causality::Parameter;
+const INPUT: Causality = Causality::Input;
+const OUTPUT: Causality = Causality::Output;
+const ZERO: Option<Value> = Some(Value::Float64(0.0));
 
 /// The model identifier: the name of the shared library and of the FMU.
 pub const MODEL_IDENTIFIER: &str = "Feedthrough";
@@ -18,22 +26,21 @@ pub const DEFAULT_STEP_SIZE: f64 = 0.1;
 pub struct Variable {
     pub name: &'static str,
     pub value_reference: u32,
-    /// `Real`, `Integer`, `Boolean` or `String`.
-    pub ty: &'static str,
-    pub causality: &'static str,
-    pub variability: &'static str,
-    /// The literal start value, `None` for calculated outputs.
-    pub start: Option<&'static str>,
+    pub ty: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// The start value, `None` for calculated outputs.
+    pub start: Option<Value>,
     pub description: &'static str,
 }
 
 const fn var(
     name: &'static str,
     value_reference: u32,
-    ty: &'static str,
-    causality: &'static str,
-    variability: &'static str,
-    start: Option<&'static str>,
+    ty: VarType,
+    causality: Causality,
+    variability: Variability,
+    start: Option<Value>,
     description: &'static str,
 ) -> Variable {
     Variable {
@@ -53,231 +60,187 @@ pub const VARIABLES: [Variable; 12] = [
     var(
         "Float64_fixed_parameter",
         vr::FIXED_PARAMETER,
-        "Real",
-        "parameter",
-        "fixed",
-        Some("0"),
+        REAL,
+        PARAMETER,
+        Variability::Fixed,
+        ZERO,
         "A fixed parameter; adds to Float64_parameter_sum",
     ),
     var(
         "Float64_tunable_parameter",
         vr::TUNABLE_PARAMETER,
-        "Real",
-        "parameter",
-        "tunable",
-        Some("0"),
+        REAL,
+        PARAMETER,
+        Variability::Tunable,
+        ZERO,
         "A tunable parameter; adds to Float64_parameter_sum",
     ),
     var(
         "Float64_continuous_input",
         vr::CONTINUOUS_INPUT,
-        "Real",
-        "input",
-        "continuous",
-        Some("0"),
+        REAL,
+        INPUT,
+        Variability::Continuous,
+        ZERO,
         "A continuous Real input",
     ),
     var(
         "Float64_continuous_output",
         vr::CONTINUOUS_OUTPUT,
-        "Real",
-        "output",
-        "continuous",
+        REAL,
+        OUTPUT,
+        Variability::Continuous,
         None,
         "Float64_continuous_input at the left end of the last step",
     ),
     var(
         "Float64_discrete_input",
         vr::DISCRETE_INPUT,
-        "Real",
-        "input",
-        "discrete",
-        Some("0"),
+        REAL,
+        INPUT,
+        Variability::Discrete,
+        ZERO,
         "A discrete Real input",
     ),
     var(
         "Float64_discrete_output",
         vr::DISCRETE_OUTPUT,
-        "Real",
-        "output",
-        "discrete",
+        REAL,
+        OUTPUT,
+        Variability::Discrete,
         None,
         "Float64_discrete_input at the left end of the last step",
     ),
     var(
         "Int32_input",
         vr::INTEGER_INPUT,
-        "Integer",
-        "input",
-        "discrete",
-        Some("0"),
+        VarType::Int32,
+        INPUT,
+        Variability::Discrete,
+        Some(Value::Int32(0)),
         "An Integer input",
     ),
     var(
         "Int32_output",
         vr::INTEGER_OUTPUT,
-        "Integer",
-        "output",
-        "discrete",
+        VarType::Int32,
+        OUTPUT,
+        Variability::Discrete,
         None,
         "Int32_input at the left end of the last step",
     ),
     var(
         "Boolean_input",
         vr::BOOLEAN_INPUT,
-        "Boolean",
-        "input",
-        "discrete",
-        Some("false"),
+        VarType::Boolean,
+        INPUT,
+        Variability::Discrete,
+        Some(Value::Boolean(false)),
         "A Boolean input",
     ),
     var(
         "Boolean_output",
         vr::BOOLEAN_OUTPUT,
-        "Boolean",
-        "output",
-        "discrete",
+        VarType::Boolean,
+        OUTPUT,
+        Variability::Discrete,
         None,
         "Boolean_input at the left end of the last step",
     ),
     var(
         "Float64_parameter_sum",
         vr::PARAMETER_SUM,
-        "Real",
-        "output",
-        "discrete",
+        REAL,
+        OUTPUT,
+        Variability::Discrete,
         None,
         "Float64_fixed_parameter + Float64_tunable_parameter at the left end of the last step",
     ),
     var(
         "String_output",
         vr::STRING_OUTPUT,
-        "String",
-        "output",
-        "discrete",
+        VarType::String,
+        OUTPUT,
+        Variability::Discrete,
         None,
         "Always \"Feedthrough\" (fmpy and the harness leave String outputs out of results)",
     ),
 ];
 
-/// The `modelDescription.xml` of the FMU, declaring `guid` (normally [`GUID`]; a different
-/// one makes an FMU whose instantiation fails, for tests of importers).
-pub fn model_description_xml(guid: &str) -> String {
-    let mut xml = String::new();
-    xml.push_str(
-        r#"<?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription
-  fmiVersion="2.0"
-  modelName="Feedthrough"
-  guid=""#,
-    );
-    xml.push_str(&escape(guid));
-    xml.push_str(&format!(
-        r#""
-  description="Real, Integer and Boolean inputs fed through to outputs at the left end of each step"
-  generationTool="feedthrough_fmu {version}"
-  variableNamingConvention="flat"
-  numberOfEventIndicators="0">
-  <CoSimulation
-    modelIdentifier="{MODEL_IDENTIFIER}"
-    canHandleVariableCommunicationStepSize="true"
-    canBeInstantiatedOnlyOncePerProcess="false"
-    canNotUseMemoryManagementFunctions="true"
-    canGetAndSetFMUstate="true"
-    canSerializeFMUstate="true"/>
-  <LogCategories>
-    <Category name="logEvents" description="Calls and their arguments"/>
-    <Category name="logStatusError" description="Errors"/>
-  </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="{DEFAULT_STOP_TIME}" stepSize="{DEFAULT_STEP_SIZE}"/>
-  <ModelVariables>
-"#,
-        version = env!("CARGO_PKG_VERSION"),
-    ));
+/// The variable table of the frame, declaring `guid` (normally [`GUID`]; a different one
+/// makes an FMU whose instantiation fails, for tests of importers).
+pub fn variable_table(guid: &str) -> Result<VariableTable<u32>, String> {
+    let mut t = TableBuilder::new(MODEL_IDENTIFIER, VARIABLES[0].value_reference);
     for (i, v) in VARIABLES.iter().enumerate() {
-        xml.push_str(&format!(
-            "    <!-- {index} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" causality=\"{}\" variability=\"{}\" description=\"{}\">\n",
-            v.name,
-            v.value_reference,
-            v.causality,
-            v.variability,
-            escape(v.description),
-            index = i + 1,
-        ));
-        match v.start {
-            Some(start) => xml.push_str(&format!("      <{} start=\"{start}\"/>\n", v.ty)),
-            None => xml.push_str(&format!("      <{}/>\n", v.ty)),
+        if v.value_reference != VARIABLES[0].value_reference + i as u32 {
+            return Err(format!("{}: value references must be consecutive", v.name));
         }
-        xml.push_str("    </ScalarVariable>\n");
+        if v.ty == VarType::String {
+            t.add_string(
+                v.name,
+                v.value_reference,
+                v.causality,
+                v.variability,
+                None,
+                v.description,
+            );
+        } else {
+            t.add(
+                v.name,
+                v.value_reference,
+                v.ty,
+                v.causality,
+                v.variability,
+                v.start,
+                None,
+                v.description,
+            );
+        }
     }
-    xml.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
-    let outputs: Vec<usize> = VARIABLES
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == "output")
-        .map(|(i, _)| i + 1)
-        .collect();
-    for index in &outputs {
-        xml.push_str(&format!("      <Unknown index=\"{index}\"/>\n"));
-    }
-    xml.push_str("    </Outputs>\n    <InitialUnknowns>\n");
-    for index in &outputs {
-        xml.push_str(&format!("      <Unknown index=\"{index}\"/>\n"));
-    }
-    xml.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
-    xml
+    t.build(Guid::Fixed(guid.to_string()))
 }
 
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// The `modelDescription.xml` of the FMU, declaring `guid` (see [`variable_table`]).
+pub fn model_description_xml(guid: &str) -> String {
+    let description = Description {
+        model_identifier: MODEL_IDENTIFIER,
+        description: "Real, Integer and Boolean inputs fed through to outputs at the left end \
+                      of each step, and a String output"
+            .into(),
+        version: env!("CARGO_PKG_VERSION"),
+        generation_tool: "feedthrough_fmu",
+        structured_names: false,
+        start_time: 0.0,
+        stop_time: DEFAULT_STOP_TIME,
+        step_size: DEFAULT_STEP_SIZE,
+        variable_step_size: true,
+    };
+    variable_table(guid)
+        .and_then(|table| fmi_export::fmi2::model_description_xml(&description, &table))
+        .expect("the table of VARIABLES is valid (tested)")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::collections::HashSet;
 
     #[test]
-    fn value_references_are_unique_and_match_the_model() {
-        let vrs: HashSet<u32> = VARIABLES.iter().map(|v| v.value_reference).collect();
-        assert_eq!(vrs.len(), VARIABLES.len());
-        let names: HashSet<&str> = VARIABLES.iter().map(|v| v.name).collect();
-        assert_eq!(names.len(), VARIABLES.len());
+    fn value_references_match_the_model_and_its_start_values() {
+        let table = variable_table(GUID).unwrap();
         let model = crate::model::Feedthrough::default();
-        for v in VARIABLES {
-            let readable = match v.ty {
-                "Real" => model.get_real(v.value_reference).is_ok(),
-                "Integer" => model.get_integer(v.value_reference).is_ok(),
-                "Boolean" => model.get_boolean(v.value_reference).is_ok(),
-                "String" => model.get_string(v.value_reference).is_ok(),
-                _ => false,
+        for v in table.variables() {
+            let value = match v.ty() {
+                VarType::Float64 => model.get_real(v.value_reference).map(Value::Float64),
+                VarType::Int32 => model.get_integer(v.value_reference).map(Value::Int32),
+                VarType::Boolean => model.get_boolean(v.value_reference).map(Value::Boolean),
+                VarType::String => {
+                    assert!(model.get_string(v.value_reference).is_ok(), "{}", v.name);
+                    continue;
+                }
             };
-            assert!(readable, "{} is not readable by its type", v.name);
-        }
-    }
-
-    #[test]
-    fn start_values_match_the_model_defaults() {
-        let model = crate::model::Feedthrough::default();
-        for v in VARIABLES.iter().filter(|v| v.start.is_some()) {
-            let start = v.start.unwrap();
-            match v.ty {
-                "Real" => assert_eq!(
-                    model.get_real(v.value_reference).unwrap(),
-                    start.parse::<f64>().unwrap()
-                ),
-                "Integer" => assert_eq!(
-                    model.get_integer(v.value_reference).unwrap(),
-                    start.parse::<i32>().unwrap()
-                ),
-                "Boolean" => assert_eq!(
-                    model.get_boolean(v.value_reference).unwrap(),
-                    start == "true"
-                ),
-                _ => unreachable!(),
+            let value = value.unwrap_or_else(|e| panic!("{}: {e}", v.name));
+            if let Some(start) = v.start {
+                assert_eq!(value, start, "{}", v.name);
             }
         }
     }

@@ -11,7 +11,7 @@
 //! - `do_step_abort_at = T`: that step aborts the process (a crashing FMU);
 //! - `do_step_segfault_at = T`: that step writes to an unmapped address (SIGSEGV).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The name of the file inside `resources/`.
 pub const FILE_NAME: &str = "faults.txt";
@@ -85,44 +85,6 @@ pub fn step_contains(at: Option<f64>, t: f64, h: f64) -> bool {
     at.is_some_and(|at| t <= at && at < t + h)
 }
 
-/// The directory named by an FMI resource location: `file:///abs/dir`, `file:///abs/dir/`,
-/// `file:/abs/dir` or `file://localhost/abs/dir`, percent-decoded.
-pub fn resource_dir(uri: &str) -> Option<PathBuf> {
-    let rest = uri.strip_prefix("file:")?;
-    let path = if let Some(after) = rest.strip_prefix("//") {
-        // An authority: empty or `localhost`.
-        let slash = after.find('/')?;
-        let (authority, path) = after.split_at(slash);
-        if !(authority.is_empty() || authority == "localhost") {
-            return None;
-        }
-        path
-    } else {
-        rest
-    };
-    if !path.starts_with('/') {
-        return None;
-    }
-    Some(PathBuf::from(percent_decode(path)?))
-}
-
-fn percent_decode(text: &str) -> Option<String> {
-    let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,27 +113,5 @@ mod tests {
         assert!(step_contains(Some(0.55), 0.5, 0.1));
         assert!(!step_contains(Some(0.6), 0.5, 0.1));
         assert!(!step_contains(None, 0.5, 0.1));
-    }
-
-    #[test]
-    fn resource_uris() {
-        for uri in [
-            "file:///tmp/a%20b/resources",
-            "file:///tmp/a%20b/resources/",
-            "file:/tmp/a%20b/resources",
-            "file://localhost/tmp/a%20b/resources",
-        ] {
-            let dir = resource_dir(uri).unwrap();
-            assert_eq!(
-                dir.components().collect::<Vec<_>>(),
-                Path::new("/tmp/a b/resources")
-                    .components()
-                    .collect::<Vec<_>>(),
-                "{uri}"
-            );
-        }
-        assert_eq!(resource_dir("http://x/y"), None);
-        assert_eq!(resource_dir("file://host/y"), None);
-        assert_eq!(resource_dir("file:relative"), None);
     }
 }

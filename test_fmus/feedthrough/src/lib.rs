@@ -8,7 +8,7 @@
 //!
 //! - [`model`]: the model, no FMI;
 //! - [`description`]: the variable table and the generated `modelDescription.xml`;
-//! - [`fmi2`]: the 34 exported symbols and the state machine;
+//! - [`fmi2`]: the model on the export frame `fmi_export` and the 34 exported symbols;
 //! - [`faults`]: faults injected through `resources/faults.txt`, for robustness tests;
 //! - [`pack`]: writing `Feedthrough.fmu` (and broken variants).
 //!

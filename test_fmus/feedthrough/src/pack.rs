@@ -1,11 +1,8 @@
 //! Packing the FMU archive: `modelDescription.xml`, `binaries/linux64/Feedthrough.so` and
 //! `resources/`. Tests of importers use [`pack`] with [`PackOptions`] to make broken variants.
 
-use std::fs::File;
-use std::io::{self, Write};
+use std::io;
 use std::path::{Path, PathBuf};
-
-use zip::write::SimpleFileOptions;
 
 use crate::description::{model_description_xml, GUID, MODEL_IDENTIFIER};
 use crate::faults;
@@ -24,33 +21,14 @@ pub struct PackOptions {
 pub fn pack(library: &Path, out: &Path, options: &PackOptions) -> io::Result<()> {
     let binary = std::fs::read(library)
         .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", library.display())))?;
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let file = File::create(out)
-        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", out.display())))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     let xml = model_description_xml(options.guid.as_deref().unwrap_or(GUID));
-    let err = |e: zip::result::ZipError| io::Error::other(format!("{}: {e}", out.display()));
-    zip.start_file("modelDescription.xml", opts).map_err(err)?;
-    zip.write_all(xml.as_bytes())?;
-    zip.add_directory("binaries/", opts).map_err(err)?;
-    zip.add_directory("binaries/linux64/", opts).map_err(err)?;
-    zip.start_file(
-        format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
-        opts.unix_permissions(0o755),
-    )
-    .map_err(err)?;
-    zip.write_all(&binary)?;
-    zip.add_directory("resources/", opts).map_err(err)?;
-    if let Some(text) = &options.faults {
-        zip.start_file(format!("resources/{}", faults::FILE_NAME), opts)
-            .map_err(err)?;
-        zip.write_all(text.as_bytes())?;
-    }
-    zip.finish().map_err(err)?;
-    Ok(())
+    let resources: Vec<(String, Vec<u8>)> = options
+        .faults
+        .iter()
+        .map(|text| (faults::FILE_NAME.to_string(), text.clone().into_bytes()))
+        .collect();
+    fmi_export::package::write_fmu(out, MODEL_IDENTIFIER, &xml, &binary, &resources)
+        .map_err(io::Error::other)
 }
 
 /// The cargo target directory: `$CARGO_TARGET_DIR` when set, else `<workspace>/target`.

@@ -100,7 +100,7 @@ impl Logger {
         self.instance_name.to_str().unwrap_or("")
     }
 
-    /// fmi2SetDebugLogging: `categories` empty means all categories.
+    /// fmi2SetDebugLogging (fmi3SetDebugLogging): `categories` empty means all categories.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
         let mut events = categories.is_empty();
         for name in categories {
@@ -129,8 +129,23 @@ impl Logger {
         self.emit(fmi2Status::Warning, Category::Warning, message);
     }
 
+    /// A discarded step, logged with the status the call returns.
+    pub fn discard(&self, message: &str) {
+        self.emit(fmi2Status::Discard, Category::Error, message);
+    }
+
+    /// A fatal failure, logged with the status the call returns.
+    pub fn fatal(&self, message: &str) {
+        self.emit(fmi2Status::Fatal, Category::Error, message);
+    }
+
+    /// Whether [`Logger::event`] shows anything.
+    pub fn events_enabled(&self) -> bool {
+        self.debug_logging && self.events_enabled
+    }
+
     pub fn event(&self, message: &str) {
-        if self.debug_logging && self.events_enabled {
+        if self.events_enabled() {
             self.emit(fmi2Status::OK, Category::Events, message);
         }
     }
@@ -138,12 +153,24 @@ impl Logger {
     fn emit(&self, status: fmi2Status, category: Category, message: &str) {
         let category = c_text(category.name());
         let message = c_text(message);
-        let (logger, environment) = match self.sink {
-            Sink::Fmi2(logger, environment) => (logger, environment),
-            Sink::Fmi3(log_message, environment) => {
-                let Some(log_message) = log_message else {
-                    return;
-                };
+        match self.sink {
+            Sink::Fmi2(Some(logger), environment) => {
+                // SAFETY: the logger is the importer's function from the callbacks struct it
+                // passed to fmi2Instantiate, valid for the instance's lifetime (FMI 2.0,
+                // 2.1.5); every string argument is NUL-terminated and outlives the call; the
+                // format "%s" consumes exactly the one variadic argument, a `const char*`.
+                unsafe {
+                    logger(
+                        environment,
+                        self.instance_name.as_ptr(),
+                        status,
+                        category.as_ptr(),
+                        c"%s".as_ptr(),
+                        message.as_ptr(),
+                    );
+                }
+            }
+            Sink::Fmi3(Some(log_message), environment) => {
                 // SAFETY: the importer's logMessage from fmi3InstantiateCoSimulation, valid
                 // for the instance's lifetime; both strings are NUL-terminated and outlive
                 // the call. fmi3Status numbers the statuses as fmi2Status does.
@@ -155,23 +182,22 @@ impl Logger {
                         message.as_ptr(),
                     )
                 };
-                return;
             }
-        };
-        let Some(logger) = logger else { return };
-        // SAFETY: the logger is the importer's function from the callbacks struct it passed
-        // to fmi2Instantiate, valid for the instance's lifetime (FMI 2.0, 2.1.5); every
-        // string argument is NUL-terminated and outlives the call; the format "%s" consumes
-        // exactly the one variadic argument, a `const char*`.
-        unsafe {
-            logger(
-                environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                message.as_ptr(),
-            );
+            Sink::Fmi2(None, _) | Sink::Fmi3(None, _) => {}
         }
+    }
+}
+
+impl crate::model::Log for Logger {
+    fn warning(&self, message: &str) {
+        Logger::warning(self, message);
+    }
+
+    fn event(&self, message: &str) {
+        Logger::event(self, message);
+    }
+
+    fn events_enabled(&self) -> bool {
+        Logger::events_enabled(self)
     }
 }

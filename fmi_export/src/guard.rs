@@ -1,10 +1,11 @@
-//! The frame shared by every export: panic catching, the state-machine check, logging of
-//! refusals, and C arrays and strings turned into Rust values. The FMI 3.0 layer
-//! (`crate::fmi3`) uses the same frame with its own table of calls ([`Gate`]).
-use super::instance::{CallResult, Instance};
-use super::machine::{Call, MachineState};
-use fmi::{fmi2Component, fmi2Status};
-use std::ffi::{c_char, CStr};
+//! The guard around every export of either FMI version: panic catching, the state-machine
+//! check, logging and escalation of failures, and C arrays and strings turned into Rust
+//! values. Each version's calls answer the state machine through [`Gate`].
+use crate::instance::{CallResult, Instance};
+use crate::machine::{Call, MachineState};
+use crate::model::{Failure, Model};
+use fmi::fmi2Status;
+use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
@@ -17,10 +18,12 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// A call as the frame sees it: its name and the state machine's verdict on it.
-pub(crate) trait Gate: Copy {
+/// A call as the guard sees it: its name and the state machine's verdict on it, in the
+/// words of its FMI version.
+pub trait Gate: Copy {
     fn name(self) -> &'static str;
     fn is_allowed_in(self, state: MachineState) -> bool;
+    /// The names of the states in which the call is legal (for the log of an illegal call).
     fn allowed_state_names(self) -> Vec<&'static str>;
     /// The name of a state in this version's words.
     fn state_name(state: MachineState) -> &'static str;
@@ -44,28 +47,24 @@ impl Gate for Call {
     const RECOVERY: &'static str = "fmi2Reset, fmi2SetFMUstate or fmi2FreeInstance";
 }
 
-/// The common frame of every call on an instance.
-pub(super) fn run(
-    c: fmi2Component,
-    call: Call,
-    body: impl FnOnce(&mut Instance) -> CallResult,
-) -> fmi2Status {
-    guarded(c, call, body)
-}
-
-/// [`run`] for any version's calls; the status is FMI 2.0's numbering (FMI 3.0's is the same).
-pub(crate) fn guarded<G: Gate>(
-    c: fmi2Component,
+/// The common frame of every call on an instance: NULL check, the state table, the body,
+/// the escalation of its failure (refused: state unchanged; discard: stepFailed; error:
+/// error; fatal: fatal), every refusal logged with the call's name, panics caught. The
+/// status is numbered as FMI 2.0 numbers it (FMI 3.0 numbers it the same).
+#[inline]
+pub fn run<M: Model, G: Gate>(
+    c: *mut c_void,
     call: G,
-    body: impl FnOnce(&mut Instance) -> CallResult,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi2Status {
     if c.is_null() {
         return fmi2Status::Error;
     }
-    let instance = c as *mut Instance;
+    let instance = c as *mut Instance<M>;
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `c` is non-null and, by the importer's contract, a live instance made by
-        // fmi2Instantiate; no other reference to it exists during this call.
+        // fmi2Instantiate or fmi3InstantiateCoSimulation; no other reference to it exists
+        // during this call.
         let inst = unsafe { &mut *instance };
         if !call.is_allowed_in(inst.state()) {
             let allowed = call.allowed_state_names();
@@ -83,9 +82,25 @@ pub(crate) fn guarded<G: Gate>(
         }
         match body(inst) {
             Ok(status) => status,
-            Err(message) => {
+            Err(Failure::Refused(message)) => {
                 inst.log.error(&format!("{}: {message}", call.name()));
                 fmi2Status::Error
+            }
+            Err(Failure::Error(message)) => {
+                inst.state = MachineState::Error;
+                inst.log.error(&format!("{}: {message}", call.name()));
+                fmi2Status::Error
+            }
+            Err(Failure::Discard { message, terminate }) => {
+                inst.state = MachineState::StepFailed;
+                inst.terminated |= terminate;
+                inst.log.discard(&format!("{}: {message}", call.name()));
+                fmi2Status::Discard
+            }
+            Err(Failure::Fatal(message)) => {
+                inst.state = MachineState::Fatal;
+                inst.log.fatal(&format!("{}: {message}", call.name()));
+                fmi2Status::Fatal
             }
         }
     }));
@@ -109,7 +124,7 @@ pub(crate) fn guarded<G: Gate>(
 ///
 /// # Safety
 /// A non-null `p` points to `n` readable elements.
-pub(crate) unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> CallResult<&'a [T]> {
+pub unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -122,7 +137,7 @@ pub(crate) unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> CallR
 
 /// # Safety
 /// A non-null `p` points to `n` writable elements.
-pub(crate) unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> CallResult<&'a mut [T]> {
+pub unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -135,11 +150,26 @@ pub(crate) unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> CallRe
 
 /// # Safety
 /// A non-null `p` is a NUL-terminated string.
-pub(crate) unsafe fn c_string(p: *const c_char) -> Option<String> {
+pub unsafe fn c_string(p: *const c_char) -> Option<String> {
     if p.is_null() {
         None
     } else {
         // SAFETY: non-null and NUL-terminated by the caller's contract.
         Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
+}
+
+/// The text of a NUL-terminated UTF-8 string, borrowed (no copy); `what` names it in the
+/// error for NULL or bytes that are not UTF-8.
+///
+/// # Safety
+/// A non-null `p` is a NUL-terminated string that outlives `'a`.
+pub unsafe fn c_str<'a>(p: *const c_char, what: &dyn Fn() -> String) -> Result<&'a str, String> {
+    if p.is_null() {
+        return Err(format!("{} is NULL", what()));
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's contract.
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|e| format!("{} is not UTF-8 ({e})", what()))
 }

@@ -1,16 +1,18 @@
-//! The state machine of FMI 3.0 co-simulation (section 4.2 of the standard) as this FMU
+//! The state machine of FMI 3.0 co-simulation (section 4.2 of the standard) as the frame
 //! implements it, declared once: which call is legal in which state ([`Call3::allowed`]).
 //!
-//! The FMU declares no event mode (`hasEventMode="false"`), no early return, no intermediate
-//! update, no clocks and no structural parameters, so of the standard's states only
-//! Instantiated, Initialization Mode, Step Mode, Terminated and the error state are ever
-//! entered; Event Mode, Configuration Mode, Reconfiguration Mode, Intermediate Update Mode
-//! and Clock Activation Mode never are, and the calls that only those states allow are
-//! refused in every state. The states are those of the FMI 2.0 layer's [`MachineState`]
-//! (FMI 2.0's Step Complete is FMI 3.0's Step Mode): one instance type serves both layers,
-//! and an FMU state saved by either restores the same state.
+//! An FMU of the frame declares no event mode (`hasEventMode="false"`), no early return, no
+//! intermediate update, no clocks and no structural parameters, so of the standard's states
+//! only Instantiated, Initialization Mode, Step Mode, Terminated and the error and fatal
+//! states are entered (and Step Mode after a discarded step, from which the importer can
+//! only read, save or restore a state, terminate, reset or free); Event Mode, Configuration
+//! Mode, Reconfiguration Mode, Intermediate Update Mode and Clock Activation Mode never are,
+//! and the calls that only those states allow are refused in every state. The states are
+//! those of the FMI 2.0 table's [`MachineState`] (FMI 2.0's Step Complete is FMI 3.0's Step
+//! Mode): one instance type serves both versions, and an FMU state saved by either restores
+//! the same state.
 
-pub use crate::fmi2::machine::MachineState;
+pub use crate::machine::MachineState;
 
 /// The FMI 3.0 name of a state.
 pub fn state_name(state: MachineState) -> &'static str {
@@ -20,6 +22,8 @@ pub fn state_name(state: MachineState) -> &'static str {
         MachineState::StepComplete => "Step Mode",
         MachineState::Terminated => "Terminated",
         MachineState::Error => "the error state",
+        MachineState::StepFailed => "Step Mode after a discarded step",
+        MachineState::Fatal => "the fatal state",
     }
 }
 
@@ -30,11 +34,13 @@ fn bit(state: MachineState) -> u8 {
         MachineState::StepComplete => STEP,
         MachineState::Terminated => TERMINATED,
         MachineState::Error => ERROR,
+        MachineState::StepFailed => FAILED,
+        MachineState::Fatal => FATAL,
     }
 }
 
 /// Every exported fmi3 call that takes an instance. The typed getters and setters of the
-/// types this FMU has no variables of are one call each ([`Call3::GetOther`] and
+/// types the frame has no variables of are one call each ([`Call3::GetOther`] and
 /// [`Call3::SetOther`], named by the caller).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call3 {
@@ -48,10 +54,12 @@ pub enum Call3 {
     GetFloat64,
     GetInt32,
     GetBoolean,
+    GetString,
     GetOther(&'static str),
     SetFloat64,
     SetInt32,
     SetBoolean,
+    SetString,
     SetOther(&'static str),
     GetClock,
     SetClock,
@@ -84,7 +92,10 @@ const INIT: u8 = 2;
 const STEP: u8 = 4;
 const TERMINATED: u8 = 8;
 const ERROR: u8 = 16;
-const ANY: u8 = INSTANTIATED | INIT | STEP | TERMINATED | ERROR;
+const FAILED: u8 = 32;
+const FATAL: u8 = 64;
+/// Every state but fatal.
+const ANY: u8 = INSTANTIATED | INIT | STEP | TERMINATED | ERROR | FAILED;
 const NONE: u8 = 0;
 
 impl Call3 {
@@ -92,21 +103,29 @@ impl Call3 {
     pub fn allowed(self) -> u8 {
         use Call3::*;
         match self {
-            SetDebugLogging | FreeInstance | Reset => ANY,
+            // fmi3FreeInstance is legal even after fmi3Fatal (to release the memory).
+            FreeInstance => ANY | FATAL,
+            SetDebugLogging | Reset => ANY,
             EnterInitializationMode => INSTANTIATED,
             ExitInitializationMode => INIT,
-            Terminate => STEP,
-            GetFloat64 | GetInt32 | GetBoolean | GetOther(_) => INIT | STEP | TERMINATED | ERROR,
-            SetFloat64 | SetInt32 | SetBoolean | SetOther(_) => INSTANTIATED | INIT | STEP,
+            Terminate => STEP | FAILED,
+            GetFloat64 | GetInt32 | GetBoolean | GetString | GetOther(_) => {
+                INIT | STEP | TERMINATED | ERROR | FAILED
+            }
+            SetFloat64 | SetInt32 | SetBoolean | SetString | SetOther(_) => {
+                INSTANTIATED | INIT | STEP
+            }
             GetFMUState | SetFMUState | FreeFMUState => ANY,
             SerializedFMUStateSize | SerializeFMUState | DeserializeFMUState => ANY,
             // Answered (with an error: the FMU declares no dependencies or derivatives) where
             // the standard allows asking.
             GetNumberOfVariableDependencies | GetVariableDependencies => {
-                INIT | STEP | TERMINATED | ERROR
+                INIT | STEP | TERMINATED | ERROR | FAILED
             }
-            GetDirectionalDerivative | GetAdjointDerivative => INIT | STEP | TERMINATED | ERROR,
-            GetOutputDerivatives => STEP | TERMINATED | ERROR,
+            GetDirectionalDerivative | GetAdjointDerivative => {
+                INIT | STEP | TERMINATED | ERROR | FAILED
+            }
+            GetOutputDerivatives => STEP | TERMINATED | ERROR | FAILED,
             DoStep => STEP,
             // Event Mode (hasEventMode="false"), Configuration Mode (no structural
             // parameters), clocks (none): never entered, never legal.
@@ -145,6 +164,8 @@ impl Call3 {
             GetFloat64 => "fmi3GetFloat64",
             GetInt32 => "fmi3GetInt32",
             GetBoolean => "fmi3GetBoolean",
+            GetString => "fmi3GetString",
+            SetString => "fmi3SetString",
             SetFloat64 => "fmi3SetFloat64",
             SetInt32 => "fmi3SetInt32",
             SetBoolean => "fmi3SetBoolean",
@@ -187,6 +208,8 @@ mod tests {
             S::InitializationMode,
             S::Terminated,
             S::Error,
+            S::StepFailed,
+            S::Fatal,
         ] {
             assert!(!Call3::DoStep.is_allowed_in(s), "{s:?}");
         }
@@ -199,6 +222,9 @@ mod tests {
         ] {
             assert!(call.allowed_state_names().is_empty(), "{call:?}");
         }
-        assert_eq!(Call3::Terminate.allowed_state_names(), vec!["Step Mode"]);
+        assert_eq!(
+            Call3::Terminate.allowed_state_names(),
+            vec!["Step Mode", "Step Mode after a discarded step"]
+        );
     }
 }

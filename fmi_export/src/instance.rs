@@ -2,12 +2,13 @@
 //! it handed out. Safe Rust: the exports turn C arguments into slices and call these
 //! methods; every refusal is an `Err` with a message naming the variable or argument, which
 //! the export logs with the call's name.
-use super::logger::Logger;
+use crate::logger::Logger;
 use crate::machine::MachineState;
 use crate::model::{Failure, Model, SetBatch, Status, Value, VarType};
 use crate::variables::{Causality, Variability, Variable, VariableTable};
 use fmi::{fmi2Status, fmi2StatusKind};
 use std::collections::HashSet;
+use std::ffi::c_char;
 
 /// What a call returns when it does not fail: fmi2OK or fmi2Warning (or, for a failure the
 /// instance survives in a new state, the failure's status).
@@ -25,7 +26,43 @@ pub fn status(s: Status) -> fmi2Status {
     }
 }
 
+/// The FMI version an instance was made by: its messages name that version's types and
+/// calls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+impl Version {
+    /// The type's name in this version, with its article (`a Real`, `an Int32`).
+    fn type_with_article(self, ty: VarType) -> (&'static str, &'static str) {
+        let name = self.type_name(ty);
+        let article = if name.starts_with(['A', 'E', 'I', 'O', 'U']) {
+            "an"
+        } else {
+            "a"
+        };
+        (article, name)
+    }
+
+    pub fn type_name(self, ty: VarType) -> &'static str {
+        match self {
+            Self::Fmi2 => ty.fmi2_name(),
+            Self::Fmi3 => ty.fmi3_name(),
+        }
+    }
+
+    pub fn prefix(self) -> &'static str {
+        match self {
+            Self::Fmi2 => "fmi2",
+            Self::Fmi3 => "fmi3",
+        }
+    }
+}
+
 pub struct Instance<M: Model> {
+    pub(crate) version: Version,
     pub(crate) log: Logger,
     pub(crate) config: M::Config,
     pub(crate) table: VariableTable<M::Slot>,
@@ -42,9 +79,15 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(log: Logger, config: M::Config, table: VariableTable<M::Slot>) -> Self {
+    pub fn new(
+        version: Version,
+        log: Logger,
+        config: M::Config,
+        table: VariableTable<M::Slot>,
+    ) -> Self {
         let model = M::new(&config, &table);
         Self {
+            version,
             log,
             config,
             table,
@@ -82,13 +125,13 @@ impl<M: Model> Instance<M> {
             Some(v) if v.ty() == ty => Ok(v),
             _ => {
                 let v = self.variable(vr)?;
+                let (a, is) = self.version.type_with_article(v.ty());
+                let (b, not) = self.version.type_with_article(ty);
+                let p = self.version.prefix();
                 Err(format!(
-                    "value reference {vr} is {}, a {} variable, not a {}; use fmi2Get{}/fmi2Set{}",
-                    v.name,
-                    v.ty().fmi2_name(),
-                    ty.fmi2_name(),
-                    v.ty().fmi2_name(),
-                    v.ty().fmi2_name()
+                    "value reference {vr} is {}, {a} {is} variable, not {b} {not}; use \
+                     {p}Get{is}/{p}Set{is}",
+                    v.name
                 ))
             }
         }
@@ -105,8 +148,15 @@ impl<M: Model> Instance<M> {
         }
         self.start_time = start;
         self.time = start;
-        self.log
-            .event(&format!("fmi2SetupExperiment: start time {start}"));
+        if self.log.events_enabled() {
+            self.log.event(&format!(
+                "{}: start time {start}",
+                match self.version {
+                    Version::Fmi2 => "fmi2SetupExperiment",
+                    Version::Fmi3 => "fmi3EnterInitializationMode",
+                }
+            ));
+        }
         Ok(fmi2Status::OK)
     }
 
@@ -137,27 +187,78 @@ impl<M: Model> Instance<M> {
         self.time = 0.0;
         self.terminated = false;
         self.state = MachineState::Instantiated;
-        self.log.event("fmi2Reset: back to the start values");
+        self.log.event(&format!(
+            "{}Reset: back to the start values",
+            self.version.prefix()
+        ));
         Ok(fmi2Status::OK)
     }
 
     /// Write the values of `vrs`, all of type `ty`, to `out` (checked in full first).
+    /// `time_vr`: the value reference that reads the current communication point (FMI 3.0's
+    /// independent variable `time`, a Float64), if any. Allocates nothing.
     #[inline]
     pub fn get_values<T>(
         &self,
         vrs: &[u32],
         out: &mut [T],
         ty: VarType,
+        time_vr: Option<u32>,
         convert: impl Fn(Value) -> T,
     ) -> CallResult {
+        let is_time = |vr: u32| ty == VarType::Float64 && Some(vr) == time_vr;
         for &vr in vrs {
-            self.typed_variable(vr, ty)?;
+            if !is_time(vr) {
+                self.typed_variable(vr, ty)?;
+            }
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            if let Some(v) = self.table.get(vr) {
+            if is_time(vr) {
+                *slot = convert(Value::Float64(self.time));
+            } else if let Some(v) = self.table.get(vr) {
                 *slot = convert(self.model.get(v.slot));
             }
         }
+        Ok(fmi2Status::OK)
+    }
+
+    /// The texts of the String variables `vrs`, as pointers into the model (valid until the
+    /// model next changes, as the standard allows). Checked in full first; allocates nothing.
+    pub fn get_strings(&self, vrs: &[u32], out: &mut [*const c_char]) -> CallResult {
+        for &vr in vrs {
+            self.typed_variable(vr, VarType::String)?;
+        }
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            if let Some(v) = self.table.get(vr) {
+                *slot = self.model.get_string(v.slot).as_ptr();
+            }
+        }
+        Ok(fmi2Status::OK)
+    }
+
+    /// Set `text(i)` to the String variable `vrs[i]`, all or nothing: every value is checked
+    /// (known reference, type, settable now, readable text, accepted by the model) before any
+    /// is written.
+    pub fn set_strings<'t>(
+        &mut self,
+        vrs: &[u32],
+        text: &dyn Fn(usize) -> Result<&'t str, String>,
+    ) -> CallResult {
+        for (i, &vr) in vrs.iter().enumerate() {
+            let v = self.typed_variable(vr, VarType::String)?;
+            self.check_settable(v)?;
+            let value = text(i)?;
+            self.model
+                .check_string(v.slot, value)
+                .map_err(|e| format!("{} refused: {e}", v.name))?;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            if let (Some(v), Ok(value)) = (self.table.get(vr), text(i)) {
+                self.model.set_string(v.slot, value);
+            }
+        }
+        self.model
+            .values_set(self.state == MachineState::InitializationMode);
         Ok(fmi2Status::OK)
     }
 
@@ -283,20 +384,53 @@ impl<M: Model> Instance<M> {
             .into())
         }
     }
+}
 
-    /// The message for a String get or set: no model of the frame has String variables.
-    pub fn string_refused(&self, vrs: &[u32]) -> CallResult {
-        let Some(&vr) = vrs.first() else {
-            return Ok(fmi2Status::OK);
-        };
-        let what = match self.table.get(vr) {
-            Some(v) => format!(
-                "value reference {vr} is {}, a {} variable",
-                v.name,
-                v.ty().fmi2_name()
-            ),
-            None => format!("unknown value reference {vr}"),
-        };
-        Err(format!("this FMU has no String variables; {what}").into())
+/// The configuration and the variable table of a new instance.
+pub type Configured<M> = (<M as Model>::Config, VariableTable<<M as Model>::Slot>);
+
+/// The model's configuration from its resources and its table, if `guid` (the importer's
+/// GUID or instantiation token, called `what` in the message) is the table's: the check that
+/// the model description, the binary and its resources belong together. `call` names the
+/// instantiating function in the log.
+pub fn configured<M: Model>(
+    log: &Logger,
+    call: &str,
+    what: &str,
+    guid: &str,
+    resources: Option<&std::path::Path>,
+) -> Result<Configured<M>, String> {
+    let config = M::configure(resources)?;
+    let table = M::table(&config)?;
+    if guid != table.guid() {
+        return Err(format!(
+            "{what} {guid} does not match {} of this binary {}; the modelDescription.xml and \
+             the binary or its resources do not belong together",
+            table.guid(),
+            M::describe(&config)
+        ));
     }
+    if log.events_enabled() {
+        log.event(&format!("{call}: {}", M::describe(&config)));
+    }
+    Ok((config, table))
+}
+
+/// Free an instance made by either version's instantiate, and every FMU state it handed out
+/// and the importer did not free.
+///
+/// # Safety
+/// `c` is NULL or a live instance of model `M`, not used afterwards.
+pub unsafe fn free<M: Model>(c: *mut std::ffi::c_void) {
+    if c.is_null() {
+        return;
+    }
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // SAFETY: a live instance, freed exactly once (the importer's contract).
+        let instance = unsafe { Box::from_raw(c as *mut Instance<M>) };
+        for address in &instance.snapshots {
+            // SAFETY: every address in `snapshots` is a Box<FmuState> handed out and not freed.
+            drop(unsafe { Box::from_raw(*address as *mut crate::state::FmuState) });
+        }
+    }));
 }

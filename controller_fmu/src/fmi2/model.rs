@@ -1,0 +1,283 @@
+//! The controller as a [`Model`] of the export frame: the parameters, inputs and outputs
+//! ([`Values`]) and the [`Controller`] made at fmi2ExitInitializationMode. It calls only the
+//! public API of [`crate::control`]; the frame owns the FMI side.
+//!
+//! The model's part of a serialized FMU state (little-endian, after the frame's header):
+//! ```text
+//! every parameter and input in table order (Real f64, Integer i32, Boolean u8)
+//! outputs present u8 | [every output in table order, f64]
+//! controller present u8 | [its parameters in table order | u64 length | Controller::serialize_state]
+//! ```
+//! The controller's own parameters are stored apart from the instance's because tunable
+//! parameters set between steps reach the controller only at the next step.
+use super::config::{max_vehicles_for, ConfigSource};
+use super::params::ParamSlot;
+use super::values::Values;
+use super::variables::{
+    slots, NeighbourOutput, Output, Slot, Value, VariableTable, MODEL_IDENTIFIER,
+};
+use crate::control::{Controller, Outputs, Params};
+use fmi_export::bytes::put_value;
+use fmi_export::{Causality, Failure, Log, Model, Reader, SetBatch, Status};
+use std::path::Path;
+
+/// The group size and where it came from.
+#[derive(Clone, Debug)]
+pub struct GroupConfig {
+    pub max_vehicles: usize,
+    pub source: ConfigSource,
+}
+
+pub struct ControllerModel {
+    neighbours: usize,
+    values: Values,
+    /// Made at fmi2ExitInitializationMode from the parameters then set.
+    controller: Option<Controller>,
+}
+
+/// The first output (in table order) that is not finite.
+fn first_non_finite(outputs: &Outputs) -> Option<(Slot, f64)> {
+    let scalar = [
+        (Output::TurnRateCmd, outputs.turn_rate_cmd),
+        (Output::SteerCmd, outputs.steer_cmd),
+        (Output::ElevatorCmd, outputs.elevator_cmd),
+        (Output::ThrustCmd, outputs.thrust_cmd),
+        (Output::OrderEstimate, outputs.order_estimate),
+        (Output::KEffective, outputs.k_effective),
+    ];
+    if let Some(&(o, x)) = scalar.iter().find(|(_, x)| !x.is_finite()) {
+        return Some((Slot::Out(o), x));
+    }
+    for (j, n) in outputs.neighbours.iter().enumerate() {
+        let fields = [
+            (NeighbourOutput::RelCourse, n.rel_course),
+            (NeighbourOutput::EstX, n.est_x),
+            (NeighbourOutput::EstY, n.est_y),
+            (NeighbourOutput::EstS, n.est_s),
+            (NeighbourOutput::EstV, n.est_v),
+        ];
+        if let Some(&(f, x)) = fields.iter().find(|(_, x)| !x.is_finite()) {
+            return Some((Slot::NeighbourOut(j, f), x));
+        }
+    }
+    None
+}
+
+impl ControllerModel {
+    fn param_check(params: &Params) -> Result<(), String> {
+        params
+            .validate()
+            .map_err(|e| format!("parameter {} refused: {}", e.name, e.message))
+    }
+}
+
+impl Model for ControllerModel {
+    type Slot = Slot;
+    type Config = GroupConfig;
+
+    const IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const STATE_MAGIC: [u8; 8] = *b"FCFMUST1";
+
+    fn configure(resources: Option<&Path>) -> Result<GroupConfig, String> {
+        let (max_vehicles, source) = max_vehicles_for(resources)?;
+        Ok(GroupConfig {
+            max_vehicles,
+            source,
+        })
+    }
+
+    fn describe(config: &GroupConfig) -> String {
+        let source = match &config.source {
+            ConfigSource::NoResourceLocation => "no resource location: default".to_string(),
+            ConfigSource::Missing(p) => format!("{} not found: default", p.display()),
+            ConfigSource::File(p) => p.display().to_string(),
+        };
+        format!(
+            "for groups of up to {} vehicles (group size from {source})",
+            config.max_vehicles
+        )
+    }
+
+    fn table(config: &GroupConfig) -> Result<fmi_export::VariableTable<Slot>, String> {
+        Ok(VariableTable::new(config.max_vehicles)?.table().clone())
+    }
+
+    fn new(config: &GroupConfig, _table: &fmi_export::VariableTable<Slot>) -> Self {
+        Self {
+            neighbours: config.max_vehicles - 1,
+            values: Values::start(config.max_vehicles - 1),
+            controller: None,
+        }
+    }
+
+    #[inline]
+    fn get(&self, slot: Slot) -> Value {
+        self.values.get(slot)
+    }
+
+    /// Integer codes that name nothing are refused here; the ranges of the reals, which
+    /// depend on each other, in [`Model::check_parameters`].
+    fn check(&self, slot: Slot, value: Value) -> Result<(), String> {
+        match slot {
+            Slot::Param(p) => p.set(&mut self.values.params.clone(), value),
+            _ => Ok(()),
+        }
+    }
+
+    fn check_parameters(&self, batch: &SetBatch<'_, Slot>) -> Result<(), String> {
+        let mut params = self.values.params.clone();
+        for (slot, value) in batch.iter() {
+            if let Slot::Param(p) = slot {
+                p.set(&mut params, value)?;
+            }
+        }
+        Self::param_check(&params)
+    }
+
+    #[inline]
+    fn set(&mut self, slot: Slot, value: Value) {
+        // Checked by `check` and the frame: the type matches and the codes name something.
+        let _ = self.values.set(slot, value);
+    }
+
+    /// Make the controller from the parameters set so far; log the doubtful ones
+    /// ([`crate::control::Params::warnings`]) as warnings and return a warning then.
+    fn exit_initialization(&mut self, start_time: f64, log: &dyn Log) -> Result<Status, Failure> {
+        let params = self.values.params.clone();
+        let warnings = params.warnings();
+        let controller = Controller::new(params, self.neighbours)
+            .map_err(|e| format!("parameter {}: {}", e.name, e.message))?;
+        self.controller = Some(controller);
+        for w in &warnings {
+            log.warning(&format!("fmi2ExitInitializationMode: {w}"));
+        }
+        if log.events_enabled() {
+            log.event(&format!(
+                "fmi2ExitInitializationMode: controller for up to {} neighbours ready at t = {start_time}",
+                self.neighbours
+            ));
+        }
+        Ok(if warnings.is_empty() {
+            Status::Ok
+        } else {
+            Status::Warning
+        })
+    }
+
+    /// Advance the controller to `t` and compute the commands there from the inputs set for
+    /// `t`. Tunable parameters set since the last step reach the controller now.
+    fn do_step(&mut self, t: f64, _h: f64, log: &dyn Log) -> Result<Status, Failure> {
+        let Some(controller) = self.controller.as_mut() else {
+            return Err("no controller (internal error)".into());
+        };
+        let mut status = Status::Ok;
+        if controller.params() != &self.values.params {
+            let before = controller.params().warnings();
+            controller
+                .set_params(self.values.params.clone())
+                .map_err(|e| format!("parameter {} refused: {}", e.name, e.message))?;
+            for w in self.values.params.warnings() {
+                if !before.contains(&w) {
+                    log.warning(&format!("fmi2DoStep at t = {t}: {w}"));
+                    status = Status::Warning;
+                }
+            }
+        }
+        let outputs = controller.step(t, &self.values.inputs);
+        if outputs.neighbours.len() != self.neighbours {
+            return Err(Failure::Error(format!(
+                "the controller returned {} neighbour outputs for {} slots (internal error)",
+                outputs.neighbours.len(),
+                self.neighbours
+            )));
+        }
+        if let Some((slot, x)) = first_non_finite(&outputs) {
+            // The diverged observer state is never stepped again (the error state allows no
+            // fmi2DoStep); drop it, so that an FMU state taken now holds only finite numbers
+            // and fmi2DeSerializeFMUstate reads it back.
+            controller.reset();
+            return Err(Failure::Error(format!(
+                "output {} = {x} at t = {t}: the controller diverged (estimator: {}); the \
+                 instance is now in the error state",
+                slot.name(),
+                self.values.params.observer_in_use()
+            )));
+        }
+        self.values.outputs = Some(outputs);
+        Ok(status)
+    }
+
+    fn save(&self, out: &mut Vec<u8>) {
+        let m = self.neighbours;
+        for slot in slots(m).filter(|s| s.causality() != Causality::Output) {
+            put_value(out, self.values.get(slot));
+        }
+        out.push(self.values.outputs.is_some() as u8);
+        if self.values.outputs.is_some() {
+            for slot in slots(m).filter(|s| s.causality() == Causality::Output) {
+                put_value(out, self.values.get(slot));
+            }
+        }
+        out.push(self.controller.is_some() as u8);
+        if let Some(controller) = &self.controller {
+            for p in ParamSlot::ALL {
+                put_value(out, p.get(controller.params()));
+            }
+            let mut state = Vec::new();
+            controller.serialize_state(&mut state);
+            out.extend_from_slice(&(state.len() as u64).to_le_bytes());
+            out.extend_from_slice(&state);
+        }
+    }
+
+    /// Every code and value checked, and that a stepComplete state has a controller.
+    fn restore(&mut self, bytes: &[u8], stepping: bool) -> Result<(), String> {
+        let m = self.neighbours;
+        let mut r = Reader::new(bytes);
+        let mut values = Values::start(m);
+        for slot in slots(m).filter(|s| s.causality() != Causality::Output) {
+            let value = r.value(slot.ty(), &slot.name())?;
+            values.set(slot, value)?;
+        }
+        values
+            .params
+            .validate()
+            .map_err(|e| format!("parameter {}: {}", e.name, e.message))?;
+        if r.flag("outputs")? {
+            for slot in slots(m).filter(|s| s.causality() == Causality::Output) {
+                let value = r.value(slot.ty(), &slot.name())?;
+                values.set(slot, value)?;
+            }
+        }
+        let controller = if r.flag("controller")? {
+            let mut params = Params::default();
+            for p in ParamSlot::ALL {
+                let value = r.value(p.ty(), p.name())?;
+                p.set(&mut params, value)?;
+            }
+            let mut controller = Controller::new(params, m)
+                .map_err(|e| format!("controller parameter {}: {}", e.name, e.message))?;
+            let len = r.u64()? as usize;
+            let state_bytes = r.take(len)?;
+            let read = controller
+                .restore_state(state_bytes)
+                .map_err(|e| format!("controller state: {}", e.0))?;
+            if read != len {
+                return Err(format!(
+                    "controller state: {read} of {len} bytes read; the rest is unexplained"
+                ));
+            }
+            Some(controller)
+        } else {
+            None
+        };
+        r.finished()?;
+        // fmi2DoStep needs the controller: a state cannot be stepComplete without one.
+        if stepping && controller.is_none() {
+            return Err("machine state stepComplete without a controller".into());
+        }
+        self.values = values;
+        self.controller = controller;
+        Ok(())
+    }
+}
