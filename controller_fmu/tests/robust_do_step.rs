@@ -228,8 +228,8 @@ fn no_fmi2_discard_without_fmi2_terminated() {
             }
         }
         // On the export frame, fmi2GetBooleanStatus answers from the instance's flag.
-        let frame = std::fs::read_to_string(root.join("fmi_export/src/fmi2/instance.rs"))
-            .unwrap_or_default();
+        let frame =
+            std::fs::read_to_string(root.join("fmi_export/src/instance.rs")).unwrap_or_default();
         if let Some(at) = frame.find("fn boolean_status") {
             let body: String = frame[at..].lines().take(12).collect();
             reports_terminated |= body.contains(".terminated");

@@ -128,8 +128,13 @@ impl<M: Model> Instance<M> {
                 let (a, is) = self.version.type_with_article(v.ty());
                 let (b, not) = self.version.type_with_article(ty);
                 let p = self.version.prefix();
+                let none = if self.table.variables().iter().any(|v| v.ty() == ty) {
+                    String::new()
+                } else {
+                    format!("this FMU has no {not} variables; ")
+                };
                 Err(format!(
-                    "value reference {vr} is {}, {a} {is} variable, not {b} {not}; use \
+                    "{none}value reference {vr} is {}, {a} {is} variable, not {b} {not}; use \
                      {p}Get{is}/{p}Set{is}",
                     v.name
                 ))

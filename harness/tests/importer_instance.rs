@@ -137,13 +137,15 @@ fn a_failing_call_names_itself_its_status_and_the_fmus_log() {
     assert!(
         e.log()[0]
             .message
-            .contains("must not be called in state StepComplete"),
+            .contains("illegal call sequence: not allowed in state stepComplete"),
         "{e}"
     );
     let e = i.do_step(0.5, 0.1, true).unwrap_err();
     assert_eq!(e.log().len(), 1);
     assert!(
-        e.log()[0].message.contains("is not the FMU's time 0"),
+        e.log()[0]
+            .message
+            .contains("the previous communication point is 0"),
         "{e}"
     );
     // take_log has everything since the last take.

@@ -353,7 +353,7 @@ fn a_guid_mismatch_fails_instantiation_with_the_fmus_message() {
         "{text}"
     );
     assert!(
-        text.contains("GUID \"{00000000-0000-0000-0000-000000000000}\" does not match"),
+        text.contains("GUID {00000000-0000-0000-0000-000000000000} does not match"),
         "{text}"
     );
     assert_eq!(e.log().len(), 1);

@@ -345,7 +345,7 @@ pub fn all(dir: &Path) -> Vec<Broken> {
                 ),
                 "guid.fmu",
             ),
-            "GUID \"{00000000-0000-0000-0000-000000000000}\" does not match",
+            "GUID {00000000-0000-0000-0000-000000000000} does not match",
             false,
         ),
         broken(
