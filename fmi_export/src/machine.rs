@@ -32,15 +32,16 @@ impl MachineState {
         Self::Fatal,
     ];
 
-    fn bit(self) -> u8 {
+    /// The state's bit in a mask of allowed states.
+    pub(crate) fn bit(self) -> u8 {
         match self {
-            Self::Instantiated => 1,
-            Self::InitializationMode => 2,
-            Self::StepComplete => 4,
-            Self::Terminated => 8,
-            Self::Error => 16,
-            Self::StepFailed => 32,
-            Self::Fatal => 64,
+            Self::Instantiated => INSTANTIATED,
+            Self::InitializationMode => INIT,
+            Self::StepComplete => STEP,
+            Self::Terminated => TERMINATED,
+            Self::Error => ERROR,
+            Self::StepFailed => FAILED,
+            Self::Fatal => FATAL,
         }
     }
 
@@ -103,16 +104,17 @@ pub enum Call {
     GetStringStatus,
 }
 
-const INSTANTIATED: u8 = 1;
-const INIT: u8 = 2;
-const STEP: u8 = 4;
-const TERMINATED: u8 = 8;
-const ERROR: u8 = 16;
-const FAILED: u8 = 32;
+// The states as bits of a mask (the FMI 3.0 table uses the same).
+pub(crate) const INSTANTIATED: u8 = 1;
+pub(crate) const INIT: u8 = 2;
+pub(crate) const STEP: u8 = 4;
+pub(crate) const TERMINATED: u8 = 8;
+pub(crate) const ERROR: u8 = 16;
+pub(crate) const FAILED: u8 = 32;
 /// Every state but fatal.
-const ANY: u8 = INSTANTIATED | INIT | STEP | TERMINATED | ERROR | FAILED;
-const FATAL: u8 = 64;
-const NONE: u8 = 0;
+pub(crate) const ANY: u8 = INSTANTIATED | INIT | STEP | TERMINATED | ERROR | FAILED;
+pub(crate) const FATAL: u8 = 64;
+pub(crate) const NONE: u8 = 0;
 
 impl Call {
     /// The mask of states in which the call is legal: the one table of the state machine.

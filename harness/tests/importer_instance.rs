@@ -118,7 +118,9 @@ fn a_failing_call_names_itself_its_status_and_the_fmus_log() {
             );
             assert_eq!(log.len(), 1);
             assert!(
-                log[0].message.contains("value reference 4 is an output"),
+                log[0]
+                    .message
+                    .contains("Float64_continuous_output is an output"),
                 "{}",
                 log[0].message
             );
@@ -163,7 +165,10 @@ fn debug_logging_reaches_take_log() {
     let messages: Vec<&str> = log.iter().map(|m| m.message.as_str()).collect();
     assert_eq!(
         messages,
-        ["fmi2Instantiate: ok", "fmi2SetupExperiment(startTime=0)"]
+        [
+            "fmi2Instantiate: without faults",
+            "fmi2SetupExperiment: start time 0"
+        ]
     );
     assert!(log.iter().all(|m| m.instance == "chatty"
         && m.status == fmi2Status::OK

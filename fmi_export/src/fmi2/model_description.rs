@@ -132,23 +132,36 @@ pub fn model_description_xml<S>(
     info: &Description,
     table: &VariableTable<S>,
 ) -> Result<String, String> {
+    generate(info, table, write_xml)
+}
+
+/// The text `write` makes of the description (after checking every unit has a definition).
+/// Shared with the FMI 3.0 description.
+pub(crate) fn generate<S>(
+    info: &Description,
+    table: &VariableTable<S>,
+    write: fn(&mut String, &Description, &VariableTable<S>, &[&str]) -> std::fmt::Result,
+) -> Result<String, String> {
     let units = declared_units(table)?;
     let mut x = String::new();
     // Writing to a String cannot fail.
-    let _ = write_xml(&mut x, info, table, &units);
+    let _ = write(&mut x, info, table, &units);
     Ok(x)
 }
 
-fn write_xml<S>(
+/// The XML declaration and the `<fmiModelDescription>` start tag of FMI `version` ("2.0" or
+/// "3.0"), the GUID as attribute `token` (`guid`, FMI 3.0's `instantiationToken`).
+pub(crate) fn write_root<S>(
     x: &mut String,
+    version: &str,
+    token: &str,
     info: &Description,
     table: &VariableTable<S>,
-    units: &[&str],
 ) -> std::fmt::Result {
     writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#)?;
     writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{desc}" author="formation-cosim" version="{ver}" generationTool="{tool} {ver}" variableNamingConvention="{naming}">"#,
+        r#"<fmiModelDescription fmiVersion="{version}" modelName="{id}" {token}="{guid}" description="{desc}" author="formation-cosim" version="{ver}" generationTool="{tool} {ver}" variableNamingConvention="{naming}">"#,
         id = info.model_identifier,
         guid = escape(table.guid()),
         desc = escape(&info.description),
@@ -159,7 +172,16 @@ fn write_xml<S>(
         } else {
             "flat"
         },
-    )?;
+    )
+}
+
+fn write_xml<S>(
+    x: &mut String,
+    info: &Description,
+    table: &VariableTable<S>,
+    units: &[&str],
+) -> std::fmt::Result {
+    write_root(x, "2.0", "guid", info, table)?;
     writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{id}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="{variable}" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,

@@ -13,6 +13,7 @@
 //! the same state.
 
 pub use crate::machine::MachineState;
+use crate::machine::{ANY, ERROR, FAILED, FATAL, INIT, INSTANTIATED, NONE, STEP, TERMINATED};
 
 /// The FMI 3.0 name of a state.
 pub fn state_name(state: MachineState) -> &'static str {
@@ -24,18 +25,6 @@ pub fn state_name(state: MachineState) -> &'static str {
         MachineState::Error => "the error state",
         MachineState::StepFailed => "Step Mode after a discarded step",
         MachineState::Fatal => "the fatal state",
-    }
-}
-
-fn bit(state: MachineState) -> u8 {
-    match state {
-        MachineState::Instantiated => INSTANTIATED,
-        MachineState::InitializationMode => INIT,
-        MachineState::StepComplete => STEP,
-        MachineState::Terminated => TERMINATED,
-        MachineState::Error => ERROR,
-        MachineState::StepFailed => FAILED,
-        MachineState::Fatal => FATAL,
     }
 }
 
@@ -87,17 +76,6 @@ pub enum Call3 {
     OtherInterface(&'static str),
 }
 
-const INSTANTIATED: u8 = 1;
-const INIT: u8 = 2;
-const STEP: u8 = 4;
-const TERMINATED: u8 = 8;
-const ERROR: u8 = 16;
-const FAILED: u8 = 32;
-const FATAL: u8 = 64;
-/// Every state but fatal.
-const ANY: u8 = INSTANTIATED | INIT | STEP | TERMINATED | ERROR | FAILED;
-const NONE: u8 = 0;
-
 impl Call3 {
     /// The mask of states in which the call is legal: the one table of the state machine.
     pub fn allowed(self) -> u8 {
@@ -138,7 +116,7 @@ impl Call3 {
     }
 
     pub fn is_allowed_in(self, state: MachineState) -> bool {
-        self.allowed() & bit(state) != 0
+        self.allowed() & state.bit() != 0
     }
 
     /// The names of the states in which the call is legal, for the log.

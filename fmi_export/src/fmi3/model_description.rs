@@ -11,7 +11,7 @@
 //! child element in FMI 3.0, not an attribute.
 use super::time_vr;
 use crate::fmi2::model_description::{
-    declared_units, escape, write_log_categories, write_units, Description,
+    escape, generate, write_log_categories, write_root, write_units, Description,
 };
 use crate::model::VarType;
 use crate::variables::{Causality, VariableTable};
@@ -22,11 +22,7 @@ pub fn model_description_xml3<S>(
     info: &Description,
     table: &VariableTable<S>,
 ) -> Result<String, String> {
-    let units = declared_units(table)?;
-    let mut x = String::new();
-    // Writing to a String cannot fail.
-    let _ = write_xml(&mut x, info, table, &units);
-    Ok(x)
+    generate(info, table, write_xml)
 }
 
 fn write_xml<S>(
@@ -35,21 +31,7 @@ fn write_xml<S>(
     table: &VariableTable<S>,
     units: &[&str],
 ) -> std::fmt::Result {
-    writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#)?;
-    writeln!(
-        x,
-        r#"<fmiModelDescription fmiVersion="3.0" modelName="{id}" instantiationToken="{guid}" description="{desc}" author="formation-cosim" version="{ver}" generationTool="{tool} {ver}" variableNamingConvention="{naming}">"#,
-        id = info.model_identifier,
-        guid = escape(table.guid()),
-        desc = escape(&info.description),
-        ver = info.version,
-        tool = escape(info.generation_tool),
-        naming = if info.structured_names {
-            "structured"
-        } else {
-            "flat"
-        },
-    )?;
+    write_root(x, "3.0", "instantiationToken", info, table)?;
     writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{id}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="{variable}" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>"#,

@@ -23,17 +23,19 @@ pub enum ParamValue {
 }
 
 /// Every parameter of the controller FMU, by its variable name, with its type: read from
-/// the FMU's variable table, in its order.
+/// the FMU's variable table, in its order (the controller has no String parameters, and a
+/// scenario could not set one).
 pub static PARAMETERS: LazyLock<Vec<(&'static str, ParamType)>> = LazyLock::new(|| {
     ParamSlot::ALL
         .into_iter()
-        .map(|p| {
+        .filter_map(|p| {
             let ty = match p.ty() {
                 VarType::Float64 => ParamType::Real,
                 VarType::Int32 => ParamType::Integer,
                 VarType::Boolean => ParamType::Boolean,
+                VarType::String => return None,
             };
-            (p.name(), ty)
+            Some((p.name(), ty))
         })
         .collect()
 });

@@ -1,8 +1,8 @@
 //! The variable table (like `config.h` of the Reference FMUs) and the generated
-//! `modelDescription.xml`. One source of truth: the XML is written from [`VARIABLES`].
+//! `modelDescription.xml`. One source of truth: the frame's table is built from
+//! [`VARIABLES`], and the instance and the XML read it.
 
 use crate::model::vr;
-use fmi_export::fmi2::Description;
 use fmi_export::{Causality, Guid, TableBuilder, Value, VarType, Variability, VariableTable};
 
 const REAL: VarType = VarType::Float64;
@@ -200,24 +200,89 @@ pub fn variable_table(guid: &str) -> Result<VariableTable<u32>, String> {
     t.build(Guid::Fixed(guid.to_string()))
 }
 
-/// The `modelDescription.xml` of the FMU, declaring `guid` (see [`variable_table`]).
+/// The `modelDescription.xml` of the FMU, declaring `guid` (see [`variable_table`]),
+/// written from the frame's variable table in the layout of the Modelica Reference FMUs'
+/// descriptions (one attribute a line in the root, `<!-- index -->` comments, the
+/// attributes of each variable in their order). The importer's tests read this text as an
+/// FMU that our own frame did not write, and edit it by line and attribute, so it keeps this
+/// layout rather than the frame's.
 pub fn model_description_xml(guid: &str) -> String {
-    let description = Description {
-        model_identifier: MODEL_IDENTIFIER,
-        description: "Real, Integer and Boolean inputs fed through to outputs at the left end \
-                      of each step, and a String output"
-            .into(),
-        version: env!("CARGO_PKG_VERSION"),
-        generation_tool: "feedthrough_fmu",
-        structured_names: false,
-        start_time: 0.0,
-        stop_time: DEFAULT_STOP_TIME,
-        step_size: DEFAULT_STEP_SIZE,
-        variable_step_size: true,
-    };
-    variable_table(guid)
-        .and_then(|table| fmi_export::fmi2::model_description_xml(&description, &table))
-        .expect("the table of VARIABLES is valid (tested)")
+    let table = variable_table(guid).expect("the table of VARIABLES is valid (tested)");
+    let mut xml = String::new();
+    xml.push_str(&format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="Feedthrough"
+  guid="{guid}"
+  description="Real, Integer and Boolean inputs fed through to outputs at the left end of each step"
+  generationTool="feedthrough_fmu {version}"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+  <CoSimulation
+    modelIdentifier="{MODEL_IDENTIFIER}"
+    canHandleVariableCommunicationStepSize="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"/>
+  <LogCategories>
+    <Category name="logEvents" description="Calls and their arguments"/>
+    <Category name="logStatusError" description="Errors"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="{DEFAULT_STOP_TIME}" stepSize="{DEFAULT_STEP_SIZE}"/>
+  <ModelVariables>
+"#,
+        guid = escape(guid),
+        version = env!("CARGO_PKG_VERSION"),
+    ));
+    for (i, v) in table.variables().iter().enumerate() {
+        xml.push_str(&format!(
+            "    <!-- {index} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" causality=\"{}\" variability=\"{}\" description=\"{}\">\n",
+            v.name,
+            v.value_reference,
+            v.causality().name(),
+            v.variability().name(),
+            escape(&v.description),
+            index = i + 1,
+        ));
+        // Reals as the shortest decimal (`0`, not `0.0`), as the Reference FMUs write them.
+        let start = match v.start {
+            Some(Value::Float64(x)) => Some(x.to_string()),
+            Some(other) => Some(other.xml_literal()),
+            None => v.string_start().map(escape),
+        };
+        let ty = v.ty().fmi2_name();
+        match start {
+            Some(start) => xml.push_str(&format!("      <{ty} start=\"{start}\"/>\n")),
+            None => xml.push_str(&format!("      <{ty}/>\n")),
+        }
+        xml.push_str("    </ScalarVariable>\n");
+    }
+    xml.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
+    let outputs: Vec<usize> = table
+        .variables()
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality() == Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
+    for index in &outputs {
+        xml.push_str(&format!("      <Unknown index=\"{index}\"/>\n"));
+    }
+    xml.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+    for index in &outputs {
+        xml.push_str(&format!("      <Unknown index=\"{index}\"/>\n"));
+    }
+    xml.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+    xml
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 #[cfg(test)]

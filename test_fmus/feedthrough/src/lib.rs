@@ -1,6 +1,6 @@
 //! A small FMI 2.0 co-simulation FMU for testing masters, like the Modelica Reference FMU
 //! Feedthrough: a fixed and a tunable Real parameter, continuous and discrete Real, Integer
-//! and Boolean inputs, each fed through to an output.
+//! and Boolean inputs, each fed through to an output, and a String output.
 //!
 //! The outputs are computed in `fmi2DoStep` from the inputs set before it (the left end of
 //! the step) and in initialization mode, so under fmpy's co-simulation loop the output
