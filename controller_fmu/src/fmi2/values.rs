@@ -17,8 +17,10 @@ pub struct Values {
 impl Values {
     /// Every variable at its start value, for `m` neighbour slots.
     pub fn start(m: usize) -> Self {
-        let mut own = crate::control::OwnInputs::default();
-        own.speed = own_start(OwnInput::Speed);
+        let own = crate::control::OwnInputs {
+            speed: own_start(OwnInput::Speed),
+            ..Default::default()
+        };
         Self {
             params: Params::default(),
             inputs: Inputs {
