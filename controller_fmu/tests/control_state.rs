@@ -140,29 +140,6 @@ fn the_controller_never_panics_on_odd_inputs() {
     assert_eq!(c.step(0.0, &too_many), fresh.step(0.0, &too_many));
 }
 
-/// The FMU's state as bytes (fmi2GetFMUstate, fmi2SerializeFMUstate), through the C API.
-fn fmu_state_bytes(host: &mut robust_support::Host) -> Vec<u8> {
-    use controller_fmu::fmi2;
-    use fmi::{fmi2FMUstate, fmi2Status};
-    let mut state: fmi2FMUstate = std::ptr::null_mut();
-    let mut size = 0usize;
-    // SAFETY: a live instance, pointers to locals, a buffer of `size` bytes.
-    let bytes = unsafe {
-        assert_eq!(fmi2::fmi2GetFMUstate(host.c, &mut state), fmi2Status::OK);
-        assert_eq!(
-            fmi2::fmi2SerializedFMUstateSize(host.c, state, &mut size),
-            fmi2Status::OK
-        );
-        let mut bytes = vec![0u8; size];
-        let s = fmi2::fmi2SerializeFMUstate(host.c, state, bytes.as_mut_ptr() as *mut _, size);
-        assert_eq!(s, fmi2Status::OK);
-        assert_eq!(fmi2::fmi2FreeFMUstate(host.c, &mut state), fmi2Status::OK);
-        bytes
-    };
-    assert!(host.log().is_empty());
-    bytes
-}
-
 /// NaN and infinite inputs through the FMU's C API, after some steps with the observer:
 /// fmi2SetReal answers fmi2Error with one error line that names the variable and the value;
 /// the refusal is all or nothing (a good value in the same call is not taken either); the
@@ -211,7 +188,7 @@ fn the_fmu_refuses_non_finite_inputs_by_name_and_keeps_its_state() {
         );
     }
     assert!(host.log().is_empty(), "{:?}", host.log());
-    let before = fmu_state_bytes(&mut host);
+    let before = host.state_bytes();
     let outputs_before = outputs(&host);
 
     // Every neighbour slot of the default FMU (15: a group of 16).
@@ -243,7 +220,7 @@ fn the_fmu_refuses_non_finite_inputs_by_name_and_keeps_its_state() {
         }
     }
     assert_eq!(
-        fmu_state_bytes(&mut host),
+        host.state_bytes(),
         before,
         "a refused value changed the state"
     );

@@ -107,18 +107,10 @@ fn every_failed_step_is_explained() {
     explained(&mut host, s, &["illegal call sequence", "terminated"]);
 
     // A diverging controller (forward Euler at K2 = 1e4), then the error state.
-    let mut host = Host::new("diverging", false);
-    // SAFETY: a live instance; arrays of one element.
-    unsafe {
-        fmi2::fmi2SetInteger(host.c, &vr("observer_integrator"), 1, &1);
-        fmi2::fmi2SetReal(host.c, &vr("K2"), 1, &1e4);
-        fmi2::fmi2EnterInitializationMode(host.c);
-        fmi2::fmi2ExitInitializationMode(host.c);
-        fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &1);
-    }
+    let mut host = Host::diverging("diverging");
     let mut n = 0;
     let status = loop {
-        // SAFETY: as above.
+        // SAFETY: a live instance; arrays of one element.
         unsafe { fmi2::fmi2SetReal(host.c, &vr("nbr[1].x"), 1, &(n as f64).sin()) };
         let s = do_step(&host, n as f64 * H, H);
         if s != fmi2Status::OK {
@@ -221,18 +213,10 @@ fn no_refused_step_is_discarded() {
     }
 
     // Diverging outputs (forward Euler at K2 = 1e4): fmi2Error and the error state.
-    let mut host = Host::new("diverging", false);
-    // SAFETY: a live instance; arrays of one element.
-    unsafe {
-        fmi2::fmi2SetInteger(host.c, &vr("observer_integrator"), 1, &1);
-        fmi2::fmi2SetReal(host.c, &vr("K2"), 1, &1e4);
-        fmi2::fmi2EnterInitializationMode(host.c);
-        fmi2::fmi2ExitInitializationMode(host.c);
-        fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &1);
-    }
+    let mut host = Host::diverging("diverging");
     let mut n = 0;
     let status = loop {
-        // SAFETY: as above.
+        // SAFETY: a live instance; arrays of one element.
         unsafe { fmi2::fmi2SetReal(host.c, &vr("nbr[1].x"), 1, &(n as f64).sin()) };
         let s = do_step(&host, n as f64 * H, H);
         if s != fmi2Status::OK {

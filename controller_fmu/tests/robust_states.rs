@@ -58,37 +58,18 @@ fn set_reals(host: &mut Host, vrs: &[u32], values: &[f64]) {
     call_ok(host, "fmi2SetReal", s);
 }
 
-fn state_bytes(host: &mut Host) -> Vec<u8> {
-    let mut state: fmi2FMUstate = std::ptr::null_mut();
-    let mut size = 0usize;
-    // SAFETY: a live instance, pointers to locals, a buffer of `size` bytes.
-    unsafe {
-        assert_eq!(fmi2::fmi2GetFMUstate(host.c, &mut state), fmi2Status::OK);
-        assert_eq!(
-            fmi2::fmi2SerializedFMUstateSize(host.c, state, &mut size),
-            fmi2Status::OK
-        );
-        let mut bytes = vec![0u8; size];
-        let s = fmi2::fmi2SerializeFMUstate(host.c, state, bytes.as_mut_ptr() as *mut _, size);
-        assert_eq!(s, fmi2Status::OK);
-        assert_eq!(fmi2::fmi2FreeFMUstate(host.c, &mut state), fmi2Status::OK);
-        host.log();
-        bytes
-    }
-}
-
 /// Valid serialized states in every machine state.
 fn seeds() -> Vec<Vec<u8>> {
     let mut out = Vec::new();
     let mut host = Host::new("seed", false);
-    out.push(state_bytes(&mut host));
+    out.push(host.state_bytes());
     // SAFETY: a live instance throughout; arrays of the given lengths.
     unsafe {
         let observer = [1i32];
         fmi2::fmi2SetBoolean(host.c, &vr("use_observer"), 1, observer.as_ptr());
         fmi2::fmi2SetupExperiment(host.c, 0, 0.0, 0.5, 0, 0.0);
         fmi2::fmi2EnterInitializationMode(host.c);
-        out.push(state_bytes(&mut host));
+        out.push(host.state_bytes());
         fmi2::fmi2ExitInitializationMode(host.c);
         let valid = [1i32, 1];
         let valid_vrs = [vr("nbr[1].valid"), vr("nbr[2].valid")];
@@ -106,19 +87,14 @@ fn seeds() -> Vec<Vec<u8>> {
             assert_eq!(fmi2::fmi2DoStep(host.c, t, H, 1), fmi2Status::OK);
         }
         host.log();
-        out.push(state_bytes(&mut host));
+        out.push(host.state_bytes());
         fmi2::fmi2Terminate(host.c);
-        out.push(state_bytes(&mut host));
+        out.push(host.state_bytes());
     }
     // The error state: the Euler observer at K2 = 1e4 diverges.
-    let mut host = Host::new("diverging", false);
+    let mut host = Host::diverging("diverging");
     // SAFETY: as above.
     unsafe {
-        fmi2::fmi2SetInteger(host.c, &vr("observer_integrator"), 1, &1);
-        fmi2::fmi2SetReal(host.c, &vr("K2"), 1, &1e4);
-        fmi2::fmi2EnterInitializationMode(host.c);
-        fmi2::fmi2ExitInitializationMode(host.c);
-        fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &1);
         let mut n = 0;
         while fmi2::fmi2DoStep(host.c, n as f64 * H, H, 1) == fmi2Status::OK {
             set_reals(
@@ -131,7 +107,7 @@ fn seeds() -> Vec<Vec<u8>> {
         }
     }
     host.log();
-    out.push(state_bytes(&mut host));
+    out.push(host.state_bytes());
     out
 }
 

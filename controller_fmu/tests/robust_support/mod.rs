@@ -45,6 +45,47 @@ impl Host {
     }
 }
 
+impl Host {
+    /// The instance's current FMU state as bytes (fmi2GetFMUstate, fmi2SerializedFMUstateSize,
+    /// fmi2SerializeFMUstate, fmi2FreeFMUstate, each fmi2OK); the log of these calls is dropped.
+    pub fn state_bytes(&mut self) -> Vec<u8> {
+        use controller_fmu::fmi2;
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        let mut size = 0usize;
+        // SAFETY: a live instance, pointers to locals, a buffer of `size` bytes.
+        let bytes = unsafe {
+            assert_eq!(fmi2::fmi2GetFMUstate(self.c, &mut state), fmi2Status::OK);
+            assert_eq!(
+                fmi2::fmi2SerializedFMUstateSize(self.c, state, &mut size),
+                fmi2Status::OK
+            );
+            let mut bytes = vec![0u8; size];
+            let s = fmi2::fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr() as *mut _, size);
+            assert_eq!(s, fmi2Status::OK);
+            assert_eq!(fmi2::fmi2FreeFMUstate(self.c, &mut state), fmi2Status::OK);
+            bytes
+        };
+        self.log();
+        bytes
+    }
+
+    /// A default instance in stepComplete whose outputs will diverge: the forward-Euler
+    /// observer at K2 = 1e4, neighbour 1 valid. Step it while moving that neighbour.
+    pub fn diverging(name: &str) -> Host {
+        use controller_fmu::fmi2;
+        let host = Host::new(name, false);
+        // SAFETY: a live instance; arrays of one element.
+        unsafe {
+            fmi2::fmi2SetInteger(host.c, &vr("observer_integrator"), 1, &1);
+            fmi2::fmi2SetReal(host.c, &vr("K2"), 1, &1e4);
+            fmi2::fmi2EnterInitializationMode(host.c);
+            fmi2::fmi2ExitInitializationMode(host.c);
+            fmi2::fmi2SetBoolean(host.c, &vr("nbr[1].valid"), 1, &1);
+        }
+        host
+    }
+}
+
 /// `file://` URI of a directory, with the path percent-encoded where needed.
 pub fn file_uri(dir: &Path) -> String {
     let mut uri = String::from("file://");
