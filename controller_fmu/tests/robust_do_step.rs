@@ -36,6 +36,24 @@ fn do_step(host: &Host, t: f64, h: f64) -> fmi2Status {
     unsafe { fmi2::fmi2DoStep(host.c, t, h, fmi2True) }
 }
 
+/// Steps n = 0, 1, ... of H with neighbour 1 at x = sin(n), calling `after_ok(host, n)` after
+/// each good one, until one is not fmi2OK: (its n, its status).
+fn step_until_refused(
+    host: &mut Host,
+    mut after_ok: impl FnMut(&mut Host, usize),
+) -> (usize, fmi2Status) {
+    for n in 0..10_000 {
+        // SAFETY: a live instance; arrays of one element.
+        unsafe { fmi2::fmi2SetReal(host.c, &vr("nbr[1].x"), 1, &(n as f64).sin()) };
+        let s = do_step(host, n as f64 * H, H);
+        if s != fmi2Status::OK {
+            return (n, s);
+        }
+        after_ok(host, n);
+    }
+    panic!("never diverged");
+}
+
 /// The step failed with fmi2Error and one error line of fmi2DoStep containing all of `parts`.
 fn explained(host: &mut Host, status: fmi2Status, parts: &[&str]) {
     let log = host.log();
@@ -108,17 +126,7 @@ fn every_failed_step_is_explained() {
 
     // A diverging controller (forward Euler at K2 = 1e4), then the error state.
     let mut host = Host::diverging("diverging");
-    let mut n = 0;
-    let status = loop {
-        // SAFETY: a live instance; arrays of one element.
-        unsafe { fmi2::fmi2SetReal(host.c, &vr("nbr[1].x"), 1, &(n as f64).sin()) };
-        let s = do_step(&host, n as f64 * H, H);
-        if s != fmi2Status::OK {
-            break s;
-        }
-        n += 1;
-        assert!(n < 10_000, "never diverged");
-    };
+    let (n, status) = step_until_refused(&mut host, |_, _| {});
     explained(&mut host, status, &["output", "diverged", "error state"]);
     let s = do_step(&host, n as f64 * H, H);
     explained(&mut host, s, &["illegal call sequence", "state error"]);
@@ -214,20 +222,11 @@ fn no_refused_step_is_discarded() {
 
     // Diverging outputs (forward Euler at K2 = 1e4): fmi2Error and the error state.
     let mut host = Host::diverging("diverging");
-    let mut n = 0;
-    let status = loop {
-        // SAFETY: a live instance; arrays of one element.
-        unsafe { fmi2::fmi2SetReal(host.c, &vr("nbr[1].x"), 1, &(n as f64).sin()) };
-        let s = do_step(&host, n as f64 * H, H);
-        if s != fmi2Status::OK {
-            break s;
-        }
-        let after = after_step(&mut host);
+    let (_, status) = step_until_refused(&mut host, |host, n| {
+        let after = after_step(host);
         assert_eq!(after.last_successful, (fmi2Status::OK, n as f64 * H + H));
         host.log();
-        n += 1;
-        assert!(n < 10_000, "never diverged");
-    };
+    });
     assert_eq!(status, fmi2Status::Error);
     host.log();
     let after = after_step(&mut host);
