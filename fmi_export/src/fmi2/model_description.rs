@@ -6,7 +6,7 @@
 //! (CoSimulation, UnitDefinitions, LogCategories, DefaultExperiment, ModelVariables,
 //! ModelStructure); ModelStructure/Outputs exactly the outputs and InitialUnknowns exactly
 //! the outputs with `initial="calculated"` (the set fmpy expects); every unit declared.
-use super::logger::Category;
+use crate::logger::Category;
 use crate::variables::{Causality, VariableTable};
 use std::fmt::Write;
 
@@ -30,7 +30,7 @@ pub struct Description {
 }
 
 /// The SI base-unit exponents (kg, m, s, rad) of every unit string the table uses.
-fn base_unit(unit: &str) -> Option<&'static str> {
+pub(crate) fn base_unit(unit: &str) -> Option<&'static str> {
     Some(match unit {
         "m" => r#"m="1""#,
         "rad" => r#"rad="1""#,
@@ -60,7 +60,7 @@ fn base_unit(unit: &str) -> Option<&'static str> {
 }
 
 /// XML attribute escaping.
-fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -75,11 +75,9 @@ fn escape(text: &str) -> String {
     out
 }
 
-/// The complete `modelDescription.xml` for `table`.
-pub fn model_description_xml<S>(
-    info: &Description,
-    table: &VariableTable<S>,
-) -> Result<String, String> {
+/// The units the table uses, in first-use order; an error for one without a base-unit
+/// definition. Shared with the FMI 3.0 description.
+pub(crate) fn declared_units<S>(table: &VariableTable<S>) -> Result<Vec<&'static str>, String> {
     let mut units: Vec<&'static str> = Vec::new();
     for v in table.variables() {
         if let Some(u) = v.unit() {
@@ -94,23 +92,76 @@ pub fn model_description_xml<S>(
             }
         }
     }
+    Ok(units)
+}
 
+/// `<UnitDefinitions>` (left out when no variable has a unit: the schema wants at least one
+/// `<Unit>` in it). The same element in FMI 2.0 and 3.0.
+pub(crate) fn write_units(x: &mut String, units: &[&str]) -> std::fmt::Result {
+    if units.is_empty() {
+        return Ok(());
+    }
+    writeln!(x, "  <UnitDefinitions>")?;
+    for u in units {
+        let base = base_unit(u).unwrap_or_default();
+        writeln!(
+            x,
+            r#"    <Unit name="{}"><BaseUnit {base}/></Unit>"#,
+            escape(u)
+        )?;
+    }
+    writeln!(x, "  </UnitDefinitions>")
+}
+
+/// `<LogCategories>`: the same in FMI 2.0 and 3.0.
+pub(crate) fn write_log_categories(x: &mut String) -> std::fmt::Result {
+    writeln!(x, "  <LogCategories>")?;
+    for c in Category::ALL {
+        writeln!(
+            x,
+            r#"    <Category name="{}" description="{}"/>"#,
+            c.name(),
+            escape(c.description())
+        )?;
+    }
+    writeln!(x, "  </LogCategories>")
+}
+
+/// The complete `modelDescription.xml` for `table`.
+pub fn model_description_xml<S>(
+    info: &Description,
+    table: &VariableTable<S>,
+) -> Result<String, String> {
+    generate(info, table, write_xml)
+}
+
+/// The text `write` makes of the description (after checking every unit has a definition).
+/// Shared with the FMI 3.0 description.
+pub(crate) fn generate<S>(
+    info: &Description,
+    table: &VariableTable<S>,
+    write: fn(&mut String, &Description, &VariableTable<S>, &[&str]) -> std::fmt::Result,
+) -> Result<String, String> {
+    let units = declared_units(table)?;
     let mut x = String::new();
     // Writing to a String cannot fail.
-    let _ = write_xml(&mut x, info, table, &units);
+    let _ = write(&mut x, info, table, &units);
     Ok(x)
 }
 
-fn write_xml<S>(
+/// The XML declaration and the `<fmiModelDescription>` start tag of FMI `version` ("2.0" or
+/// "3.0"), the GUID as attribute `token` (`guid`, FMI 3.0's `instantiationToken`).
+pub(crate) fn write_root<S>(
     x: &mut String,
+    version: &str,
+    token: &str,
     info: &Description,
     table: &VariableTable<S>,
-    units: &[&str],
 ) -> std::fmt::Result {
     writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#)?;
     writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{desc}" author="formation-cosim" version="{ver}" generationTool="{tool} {ver}" variableNamingConvention="{naming}">"#,
+        r#"<fmiModelDescription fmiVersion="{version}" modelName="{id}" {token}="{guid}" description="{desc}" author="formation-cosim" version="{ver}" generationTool="{tool} {ver}" variableNamingConvention="{naming}">"#,
         id = info.model_identifier,
         guid = escape(table.guid()),
         desc = escape(&info.description),
@@ -121,7 +172,16 @@ fn write_xml<S>(
         } else {
             "flat"
         },
-    )?;
+    )
+}
+
+fn write_xml<S>(
+    x: &mut String,
+    info: &Description,
+    table: &VariableTable<S>,
+    units: &[&str],
+) -> std::fmt::Result {
+    write_root(x, "2.0", "guid", info, table)?;
     writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{id}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="{variable}" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
@@ -129,27 +189,9 @@ fn write_xml<S>(
         variable = info.variable_step_size,
     )?;
 
-    writeln!(x, "  <UnitDefinitions>")?;
-    for u in units {
-        let base = base_unit(u).unwrap_or_default();
-        writeln!(
-            x,
-            r#"    <Unit name="{}"><BaseUnit {base}/></Unit>"#,
-            escape(u)
-        )?;
-    }
-    writeln!(x, "  </UnitDefinitions>")?;
+    write_units(x, units)?;
 
-    writeln!(x, "  <LogCategories>")?;
-    for c in Category::ALL {
-        writeln!(
-            x,
-            r#"    <Category name="{}" description="{}"/>"#,
-            c.name(),
-            escape(c.description())
-        )?;
-    }
-    writeln!(x, "  </LogCategories>")?;
+    write_log_categories(x)?;
 
     writeln!(
         x,
@@ -173,8 +215,8 @@ fn write_xml<S>(
             write!(x, r#" initial="{initial}""#)?;
         }
         write!(x, ">\n      <{}", v.ty().fmi2_name())?;
-        if let Some(start) = v.start {
-            write!(x, r#" start="{}""#, start.xml_literal())?;
+        if let Some(start) = v.start_literal() {
+            write!(x, r#" start="{}""#, escape(&start))?;
         }
         if let Some(u) = v.unit() {
             write!(x, r#" unit="{}""#, escape(u))?;
