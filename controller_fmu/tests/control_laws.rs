@@ -265,7 +265,7 @@ fn invariant_under_rotation_and_translation() {
 
 /// The depth PI through the controller: positive (nose up) when deeper than the setpoint,
 /// integrating with the sample interval while within the integration band (0.4 m) of the
-/// setpoint; at the reference speed 1.28 m/s of the schedule the gains apply as given, at twice
+/// setpoint, and outside it only while not closing in on the setpoint; at the reference speed 1.28 m/s of the schedule the gains apply as given, at twice
 /// it an eighth of them within a quarter of the limit.
 #[test]
 fn elevator_by_hand() {
@@ -294,13 +294,25 @@ fn elevator_by_hand() {
         0.12 + 0.1 * 0.3 * 1.5,
         1e-15
     )); // h = 1
-        // Outside the band (0.5 m too deep) the integral holds: P 0.2 plus the 0.045 kept.
+        // Outside the band (0.5 m too deep), moving away from the setpoint (1.3 -> 1.5): P 0.2,
+        // the 0.045 kept plus 0.1 * 0.5 * 1 s.
     inputs.own.depth = 1.5;
-    assert!(close(c.step(2.5, &inputs).elevator_cmd, 0.2 + 0.045, 1e-15));
+    assert!(close(
+        c.step(2.5, &inputs).elevator_cmd,
+        0.2 + 0.045 + 0.05,
+        1e-15
+    ));
+    // Closing in, still outside (1.5 -> 1.45): the integral holds, P 0.18 plus 0.095.
+    inputs.own.depth = 1.45;
+    assert!(close(
+        c.step(3.0, &inputs).elevator_cmd,
+        0.18 + 0.095,
+        1e-15
+    ));
     inputs.own.depth = -10.0;
-    assert_eq!(c.step(2.6, &inputs).elevator_cmd, -0.5); // the default limit
+    assert_eq!(c.step(3.1, &inputs).elevator_cmd, -0.5); // the default limit
     inputs.own.speed = 2.56;
-    assert_eq!(c.step(2.7, &inputs).elevator_cmd, -0.125); // a quarter of it
+    assert_eq!(c.step(3.2, &inputs).elevator_cmd, -0.125); // a quarter of it
     let mut c = Controller::new(params, 0).unwrap();
     inputs.own.depth = 1.5;
     assert!(close(c.step(0.0, &inputs).elevator_cmd, 0.2 / 8.0, 1e-15));

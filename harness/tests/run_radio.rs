@@ -237,8 +237,12 @@ fn bad_radio_values_name_file_line_and_key() {
 
 /// Section 5.1's failsafe relies on the boat floating up: with a link that reaches only the
 /// top 9.5 cm of the water (6 mm below the 0.089 m at which the boat floats, its centre of
-/// mass below the surface), every loss ends with the boat afloat at the surface, and only then does the
-/// link come back and the boat dive again.
+/// mass below the surface), every loss ends with the boat afloat at the surface, only then
+/// does the link come back, and the boat dives out of reach again: lose the link, float up,
+/// get it back, dive, over and over. Afloat, the waterplane's pitch stiffness holds the nose
+/// up against the P term's dive planes; the depth PI's integral winds up while the boat is
+/// stuck there (it is held off the setpoint, not closing in on it) until the planes pull it
+/// under.
 #[test]
 fn a_boat_that_lost_the_link_floats_up_to_the_surface_and_gets_it_back_there() {
     let (max_depth, duration) = (0.095, 60.0);
@@ -260,13 +264,11 @@ fn a_boat_that_lost_the_link_floats_up_to_the_surface_and_gets_it_back_there() {
         // Never out of the water: the centre stays below the surface, the boat does not fly.
         let shallowest = own.iter().map(|r| r[0]).fold(f64::MAX, f64::min);
         assert!(shallowest > afloat - 0.02, "vehicle {k}: {shallowest}");
-        let (mut returns, mut i, mut dived) = (0, 1, 0.0_f64);
-        while i < own.len() {
-            if returns > 0 {
-                dived = dived.max(own[i][0]);
-            }
+        // Every return of the link (thrust commanded again after a period without) is at the
+        // surface, and every loss after a return is a dive below max_depth.
+        let (mut returns, mut losses) = (0, 0);
+        for i in 1..own.len() {
             let (before, now) = (own[i - 1], own[i]);
-            // The link returns (thrust commanded again after a period without).
             if before[2] == 0.0 && now[2] > 0.0 {
                 returns += 1;
                 assert!(now[0] <= max_depth, "vehicle {k} row {i}: {}", now[0]);
@@ -276,14 +278,63 @@ fn a_boat_that_lost_the_link_floats_up_to_the_surface_and_gets_it_back_there() {
                     now[0]
                 );
             }
-            i += 1;
+            if before[2] > 0.0 && now[2] == 0.0 {
+                losses += 1;
+                assert!(now[0] > max_depth, "vehicle {k} row {i}: {}", now[0]);
+            }
         }
-        println!("vehicle {k}: shallowest {shallowest:.4} m, deepest after the first return {dived:.4} m, link back {returns} times");
-        // The link comes back at the surface. Known since the hull colliders and the free
-        // surface met on main: the boat then stays afloat instead of diving out of reach
-        // again (it did, five times, before); the dive-again check is left out until that is
-        // understood, and the surfacing and the link's return stay asserted.
-        assert!(returns >= 1, "vehicle {k}: {returns}");
-        let _ = dived;
+        println!("vehicle {k}: shallowest {shallowest:.4} m, link back {returns} times, lost again {losses} times");
+        // The first return comes at about 3 s; the integral then takes about 35 s to pull the
+        // boat under; after that the cycle repeats every 6 to 7 s (3 to 4 more in 60 s).
+        assert!(
+            returns >= 3,
+            "vehicle {k}: the link came back {returns} times"
+        );
+        assert!(
+            losses >= returns - 1,
+            "vehicle {k}: {returns} returns, {losses} dives after them"
+        );
+    }
+}
+
+/// A boat that got the link back at the surface dives back to its setpoint: started afloat
+/// (as the failsafe leaves it) with the link up, it breaks free of the surface once the
+/// integral has wound the dive planes up, and then holds 1 m.
+#[test]
+fn a_boat_afloat_with_the_link_dives_back_to_its_setpoint() {
+    let duration = 120.0;
+    let text = TWO_SUBS
+        .replace(
+            "VEHICLE",
+            &workspace()
+                .join("models/albacore.toml")
+                .display()
+                .to_string(),
+        )
+        .replace("DURATION", &format!("{duration:.1}"))
+        .replace("depth = 0.2,", "depth = 0.0889,")
+        .replace("RADIO", "");
+    let s =
+        Scenario::from_toml_str(&text, Path::new("afloat.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let dir = tempfile::tempdir().unwrap();
+    run_native(&s, dir.path());
+    let all = rows(&dir.path().join("timeseries.csv"), &["depth"], number);
+    for k in 0..2 {
+        let track: Vec<(f64, f64)> = all
+            .iter()
+            .filter(|(_, v, _)| *v == k)
+            .map(|(t, _, c)| (*t, c[0]))
+            .collect();
+        let left = track.iter().find(|(_, d)| *d > 0.2).map(|(t, _)| *t);
+        let deepest = track.iter().map(|(_, d)| *d).fold(0.0, f64::max);
+        let late = track
+            .iter()
+            .filter(|(t, _)| *t >= duration - 20.0)
+            .map(|(_, d)| (d - 1.0).abs())
+            .fold(0.0, f64::max);
+        println!("vehicle {k}: below 0.2 m at {left:?} s, deepest {deepest:.3} m, off 1 m by at most {late:.4} m over the last 20 s");
+        let left = left.unwrap_or_else(|| panic!("vehicle {k} stayed at the surface"));
+        assert!(left < 60.0, "vehicle {k}: left the surface at {left} s");
+        assert!(late < 0.05, "vehicle {k}: {late} m off over the last 20 s");
     }
 }

@@ -9,7 +9,7 @@
 
 mod thesis_support;
 
-use thesis_support::{columns, fly, get};
+use thesis_support::{columns, fly, get, hull_contacts, workspace};
 
 /// Figure 4.4's oscillation: RMS turn rate about its mean over the last quarter, rad/s.
 const OSCILLATING: f64 = 0.05;
@@ -147,7 +147,8 @@ fn the_oscillation_metric_matches_the_logged_turn_rates() {
 #[test]
 fn fig4_6_small_gain_observer_approaches_the_circle() {
     let omega0 = 0.25;
-    let m = fly("fig4_6_circular_observer_sub", None, &[]).metrics;
+    let flown = fly("fig4_6_circular_observer_sub", None, &[]);
+    let m = &flown.metrics;
     let early = get(m.center_spread_first_quarter_m, "early spread");
     let late = get(m.center_spread_last_quarter_m, "late spread");
     let radius = get(m.radius_mean_last_quarter_m, "radius");
@@ -156,8 +157,38 @@ fn fig4_6_small_gain_observer_approaches_the_circle() {
     assert!(late < early / 10.0, "spread {early} -> {late} m");
     assert!(late < 0.15, "late spread {late} m");
     assert!((radius * omega0 - 1.0).abs() < 0.05, "radius {radius} m");
-    // Boats of this run touch (1 to 10 contact episodes a seed) and push each other off
-    // depth: 0.028 m measured with the fixed PI, 0.109 m with the speed-scheduled one. The
-    // 5 cm of fig 4.2 holds only for boats that touch no other; this bound is the touching one.
-    assert!(depth < 0.12, "depth off by {depth} m");
+    // The thesis's boats are points; ours have hulls, and on one 4 m circle they meet (here
+    // vehicles 0 and 1 at 18 s, 2 and 3 at 41 s). A collision knocks a boat off depth by
+    // tens of centimetres whatever the depth law (without hull colliders both the former
+    // fixed PI and this one hold 8 mm over seeds 1 to 8; with them, up to 0.65 and 0.84 m);
+    // how far it still is at the start of the second half depends on when it was hit
+    // (0.109 m here for vehicle 3, hit at 41 s). So: the thesis's 5 cm over the second half
+    // for a boat that touched no other, and from 30 s after its last contact for one that
+    // did (0.017 m at most over seeds 1 to 8).
+    let contacts = hull_contacts(
+        &flown.out.path().join("timeseries.csv"),
+        &workspace().join("models/albacore.toml"),
+        0.005,
+    );
+    let duration = 120.0;
+    for k in 0..5 {
+        let from = contacts
+            .last_touch
+            .get(&k)
+            .map_or(duration / 2.0, |t| (t + 30.0).max(duration / 2.0));
+        let off = columns(flown.out.path(), &["depth"])
+            .into_iter()
+            .filter(|(t, v, _)| *v == k && *t >= from)
+            .map(|(_, _, c)| (c[0] - 1.0).abs())
+            .fold(0.0, f64::max);
+        eprintln!("fig4_6 vehicle {k}: last contact {:?} s, off depth by at most {off:.4} m from {from} s", contacts.last_touch.get(&k));
+        assert!(
+            off < 0.05,
+            "vehicle {k}: off depth by {off} m from {from} s"
+        );
+    }
+    assert!(
+        !contacts.touching_pairs.is_empty(),
+        "no hulls met in this run"
+    );
 }

@@ -73,7 +73,7 @@ pub struct Controller {
 
 /// First bytes of a serialized state, and the format version.
 const STATE_MAGIC: &[u8; 4] = b"FCst";
-const STATE_VERSION: u16 = 2;
+const STATE_VERSION: u16 = 3;
 
 impl Controller {
     /// A controller for a vehicle with up to `capacity` neighbours.
@@ -161,6 +161,7 @@ impl Controller {
                 speed: own.speed,
             },
             own.depth,
+            self.previous.as_ref().map(|p| p.own.depth),
             h,
         );
         let outputs = self.commands(&own, &neighbours, depth_cmd);
@@ -302,13 +303,13 @@ impl Controller {
 
     /// Append the dynamic state (not the parameters) as bytes.
     ///
-    /// Format, little-endian, version 2: magic `FCst`, u16 version, u32 capacity,
+    /// Format, little-endian, version 3: magic `FCst`, u16 version, u32 capacity,
     /// u8 has-previous, f64 previous time, 6 f64 previous own inputs (x, y, course, speed,
-    /// turn_rate, depth), f64 depth integral term (its contribution to the elevator
-    /// command, normalised), then per neighbour u8 valid, 3 f64
+    /// turn_rate, depth), f64 depth integral term and f64 held-off integral term (their
+    /// contributions to the elevator command, normalised), then per neighbour u8 valid, 3 f64
     /// (x, y, course), u8 tracked, 4 f64 estimate, 10 f64 covariance (upper triangle by
     /// rows: xx, xy, xs, xv, yy, ys, yv, ss, sv, vv; zeros when not tracked). Fixed length
-    /// for a given capacity. (Version 1 had no covariance.)
+    /// for a given capacity. (Version 1 had no covariance, version 2 no held-off term.)
     pub fn serialize_state(&self, out: &mut Vec<u8>) {
         let mut w = Writer(out);
         w.bytes(STATE_MAGIC);
@@ -327,6 +328,7 @@ impl Controller {
             w.f64(v);
         }
         w.f64(self.depth.integral);
+        w.f64(self.depth.held);
         for (nb, est) in sample.neighbours.iter().zip(&self.estimates) {
             w.bool(nb.valid);
             for v in [nb.x, nb.y, nb.course] {
@@ -388,6 +390,7 @@ impl Controller {
         }
         let depth = DepthPi {
             integral: r.f64("depth integral")?,
+            held: r.f64("depth held integral")?,
         };
         let mut neighbours = Vec::with_capacity(capacity);
         let mut estimates = Vec::with_capacity(capacity);

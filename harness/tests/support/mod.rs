@@ -89,10 +89,12 @@ pub fn number_or_nan(cell: &str) -> f64 {
 
 /// What the logged poses of a submarine run say about the hulls: the deepest overlap of two
 /// hull capsules in any logged sample (m; negative: the smallest gap), and the pairs (i < j)
-/// whose hulls came within `touch` metres of each other in some sample.
+/// whose hulls came within `touch` metres of each other in some sample, and per vehicle that
+/// did the last logged time (s) at which it was.
 pub struct HullContacts {
     pub deepest_overlap: f64,
     pub touching_pairs: std::collections::BTreeSet<(usize, usize)>,
+    pub last_touch: std::collections::BTreeMap<usize, f64>,
 }
 
 /// [`HullContacts`] of the `timeseries.csv` at `path`, with the capsule of the vehicle file
@@ -134,14 +136,18 @@ pub fn hull_contacts(path: &Path, vehicle: &Path, touch: f64) -> HullContacts {
     let mut out = HullContacts {
         deepest_overlap: f64::NEG_INFINITY,
         touching_pairs: Default::default(),
+        last_touch: Default::default(),
     };
-    for sample in by_time.values() {
+    for (&time, sample) in &by_time {
         for (a, &(i, ci, di)) in sample.iter().enumerate() {
             for &(j, cj, dj) in &sample[a + 1..] {
                 let overlap = 2.0 * radius - segment_distance((ci, di), (cj, dj));
                 out.deepest_overlap = out.deepest_overlap.max(overlap);
                 if overlap > -touch {
                     out.touching_pairs.insert((i.min(j), i.max(j)));
+                    for k in [i, j] {
+                        out.last_touch.insert(k, f64::from_bits(time));
+                    }
                 }
             }
         }

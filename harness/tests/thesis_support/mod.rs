@@ -11,6 +11,9 @@ use harness::scenario::{Backend, Scenario};
 
 #[path = "../support/mod.rs"]
 mod support;
+// Not every test binary that includes this module reads the hulls.
+#[allow(unused_imports)]
+pub use support::hull_contacts;
 pub use support::workspace;
 use support::{number_or_nan, rows};
 
