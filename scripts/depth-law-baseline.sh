@@ -12,7 +12,8 @@
 # of the commit before the schedule, written in the current code's terms (the integral kept as
 # its contribution to the command instead of in metre seconds, the same arithmetic). It is
 # built from a temporary git worktree of HEAD (commit your changes first) into the same
-# target directory (only the workspace crates rebuild).
+# target directory (only the workspace crates rebuild; this tree's harness is built again
+# after it).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -35,12 +36,23 @@ edit controller_fmu/src/control/depth.rs 's/\(r \* r \* r, \(r \* r\)\.min\(1\.0
 edit controller_fmu/src/control/params.rs 's/depth_kp: 0\.2,/depth_kp: 0.5,/'
 edit controller_fmu/src/control/params.rs 's/depth_ki: 0\.02,/depth_ki: 0.05,/'
 
+# The path of the harness executable a `cargo build` in directory $1 produced.
+build() {
+    (cd "$1" && CARGO_TARGET_DIR="$target" cargo build --release -q -p harness --bin harness \
+        --message-format=json) |
+        python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m.get("executable"):
+        print(m["executable"])'
+}
 echo "building the fixed-PI harness (in $tree)" >&2
-(cd "$tree" && CARGO_TARGET_DIR="$target" cargo build --release -q -p harness)
-cp "$target/release/harness" "$out/harness-fixed-pi"
+cp "$(build "$tree")" "$out/harness-fixed-pi"
+# That build put its executable where this tree's goes: build this one's again (touching
+# its main.rs), so that target/release/harness is this tree's afterwards.
 echo "building this tree's harness" >&2
-CARGO_TARGET_DIR="$target" cargo build --release -q -p harness
-cp "$target/release/harness" "$out/harness-current"
+touch harness/src/main.rs
+cp "$(build "$root")" "$out/harness-current"
 
 for scenario in models/scenarios/*.toml; do
     grep -q '^plant = "submarine"' "$scenario" || continue
