@@ -48,10 +48,12 @@ for line in sys.stdin:
 }
 echo "building the fixed-PI harness (in $tree)" >&2
 cp "$(build "$tree")" "$out/harness-fixed-pi"
-# That build put its executable where this tree's goes: build this one's again (touching
-# its main.rs), so that target/release/harness is this tree's afterwards.
+# Cargo gives both trees' workspace crates the same artifacts: with the worktree gone (its
+# files were the sources of record) and the edited files touched, this tree's crates are
+# rebuilt, and target/ holds this tree's build again afterwards.
+cleanup
+touch controller_fmu/src/control/depth.rs controller_fmu/src/control/params.rs
 echo "building this tree's harness" >&2
-touch harness/src/main.rs
 cp "$(build "$root")" "$out/harness-current"
 
 for scenario in models/scenarios/*.toml; do

@@ -8,9 +8,10 @@ use std::process::Command;
 use support::{hull_contacts, workspace};
 
 /// How deep two hulls may sink into each other in a logged sample: rapier's contact solver is
-/// soft (it allows 5 mm of error) and the log samples the contacts at 20 Hz; under thrust with
-/// the speed-scheduled depth controller 1.1 cm was measured (1.8 mm with the fixed PI), so the
-/// bound is 1.5 cm (as in run_submarine.rs).
+/// soft, and here boats 0 and 1 meet at 118 s and the rudder presses them together until the
+/// run ends, 1.13 cm deep at 119.85 s. The depth law does not set it: the former fixed PI's
+/// run meets 0.6 s later and ends 0.15 cm in, and flown 10 s longer reaches 0.98 cm
+/// (docs/depth_control.md). So the bound is 1.5 cm (as in run_submarine.rs).
 const PENETRATION_TOLERANCE: f64 = 0.015;
 
 #[test]

@@ -36,8 +36,8 @@ fn default_scenario_aligns_and_holds_depth_natively() {
     let m = &s["metrics"];
     assert!(m["order_parameter_final"].as_f64().unwrap() > 0.99, "{m}");
     // Two boats meet and fly on touching (see run_default.rs): counted, and never inside each
-    // other by more than 1.5 cm in a logged sample (rapier's soft contact under thrust: 1.1 cm
-    // measured with the speed-scheduled depth controller, 1.8 mm with the fixed PI).
+    // other by more than 1.5 cm in a logged sample (rapier's soft contact with the rudder
+    // pressing: 1.13 cm measured; the former fixed PI's run, flown as long, 0.98 cm).
     let contacts = hull_contacts(
         &dir.path().join("timeseries.csv"),
         &workspace().join("models/albacore.toml"),
