@@ -1,6 +1,6 @@
 //! A small FMI 2.0 co-simulation FMU for testing masters, like the Modelica Reference FMU
 //! Feedthrough: a fixed and a tunable Real parameter, continuous and discrete Real, Integer
-//! and Boolean inputs, each fed through to an output.
+//! and Boolean inputs, each fed through to an output, and a String output.
 //!
 //! The outputs are computed in `fmi2DoStep` from the inputs set before it (the left end of
 //! the step) and in initialization mode, so under fmpy's co-simulation loop the output
@@ -8,7 +8,7 @@
 //!
 //! - [`model`]: the model, no FMI;
 //! - [`description`]: the variable table and the generated `modelDescription.xml`;
-//! - [`fmi2`]: the 34 exported symbols and the state machine;
+//! - [`fmi2`]: the model on the export frame `fmi_export` and the 34 exported symbols;
 //! - [`faults`]: faults injected through `resources/faults.txt`, for robustness tests;
 //! - [`pack`]: writing `Feedthrough.fmu` (and broken variants).
 //!
