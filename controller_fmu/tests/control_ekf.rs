@@ -509,7 +509,9 @@ fn state_round_trip_and_reacquisition() {
     // A covariance with a negative variance: refused, and the controller unchanged.
     let mut c = Controller::new(params.clone(), 3).unwrap();
     c.restore_state(&bytes).unwrap();
-    let header = 4 + 2 + 4 + 1 + 8 + 6 * 8 + 8;
+    // magic, version, capacity, has-previous, previous time, 6 previous own inputs, the
+    // depth integral and the held-off integral (state version 3)
+    let header = 4 + 2 + 4 + 1 + 8 + 6 * 8 + 8 + 8;
     let per_neighbour = 1 + 3 * 8 + 1 + 4 * 8 + 10 * 8;
     let xx = header + 1 + 3 * 8 + 1 + 4 * 8; // neighbour 1's first covariance entry
     assert_eq!(bytes.len(), header + 3 * per_neighbour);
