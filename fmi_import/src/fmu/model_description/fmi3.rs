@@ -56,7 +56,7 @@ fn value_kind(type_name: &str) -> VariableType {
 
 /// Parse an FMI 3.0 `modelDescription.xml`.
 pub(super) fn parse(doc: &Document) -> Result<ModelDescription, ModelDescriptionError> {
-    Parser { doc }.model_description3()
+    Parser::new(doc).model_description3()
 }
 
 /// fmpy's default `initial` for FMI 3.0 (its `initial_defaults` table): `Err` for a

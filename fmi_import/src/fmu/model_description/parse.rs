@@ -13,18 +13,35 @@ use super::{
 /// Parse an FMI 2.0 `modelDescription.xml`. The error says where and what (the caller
 /// adds the file name).
 pub(super) fn parse(doc: &Document) -> Result<ModelDescription, ModelDescriptionError> {
-    Parser { doc }.model_description()
+    Parser::new(doc).model_description()
 }
 
 /// The helpers both versions' parsers use: line numbers, errors naming the element, typed
 /// attributes.
 pub(super) struct Parser<'a, 'input> {
     pub(super) doc: &'a Document<'input>,
+    /// The byte offset of every `\n` of the text, for [`Self::line`]: roxmltree's
+    /// `text_pos_at` counts them from the start on every call, which made reading a
+    /// description with thousands of variables quadratic.
+    newlines: Vec<usize>,
 }
 
 impl<'a, 'input> Parser<'a, 'input> {
+    pub(super) fn new(doc: &'a Document<'input>) -> Self {
+        let newlines = doc
+            .input_text()
+            .bytes()
+            .enumerate()
+            .filter_map(|(i, b)| (b == b'\n').then_some(i))
+            .collect();
+        Parser { doc, newlines }
+    }
+
+    /// The line (from 1) where `node` starts, as roxmltree's `text_pos_at` counts it.
     pub(super) fn line(&self, node: Node) -> u32 {
-        self.doc.text_pos_at(node.range().start).row
+        let start = node.range().start;
+        let before = self.newlines.partition_point(|&offset| offset < start);
+        u32::try_from(before + 1).unwrap_or(u32::MAX)
     }
 
     /// An error at `node` breaking the rule `message`.
@@ -520,4 +537,28 @@ pub(super) fn parse_boolean(text: &str) -> Option<bool> {
 /// The FMI 2.0 type element called `name`.
 fn fmi2_type(name: &str) -> Option<VariableType> {
     VariableType::from_attribute(name).filter(|t| *t != VariableType::Unsupported)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_numbers_are_roxmltree_s() {
+        let xml =
+            "<?xml version=\"1.0\"?>\r\n<a>\n\n  <b/><c>\n<d\n x=\"1\"/>\n</c>\r\n\r\n<e/></a>\n";
+        let doc = Document::parse(xml).unwrap();
+        let parser = Parser::new(&doc);
+        let mut seen = 0;
+        for node in doc.descendants().filter(Node::is_element) {
+            assert_eq!(
+                parser.line(node),
+                doc.text_pos_at(node.range().start).row,
+                "<{}>",
+                node.tag_name().name()
+            );
+            seen += 1;
+        }
+        assert_eq!(seen, 5);
+    }
 }
