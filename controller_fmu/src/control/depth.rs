@@ -25,7 +25,7 @@
 //! it stays within the (scheduled) limit. A boat held off the setpoint (afloat at the
 //! surface, where the waterplane's pitch stiffness leaves the P term's dive planes too weak
 //! to pull it under) therefore winds the integral up until it gets away. A positive
-//! command pitches the nose up (DESIGN signs of (4.1)), so a boat that is too deep rises.
+//! command pitches the nose up (the signs of (4.1) in docs/design.md), so a boat that is too deep rises.
 
 /// The speed (m/s) at which `depth_kp`, `depth_ki` and `elevator_limit` apply unscaled: the
 /// Albacore's steady speed sqrt(2 * 35 * 0.1 / (998 * 0.0214 * 0.2)) = 1.28 m/s at u_t = 0.1.
