@@ -320,48 +320,46 @@ impl<'a, 'input> Parser<'a, 'input> {
         let Some(value_reference) = self.unsigned(node, "valueReference")? else {
             return fail("the attribute valueReference is missing".into());
         };
-        let causality = match node.attribute("causality") {
-            None => Causality::Local,
-            Some(text) => match Causality::from_attribute(text) {
-                Some(c) => c,
-                None => {
-                    return fail(format!(
-                        "causality {text:?} is not one of {:?}",
-                        Causality::ALL
-                    ))
-                }
-            },
-        };
+        let causality = self
+            .keyword(
+                node,
+                &name,
+                "causality",
+                Causality::from_attribute,
+                Causality::ALL,
+            )?
+            .unwrap_or(Causality::Local);
         let is_parameter = matches!(
             causality,
             Causality::Parameter | Causality::CalculatedParameter | Causality::StructuralParameter
         );
-        let variability = match node.attribute("variability") {
-            None if is_parameter => Variability::Fixed,
-            None if tag.starts_with("Float") => Variability::Continuous,
-            None => Variability::Discrete,
-            Some(text) => match Variability::from_attribute(text) {
-                Some(v) => v,
-                None => {
-                    return fail(format!(
-                        "variability {text:?} is not one of {:?}",
-                        Variability::ALL
-                    ))
-                }
-            },
-        };
+        let variability = self
+            .keyword(
+                node,
+                &name,
+                "variability",
+                Variability::from_attribute,
+                Variability::ALL,
+            )?
+            .unwrap_or(if is_parameter {
+                Variability::Fixed
+            } else if tag.starts_with("Float") {
+                Variability::Continuous
+            } else {
+                Variability::Discrete
+            });
         if variability == Variability::Continuous && !tag.starts_with("Float") {
             return fail(format!(
                 "variability=\"continuous\" is only for Float32 and Float64, not for {tag}"
             ));
         }
-        let declared_initial = match node.attribute("initial") {
-            None => None,
-            Some(text) => match Initial::from_attribute(text) {
-                Some(i) => Some(i),
-                None => return fail(format!("initial {text:?} is not one of {:?}", Initial::ALL)),
-            },
-        };
+        let declared_initial = self.keyword(
+            node,
+            &name,
+            "initial",
+            Initial::from_attribute,
+            Initial::ALL,
+        )?;
         let initial = match default_initial(variability, causality) {
             Ok(default) => declared_initial.or(default),
             Err(()) => {

@@ -68,6 +68,29 @@ impl<'a, 'input> Parser<'a, 'input> {
         }
     }
 
+    /// The keyword attribute `attribute` of the variable `variable` (causality,
+    /// variability, initial): `None` when absent, an error naming the variable when its text
+    /// is not one of `all`.
+    pub(super) fn keyword<T>(
+        &self,
+        node: Node,
+        variable: &str,
+        attribute: &str,
+        parse: fn(&str) -> Option<T>,
+        all: &[&str],
+    ) -> Result<Option<T>, ModelDescriptionError> {
+        let Some(text) = node.attribute(attribute) else {
+            return Ok(None);
+        };
+        parse(text).map(Some).ok_or_else(|| {
+            self.variable_err(
+                node,
+                variable,
+                format!("{attribute} {text:?} is not one of {all:?}"),
+            )
+        })
+    }
+
     /// The attribute `name` of `node` is missing.
     pub(super) fn missing(&self, node: Node, name: &str) -> ModelDescriptionError {
         ModelDescriptionError::MissingAttribute {
@@ -403,37 +426,31 @@ impl<'a, 'input> Parser<'a, 'input> {
             Some(vr) => vr,
             None => return fail("the attribute valueReference is missing".into()),
         };
-        let causality = match node.attribute("causality") {
-            None => Causality::Local,
-            Some(text) => match Causality::from_attribute(text) {
-                Some(c) => c,
-                None => {
-                    return fail(format!(
-                        "causality {text:?} is not one of {:?}",
-                        Causality::ALL
-                    ))
-                }
-            },
-        };
-        let variability = match node.attribute("variability") {
-            None => Variability::Continuous,
-            Some(text) => match Variability::from_attribute(text) {
-                Some(v) => v,
-                None => {
-                    return fail(format!(
-                        "variability {text:?} is not one of {:?}",
-                        Variability::ALL
-                    ))
-                }
-            },
-        };
-        let declared_initial = match node.attribute("initial") {
-            None => None,
-            Some(text) => match Initial::from_attribute(text) {
-                Some(i) => Some(i),
-                None => return fail(format!("initial {text:?} is not one of {:?}", Initial::ALL)),
-            },
-        };
+        let causality = self
+            .keyword(
+                node,
+                &name,
+                "causality",
+                Causality::from_attribute,
+                Causality::ALL,
+            )?
+            .unwrap_or(Causality::Local);
+        let variability = self
+            .keyword(
+                node,
+                &name,
+                "variability",
+                Variability::from_attribute,
+                Variability::ALL,
+            )?
+            .unwrap_or(Variability::Continuous);
+        let declared_initial = self.keyword(
+            node,
+            &name,
+            "initial",
+            Initial::from_attribute,
+            Initial::ALL,
+        )?;
         let initial = match default_initial(variability, causality) {
             Ok(default) => declared_initial.or(default),
             Err(_) => {
