@@ -33,16 +33,11 @@ pub fn pack(library: &Path, out: &Path, options: &PackOptions) -> io::Result<()>
 
 /// The cargo target directory: `$CARGO_TARGET_DIR` when set, else `<workspace>/target`.
 pub fn target_dir() -> PathBuf {
-    match std::env::var_os("CARGO_TARGET_DIR") {
-        // Cargo reads a relative CARGO_TARGET_DIR from the current directory.
-        Some(dir) if !dir.is_empty() => std::path::absolute(PathBuf::from(dir)).unwrap_or_default(),
-        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target"),
-    }
+    fmi_export::package::target_dir(&workspace())
 }
 
-/// Where the release build puts the library: `<target>/release/libfeedthrough_fmu.so`.
-pub fn release_library() -> PathBuf {
-    target_dir().join("release").join("libfeedthrough_fmu.so")
+fn workspace() -> PathBuf {
+    fmi_export::package::workspace_root(Path::new(env!("CARGO_MANIFEST_DIR")))
 }
 
 /// Where the packed FMU goes: `<target>/fmu/Feedthrough.fmu`.
@@ -56,31 +51,12 @@ pub fn default_fmu_path() -> PathBuf {
 /// `cargo build --release -p feedthrough_fmu --lib`. A `cargo run` of a binary builds only
 /// the rlib, so the pack binary and tests call this first.
 pub fn build_release_library() -> io::Result<PathBuf> {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = std::process::Command::new(&cargo)
-        .args([
-            "build",
-            "--release",
-            "--quiet",
-            "-p",
-            "feedthrough_fmu",
-            "--lib",
-            "--manifest-path",
-        ])
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../Cargo.toml"))
-        .status()
-        .map_err(|e| io::Error::new(e.kind(), format!("running {cargo:?}: {e}")))?;
-    if !status.success() {
-        return Err(io::Error::other(format!(
-            "`cargo build --release -p feedthrough_fmu --lib` failed: {status}"
-        )));
-    }
-    let library = release_library();
-    if !library.is_file() {
-        return Err(io::Error::other(format!(
-            "the build made no {}",
-            library.display()
-        )));
-    }
-    Ok(library)
+    let workspace = workspace();
+    fmi_export::package::build_library(
+        &workspace,
+        &fmi_export::package::target_dir(&workspace),
+        "feedthrough_fmu",
+        "feedthrough_fmu",
+    )
+    .map_err(io::Error::other)
 }
