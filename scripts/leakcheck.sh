@@ -7,7 +7,7 @@
 #
 #   scripts/leakcheck.sh            short form, N = 2000
 #   scripts/leakcheck.sh 300        what scripts/test.sh (and so CI) runs: a few seconds
-#   scripts/leakcheck.sh 100000     the long form of the issue, N = 10^5 (about half an hour)
+#   scripts/leakcheck.sh 100000     the long form, N = 10^5 (about half an hour)
 #
 # Honours CARGO_TARGET_DIR. Prints valgrind's leak summary and a last line
 # "leakcheck: N cycles, definitely lost: B bytes in K blocks".

@@ -433,7 +433,7 @@ fn a_one_metre_step_settles_within_5_cm_in_20_s_with_under_20_percent_overshoot(
             "u_t {thrust}: overshoot {:.1} %, within 5 cm after {settled:.2} s",
             100.0 * overshoot
         );
-        // The figures at 0.1 and 0.4; the others are printed for the note.
+        // Held to the bounds at 0.1 and 0.4 (docs/depth_control.md); the others are printed.
         if [0.1, 0.4].contains(&thrust) && (overshoot >= 0.2 || settled >= 20.0) {
             failures.push((thrust, overshoot, settled));
         }

@@ -159,7 +159,7 @@ fn a_stopped_boat_floats_up_and_lies_in_the_surface_without_touching_anything() 
     let s = f.state(0);
     println!("at the surface: depth {:.4} m, {:?}", s.depth, f.contacts());
     // The free surface of the force model (no lid): afloat with the hull's top just out of
-    // the water (the draft is checked to the millimetre in harness/tests/surface.rs).
+    // the water (the draft is checked to 5 mm in plant/tests/surface.rs).
     let (_, radius) = p_hull();
     assert!(
         s.depth > 0.0 && s.depth < radius + 0.01,

@@ -20,7 +20,7 @@ use super::stats::{fit_power_law, seconds_since, significant, Spread};
 use super::table::Table;
 use super::Sizes;
 
-/// The closed-loop case of the issue.
+/// The closed-loop case: five submarines flying law (4.3).
 pub const SCENARIO: &str = "models/scenarios/fig4_2_parallel_sub.toml";
 
 /// The group sizes of the scaling series.

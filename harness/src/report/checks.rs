@@ -195,7 +195,7 @@ pub fn for_figure(figure: &str, m: &MetricsSummary, c: &Context) -> Vec<Check> {
         "5.8" | "5.10" | "5.12" => vec![small_offset(m, c)],
         _ => return Vec::new(),
     };
-    // Issue 5 asks depth within 5 cm of the chapter 4 submarine figures; the tank runs of
+    // The chapter 4 submarine figures are held to depth within 5 cm; the tank runs of
     // chapter 5 are judged on alignment and offset only (their short crossings start with the
     // depth loop's transient).
     if c.submarine && figure.starts_with("4.") {

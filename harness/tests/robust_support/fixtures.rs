@@ -253,7 +253,7 @@ pub fn all(dir: &Path) -> Vec<Broken> {
     );
     error_mid_run.partial_result = true;
     vec![
-        // Issue 7's list.
+        // Broken archives and descriptions, one per way an FMU can be unusable.
         broken(
             "not a zip",
             not_a_zip,

@@ -1,0 +1,223 @@
+//! The repository's references point into the repository: no source, script, scenario or
+//! document cites a design note, an issue tracker entry or a machine path that a fresh clone
+//! does not have, and every repository path they name (`docs/design.md`,
+//! `plant/tests/surface.rs`, `tests/robust_leaks.rs` inside a crate, a Markdown link) exists.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod support;
+
+use std::path::{Path, PathBuf};
+
+use support::workspace;
+
+/// The top-level directories of the repository: a path naming one of them is a reference.
+const ROOTS: &[&str] = &[
+    "controller_fmu",
+    "deploy",
+    "docs",
+    "fmi",
+    "fmi_export",
+    "fmi_import",
+    "fmu_docs",
+    "harness",
+    "models",
+    "plant",
+    "plant_fmu",
+    "scripts",
+    "test_fmus",
+    "tests",
+];
+
+/// The project's own files: sources, scripts, scenarios and documents (not the build output,
+/// the venv, nor the licence texts, which are quoted verbatim).
+fn project_files() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            if path.is_dir() {
+                let skipped = name.starts_with('.')
+                    || name.starts_with("target")
+                    || name == "out"
+                    || name == "licenses"
+                    || name == "__pycache__";
+                if !skipped {
+                    walk(&path, out);
+                }
+            } else {
+                let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+                // This file names what it looks for.
+                let scanner = name == "docs_references.rs";
+                if ["rs", "md", "py", "sh", "toml", "yaml", "yml", "html", "js"].contains(&ext)
+                    && !name.starts_with("LICENSE")
+                    && !scanner
+                {
+                    out.push(path);
+                }
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&workspace(), &mut files);
+    files.sort();
+    assert!(files.len() > 100, "only {} files found", files.len());
+    files
+}
+
+fn relative(path: &Path) -> String {
+    path.strip_prefix(workspace())
+        .unwrap()
+        .display()
+        .to_string()
+}
+
+/// Where `text` says "issue 11", "Issue #7" or "the issue": a tracker entry the reader of a
+/// clone cannot open.
+fn issue_references(text: &str) -> Vec<String> {
+    let lower = text.to_lowercase();
+    let bytes = lower.as_bytes();
+    let mut found = Vec::new();
+    for (at, _) in lower.match_indices("issue") {
+        let word_start = at == 0 || !bytes[at - 1].is_ascii_alphanumeric();
+        let rest = &lower[at + "issue".len()..];
+        let numbered = rest
+            .trim_start_matches([' ', '#'])
+            .starts_with(|c: char| c.is_ascii_digit())
+            && rest.starts_with([' ', '#']);
+        let the_issue =
+            lower[..at].ends_with("the ") && !rest.starts_with(|c: char| c.is_ascii_alphanumeric());
+        if word_start && (numbered || the_issue) {
+            let end = (at + 40).min(text.len());
+            let start = at.saturating_sub(20);
+            found.push(text.get(start..end).unwrap_or(&text[at..]).to_owned());
+        }
+    }
+    found
+}
+
+#[test]
+fn nothing_cites_documents_outside_the_repository() {
+    let mut bad = Vec::new();
+    for file in project_files() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            if ["DESIGN.md", "STYLE.md", "apis.md", "/work/"]
+                .iter()
+                .any(|outside| line.contains(outside))
+            {
+                bad.push(format!("{}:{}: {}", relative(&file), n + 1, line.trim()));
+            }
+            for hit in issue_references(line) {
+                bad.push(format!("{}:{}: ...{hit}...", relative(&file), n + 1));
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "references outside the repository:\n{}",
+        bad.join("\n")
+    );
+}
+
+/// Candidate repository paths in `text`: runs of path characters that start with one of
+/// [`ROOTS`] and a slash, without placeholders (`<NAME>`, `*`, `{..}`, `...`).
+fn named_paths(text: &str) -> Vec<String> {
+    let path_char = |c: char| c.is_ascii_alphanumeric() || "_-./".contains(c);
+    let mut found = Vec::new();
+    let mut rest = text;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_alphabetic()) {
+        let before = &rest[..start];
+        let tail = &rest[start..];
+        let len = tail.find(|c: char| !path_char(c)).unwrap_or(tail.len());
+        let token = &tail[..len];
+        let after = tail[len..].chars().next();
+        let glued = before
+            .chars()
+            .last()
+            .is_some_and(|c| path_char(c) || c == '$' || c == '~' || c == ':' || c == '@');
+        let placeholder = matches!(after, Some('<' | '*' | '{' | '$'))
+            || token.contains("...")
+            || token.contains("NAME")
+            || token.contains("XXXX");
+        let rooted = ROOTS
+            .iter()
+            .any(|r| token.starts_with(r) && token[r.len()..].starts_with('/'));
+        if rooted && !glued && !placeholder {
+            let trimmed = token.trim_end_matches(['.', ',', ':']);
+            if trimmed.len() > trimmed.find('/').unwrap() + 1 {
+                found.push(trimmed.to_owned());
+            }
+        }
+        rest = &tail[len.max(1)..];
+    }
+    found
+}
+
+/// The targets of Markdown links `[text](target)` that are not web addresses or anchors.
+fn markdown_links(text: &str) -> Vec<String> {
+    text.match_indices("](")
+        .filter_map(|(at, _)| {
+            let target = &text[at + 2..];
+            let end = target.find(')')?;
+            let target = target[..end].split('#').next().unwrap_or("");
+            let web = target.contains("://") || target.starts_with("mailto:");
+            (!target.is_empty() && !web).then(|| target.to_owned())
+        })
+        .collect()
+}
+
+#[test]
+fn every_repository_path_that_is_named_exists() {
+    let root = workspace();
+    let mut missing = Vec::new();
+    for file in project_files() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let dir = file.parent().unwrap();
+        // The crate (or top-level directory) the file belongs to: `tests/x.rs` in a crate's
+        // source is that crate's test.
+        let first = file
+            .strip_prefix(&root)
+            .unwrap()
+            .components()
+            .next()
+            .unwrap();
+        let crate_dir = root.join(first);
+        let mut names = named_paths(&text);
+        if file.extension().is_some_and(|e| e == "md") {
+            names.extend(markdown_links(&text));
+        }
+        for name in names {
+            let name = name.trim_end_matches('/');
+            let exists = [root.join(name), dir.join(name), crate_dir.join(name)]
+                .iter()
+                .any(|p| p.exists());
+            if !exists {
+                missing.push(format!("{} names {name}", relative(&file)));
+            }
+        }
+    }
+    missing.sort();
+    missing.dedup();
+    assert!(
+        missing.is_empty(),
+        "paths that do not exist:\n{}",
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn the_scanners_find_what_they_look_for() {
+    assert_eq!(issue_references("see issue 11 and Issue #7").len(), 2);
+    assert_eq!(issue_references("the figures of the issue.").len(), 1);
+    assert!(issue_references("issues a warning; reissue 3").is_empty());
+    assert_eq!(
+        named_paths("in `docs/design.md`, (plant/tests/surface.rs). models/<NAME>.toml"),
+        ["docs/design.md", "plant/tests/surface.rs"]
+    );
+    assert!(named_paths("$CARGO_TARGET_DIR/fmu/x target/fmu/x.fmu").is_empty());
+    assert_eq!(
+        markdown_links("[a](docs/x.md#top) [b](https://e.org/)"),
+        ["docs/x.md"]
+    );
+}
