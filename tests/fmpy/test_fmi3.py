@@ -3,12 +3,18 @@
 1. `harness simulate` of our own FMI 3.0 test FMUs (test_fmus/fmi3_models: Feedthrough3 with an
    input table of Float64, Int32 and Boolean columns, Dahlquist3, Stair3; default and other
    grids) writes the same CSV bytes as fmpy's `simulate_fmu` followed by `fmpy.util.write_csv`.
-2. The FMI 3.0 controller FMU (FormationController3.fmu): `fmpy validate` finds no problem,
+2. The same for five of the Modelica Reference FMUs built for FMI 3.0 from their C sources
+   (test_fmus/reference_fmus/c, `pack_reference_fmus`): Feedthrough with an input table,
+   VanDerPol, BouncingBall, Dahlquist and Stair, at their default experiments and others.
+   Feedthrough's outputs of types the importer does not read (Float32, the 8-, 16- and 64-bit
+   integers, Enumeration, Binary) are left out by naming the four it reads; asked for all,
+   `harness simulate` refuses naming the first such variable.
+3. The FMI 3.0 controller FMU (FormationController3.fmu): `fmpy validate` finds no problem,
    fmpy's `simulate_fmu` of it gives the same CSV bytes as of the FMI 2.0 FMU on the same
    input table and start values, and `harness simulate` of it the same bytes as fmpy.
 
-The FMUs are packed by scripts/test.sh (`pack --fmi-version 3`, `pack_fmi3_test_fmus`) into
-<target>/fmu/, where <target> is $CARGO_TARGET_DIR or <repo>/target; a missing FMU fails.
+The FMUs are packed by scripts/test.sh (`pack --fmi-version 3`, `pack_fmi3_test_fmus`,
+`pack_reference_fmus`) into <target>/fmu/ (the Reference FMUs into <target>/fmu/reference/), where <target> is $CARGO_TARGET_DIR or <repo>/target; a missing FMU fails.
 """
 
 import os
@@ -42,7 +48,7 @@ def _fmu(name: str) -> Path:
     path = FMU_DIR / name
     if not path.is_file():
         pytest.fail(f"{path} is missing: scripts/test.sh packs it "
-                    "(pack --fmi-version 3, pack_fmi3_test_fmus)")
+                    "(pack --fmi-version 3, pack_fmi3_test_fmus, pack_reference_fmus)")
     return path
 
 
@@ -106,6 +112,48 @@ def test_harness_simulate_equals_fmpy_bytes(tmp_path, name, with_input, start_va
     theirs = _fmpy(fmu, tmp_path / "fmpy.csv", signals, start_values, **options)
     assert len(theirs.splitlines()) > 10
     assert ours == theirs
+
+
+REFERENCE_FEEDTHROUGH_OUTPUTS = ["Float64_continuous_output", "Float64_discrete_output",
+                                 "Int32_output", "Boolean_output"]
+
+# name, with the input table, start values, options
+REFERENCE_CASES = [
+    ("Feedthrough", True, {}, {}),
+    ("Feedthrough", True, {"Float64_tunable_parameter": 0.5, "Float64_fixed_parameter": 2.0},
+     {"stop_time": 1.7, "output_interval": 0.05}),
+    ("VanDerPol", False, {}, {}),
+    ("VanDerPol", False, {"mu": 1.5}, {"stop_time": 5.0, "output_interval": 0.05}),
+    ("BouncingBall", False, {}, {}),
+    ("BouncingBall", False, {"e": 0.5}, {"stop_time": 7.3}),
+    ("Dahlquist", False, {}, {}),
+    ("Dahlquist", False, {"k": 2.5}, {"stop_time": 3.0, "output_interval": 0.25}),
+    ("Stair", False, {}, {}),
+    ("Stair", False, {}, {"stop_time": 12.0, "output_interval": 0.3}),
+]
+
+
+@pytest.mark.parametrize("name,with_input,start_values,options", REFERENCE_CASES)
+def test_harness_simulates_the_reference_fmus_as_fmpy(tmp_path, name, with_input, start_values,
+                                                       options):
+    fmu = _fmu(f"reference/{name}.fmu")
+    signals = input_file = outputs = None
+    if with_input:
+        input_file = tmp_path / "input.csv"
+        signals = _write_table(input_file, FEEDTHROUGH_NAMES, FEEDTHROUGH_ROWS)
+        outputs = REFERENCE_FEEDTHROUGH_OUTPUTS
+    ours = _harness(fmu, tmp_path / "harness.csv", input_file, start_values, outputs, **options)
+    theirs = _fmpy(fmu, tmp_path / "fmpy.csv", signals, start_values, outputs, **options)
+    assert len(theirs.splitlines()) > 10
+    assert ours == theirs
+
+
+def test_types_the_importer_does_not_read_are_named():
+    fmu = _fmu("reference/Feedthrough.fmu")
+    done = subprocess.run([str(HARNESS), "simulate", str(fmu), "--output-file", os.devnull],
+                          capture_output=True, text=True)
+    assert done.returncode == 1, done.stderr
+    assert '"Float32_continuous_output" (line 43) is a Float32' in done.stderr, done.stderr
 
 
 def _controller_table(path: Path):
