@@ -216,3 +216,22 @@ fn every_shipped_scenario_finds_its_vehicle_from_another_directory() {
         std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |d| root.join(d));
     assert_eq!(fmu, target.join("fmu/FormationController.fmu"));
 }
+
+#[test]
+fn a_missing_key_names_the_table_that_lacks_it_not_its_first_key() {
+    // At the top level: no key to blame; the line is the document's first.
+    let e = check(&BASE.replace("plant = \"submarine\"\n", "")).expect_err("accepted");
+    assert_eq!(e.key, None, "{e}");
+    assert!(e.message.contains("missing field `plant`"), "{e}");
+    assert!(!e.to_string().contains("key `name`"), "{e}");
+    // In a [header] table: that table, at its header's line.
+    let e = check(&BASE.replace("count = 2\n", "")).expect_err("accepted");
+    assert!(e.message.contains("missing field `count`"), "{e}");
+    assert_eq!(e.key.as_deref(), Some("vehicles"), "{e}");
+    assert_eq!(e.line, Some(4), "{e}");
+    // In an inline table: that table.
+    let e = check(&BASE.replace("{ x = 3.0, y = 0.0,", "{ x = 3.0,")).expect_err("accepted");
+    assert!(e.message.contains("missing field `y`"), "{e}");
+    assert_eq!(e.key.as_deref(), Some("vehicles.initial[1]"), "{e}");
+    assert_eq!(e.line, Some(8), "{e}");
+}

@@ -70,10 +70,15 @@ impl SourceMap {
         &self.file
     }
 
-    /// The error for a serde deserialization failure: its span names the key.
+    /// The error for a serde deserialization failure: its span names the key, or, for a
+    /// missing field, the table that lacks it (none at the top level).
     pub fn deserialize_error(&self, error: &toml::de::Error) -> ScenarioError {
         let span = error.span();
-        let key = span.as_ref().and_then(|s| self.key_at(s.start));
+        let key = match &span {
+            Some(s) if error.message().starts_with("missing field") => self.table_spanning(s),
+            Some(s) => self.key_at(s.start),
+            None => None,
+        };
         let (line, column) = match &span {
             Some(s) => {
                 let (l, c) = line_col(&self.text, s.start);
@@ -147,6 +152,14 @@ impl SourceMap {
         best
     }
 
+    /// The dotted path of the table whose value spans exactly `span` (None for the document
+    /// itself, or when no table does).
+    fn table_spanning(&self, span: &Range<usize>) -> Option<String> {
+        let root = self.table()?;
+        let mut path = String::new();
+        find_table(root.get_ref(), span, &mut path).then_some(path)
+    }
+
     /// The dotted path of the innermost key whose key or value contains byte `offset`.
     pub fn key_at(&self, offset: usize) -> Option<String> {
         let root = self.table()?;
@@ -187,6 +200,38 @@ fn descend_value(value: &Spanned<DeValue<'_>>, offset: usize, path: &mut String)
             false
         }
         _ => contains(&value.span(), offset),
+    }
+}
+
+/// Search the tree for a table (a key's value or an array item) spanning exactly `span`.
+fn find_table(table: &DeTable<'_>, span: &Range<usize>, path: &mut String) -> bool {
+    table.iter().any(|(k, v)| {
+        let len = path.len();
+        if !path.is_empty() {
+            path.push('.');
+        }
+        path.push_str(k.get_ref());
+        let found = find_in_value(v, span, path);
+        if !found {
+            path.truncate(len);
+        }
+        found
+    })
+}
+
+fn find_in_value(value: &Spanned<DeValue<'_>>, span: &Range<usize>, path: &mut String) -> bool {
+    match value.get_ref() {
+        DeValue::Table(t) => value.span() == *span || find_table(t, span, path),
+        DeValue::Array(a) => a.iter().enumerate().any(|(i, item)| {
+            let len = path.len();
+            path.push_str(&format!("[{i}]"));
+            let found = find_in_value(item, span, path);
+            if !found {
+                path.truncate(len);
+            }
+            found
+        }),
+        _ => false,
     }
 }
 
