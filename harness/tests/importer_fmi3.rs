@@ -236,3 +236,71 @@ fn the_error_names_the_fmu_file() {
         "{e}"
     );
 }
+
+#[test]
+fn a_model_exchange_only_fmu_is_described_and_refused_for_simulation() {
+    let xml = VALID.replacen(
+        r#"<CoSimulation modelIdentifier="M" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="0.1" canGetAndSetFMUState="true"/>"#,
+        r#"<ModelExchange modelIdentifier="M_me"/>"#,
+        1,
+    );
+    let md = harness::fmu::model_description::parse_any(&xml).unwrap();
+    assert!(!md.has_co_simulation);
+    assert_eq!(md.model_exchange.as_deref(), Some("M_me"));
+    assert_eq!(md.variables.len(), 10);
+    let e = parse(&xml).unwrap_err().to_string();
+    assert!(e.contains("Model Exchange only"), "{e}");
+    // Neither element: not an FMU this importer can describe.
+    let neither = xml.replacen(r#"<ModelExchange modelIdentifier="M_me"/>"#, "", 1);
+    let e = harness::fmu::model_description::parse_any(&neither)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no <CoSimulation> element (nor <ModelExchange>)"),
+        "{e}"
+    );
+
+    // Through the command line, as `fmpy info` ("FMI Type  Model Exchange").
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("me3.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    zip.start_file(
+        "modelDescription.xml",
+        zip::write::SimpleFileOptions::default(),
+    )
+    .unwrap();
+    zip.write_all(xml.as_bytes()).unwrap();
+    zip.finish().unwrap();
+    let harness = env!("CARGO_BIN_EXE_harness");
+    let out = std::process::Command::new(harness)
+        .arg("info")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("FMI version               3.0\n"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("FMI type                  Model Exchange\n"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("Model identifier          M_me\n"),
+        "{stdout}"
+    );
+    let out = std::process::Command::new(harness)
+        .arg("simulate")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("Model Exchange only"), "{stderr}");
+}

@@ -90,17 +90,20 @@ impl<'a, 'input> Parser<'a, 'input> {
             ));
         }
         let child = |name: &str| root.children().find(|n| n.has_tag_name(name));
-        let co_simulation =
-            match child("CoSimulation") {
-                Some(node) => self.co_simulation3(node)?,
-                None => return Err(self.err(
-                    root,
-                    "there is no <CoSimulation> element: this FMU does not support co-simulation",
-                )),
-            };
         let model_exchange = child("ModelExchange")
             .map(|n| self.required(n, "modelIdentifier").map(str::to_owned))
             .transpose()?;
+        // A Model-Exchange-only FMU is read for `harness info`; `parse` refuses it.
+        let (co_simulation, has_co_simulation) = match child("CoSimulation") {
+            Some(node) => (self.co_simulation3(node)?, true),
+            None if model_exchange.is_some() => (CoSimulation::default(), false),
+            None => {
+                return Err(self.err(
+                    root,
+                    "there is no <CoSimulation> element (nor <ModelExchange>): this FMU does not support co-simulation",
+                ))
+            }
+        };
         let default_experiment = self.default_experiment(child("DefaultExperiment"))?;
         let declared_types = self.type_definitions3(child("TypeDefinitions"))?;
 
@@ -229,7 +232,7 @@ impl<'a, 'input> Parser<'a, 'input> {
                 .to_owned(),
             number_of_event_indicators: event_indicators.len() as u32,
             co_simulation,
-            has_co_simulation: true,
+            has_co_simulation,
             model_exchange,
             default_experiment,
             variables,
