@@ -24,7 +24,8 @@ pub fn target_dir() -> PathBuf {
     fmi_export::package::target_dir(&workspace())
 }
 
-fn workspace() -> PathBuf {
+/// The workspace root.
+pub fn workspace() -> PathBuf {
     workspace_root(Path::new(env!("CARGO_MANIFEST_DIR")))
 }
 

@@ -1,11 +1,13 @@
 //! `pack_fmi3_test_fmus [DIR]`: build the library and write `Feedthrough3.fmu`,
-//! `Dahlquist3.fmu` and `Stair3.fmu` into DIR (default `<target>/fmu/`).
+//! `Dahlquist3.fmu` and `Stair3.fmu` into DIR (default `<target>/fmu/`), each with
+//! `documentation/` (the licences of what its library holds, as every FMU we pack).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use fmi3_test_fmus::models::MODELS;
-use fmi3_test_fmus::pack::{build_release_library, pack, target_dir};
+use fmi3_test_fmus::pack::{build_release_library, pack, target_dir, workspace};
+use fmi_export::package::{add_documentation, publish};
 
 fn main() -> ExitCode {
     let dir = std::env::args()
@@ -20,7 +22,11 @@ fn main() -> ExitCode {
     };
     for model in MODELS {
         let out = dir.join(format!("{}.fmu", model.id));
-        if let Err(e) = pack(model, &library, &out, None) {
+        let packed = publish(&out, |tmp| {
+            pack(model, &library, tmp, None).map_err(|e| format!("{}: {e}", out.display()))?;
+            add_documentation(&workspace(), tmp, "fmi3_test_fmus")
+        });
+        if let Err(e) = packed {
             eprintln!("pack_fmi3_test_fmus: {e}");
             return ExitCode::FAILURE;
         }
