@@ -217,19 +217,26 @@ fn malformed_descriptions_are_refused_naming_line_and_field() {
     );
 }
 
-#[test]
-fn the_error_names_the_fmu_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("broken3.fmu");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+/// An FMU at `path` holding only `xml` as its model description.
+fn archive(path: &std::path::Path, xml: &str) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
     zip.start_file(
         "modelDescription.xml",
         zip::write::SimpleFileOptions::default(),
     )
     .unwrap();
-    let xml = VALID.replacen(r#"start="2.5""#, r#"start="fast""#, 1);
     zip.write_all(xml.as_bytes()).unwrap();
     zip.finish().unwrap();
+}
+
+#[test]
+fn the_error_names_the_fmu_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("broken3.fmu");
+    archive(
+        &path,
+        &VALID.replacen(r#"start="2.5""#, r#"start="fast""#, 1),
+    );
     let e = Fmu::read_model_description(&path).unwrap_err().to_string();
     assert!(
         e.contains("broken3.fmu: modelDescription.xml: line 14: <Float64>: variable \"k\": start \"fast\" is not a number"),
@@ -263,14 +270,7 @@ fn a_model_exchange_only_fmu_is_described_and_refused_for_simulation() {
     // Through the command line, as `fmpy info` ("FMI Type  Model Exchange").
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("me3.fmu");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
-    zip.start_file(
-        "modelDescription.xml",
-        zip::write::SimpleFileOptions::default(),
-    )
-    .unwrap();
-    zip.write_all(xml.as_bytes()).unwrap();
-    zip.finish().unwrap();
+    archive(&path, &xml);
     let harness = env!("CARGO_BIN_EXE_harness");
     let out = std::process::Command::new(harness)
         .arg("info")

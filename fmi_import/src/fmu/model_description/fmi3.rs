@@ -93,17 +93,11 @@ impl<'a, 'input> Parser<'a, 'input> {
         let model_exchange = child("ModelExchange")
             .map(|n| self.required(n, "modelIdentifier").map(str::to_owned))
             .transpose()?;
-        // A Model-Exchange-only FMU is read for `harness info`; `parse` refuses it.
-        let (co_simulation, has_co_simulation) = match child("CoSimulation") {
-            Some(node) => (self.co_simulation3(node)?, true),
-            None if model_exchange.is_some() => (CoSimulation::default(), false),
-            None => {
-                return Err(self.err(
-                    root,
-                    "there is no <CoSimulation> element (nor <ModelExchange>): this FMU does not support co-simulation",
-                ))
-            }
-        };
+        let co_simulation = child("CoSimulation")
+            .map(|n| self.co_simulation3(n))
+            .transpose()?;
+        let (co_simulation, has_co_simulation) =
+            self.interfaces(root, co_simulation, model_exchange.is_some())?;
         let default_experiment = self.default_experiment(child("DefaultExperiment"))?;
         let declared_types = self.type_definitions3(child("TypeDefinitions"))?;
 

@@ -92,6 +92,25 @@ impl<'a, 'input> Parser<'a, 'input> {
     }
 
     /// The attribute `name` of `node` is missing.
+    /// The co-simulation capabilities and whether the FMU has them: a Model-Exchange-only
+    /// FMU gets the defaults (read for `harness info`; `parse` refuses it); an FMU with
+    /// neither interface is an error on `root`.
+    pub(super) fn interfaces(
+        &self,
+        root: Node,
+        co_simulation: Option<CoSimulation>,
+        has_model_exchange: bool,
+    ) -> Result<(CoSimulation, bool), ModelDescriptionError> {
+        match co_simulation {
+            Some(c) => Ok((c, true)),
+            None if has_model_exchange => Ok((CoSimulation::default(), false)),
+            None => Err(self.err(
+                root,
+                "there is no <CoSimulation> element (nor <ModelExchange>): this FMU does not support co-simulation",
+            )),
+        }
+    }
+
     pub(super) fn missing(&self, node: Node, name: &str) -> ModelDescriptionError {
         ModelDescriptionError::MissingAttribute {
             line: self.line(node),
@@ -176,16 +195,11 @@ impl<'a, 'input> Parser<'a, 'input> {
         let model_exchange = child("ModelExchange")
             .map(|n| self.required(n, "modelIdentifier").map(str::to_owned))
             .transpose()?;
-        let (co_simulation, has_co_simulation) = match child("CoSimulation") {
-            Some(node) => (self.co_simulation(node)?, true),
-            None if model_exchange.is_some() => (CoSimulation::default(), false),
-            None => {
-                return Err(self.err(
-                    root,
-                    "there is no <CoSimulation> element (nor <ModelExchange>): this FMU does not support co-simulation",
-                ))
-            }
-        };
+        let co_simulation = child("CoSimulation")
+            .map(|n| self.co_simulation(n))
+            .transpose()?;
+        let (co_simulation, has_co_simulation) =
+            self.interfaces(root, co_simulation, model_exchange.is_some())?;
         let default_experiment = self.default_experiment(child("DefaultExperiment"))?;
 
         let declared_types = self.type_definitions(child("TypeDefinitions"))?;
