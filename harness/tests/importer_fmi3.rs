@@ -271,12 +271,14 @@ fn a_model_exchange_only_fmu_is_described_and_refused_for_simulation() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("me3.fmu");
     archive(&path, &xml);
-    let harness = env!("CARGO_BIN_EXE_harness");
-    let out = std::process::Command::new(harness)
-        .arg("info")
-        .arg(&path)
-        .output()
-        .unwrap();
+    let harness = |command: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+            .arg(command)
+            .arg(&path)
+            .output()
+            .unwrap()
+    };
+    let out = harness("info");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -295,11 +297,7 @@ fn a_model_exchange_only_fmu_is_described_and_refused_for_simulation() {
         stdout.contains("Model identifier          M_me\n"),
         "{stdout}"
     );
-    let out = std::process::Command::new(harness)
-        .arg("simulate")
-        .arg(&path)
-        .output()
-        .unwrap();
+    let out = harness("simulate");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("Model Exchange only"), "{stderr}");
