@@ -64,10 +64,10 @@ fn mistakes_in_the_table_name_their_key() {
             Some("thesis.figure"),
             "",
         ),
-        // A missing field is reported by the TOML reader at the table, by name.
+        // A missing field is reported by the TOML reader at the table that lacks it.
         (
             "[thesis]\nfigure = \"4.2\"\n",
-            None,
+            Some("thesis"),
             "missing field `claim`",
         ),
     ] {
