@@ -1,7 +1,8 @@
 //! The repository's references point into the repository: no source, script, scenario or
 //! document cites a design note, an issue tracker entry or a machine path that a fresh clone
 //! does not have, and every repository path they name (`docs/design.md`,
-//! `plant/tests/surface.rs`, `tests/robust_leaks.rs` inside a crate, a Markdown link) exists.
+//! `plant/tests/surface.rs`, `tests/robust_leaks.rs` inside a crate, a Markdown link) exists,
+//! as does every function and test that `docs/equations.md` names.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -203,6 +204,65 @@ fn every_repository_path_that_is_named_exists() {
         missing.is_empty(),
         "paths that do not exist:\n{}",
         missing.join("\n")
+    );
+}
+
+#[test]
+fn every_function_and_test_the_equation_index_names_exists() {
+    let index = std::fs::read_to_string(workspace().join("docs/equations.md")).unwrap();
+    let sources: Vec<(PathBuf, String)> = project_files()
+        .into_iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "rs"))
+        .map(|f| {
+            let text = std::fs::read_to_string(&f).unwrap();
+            (f, text)
+        })
+        .collect();
+    let mut named = 0;
+    let mut missing = Vec::new();
+    for code in index.split('`').skip(1).step_by(2) {
+        if code.contains('/') {
+            continue; // a path: every_repository_path_that_is_named_exists
+        }
+        if let Some(file) = code.strip_suffix(".rs") {
+            let found = sources
+                .iter()
+                .any(|(f, _)| f.file_stem().is_some_and(|s| s == file));
+            if !found {
+                missing.push(format!("file {code}"));
+            }
+            continue;
+        }
+        // `Type::method`: the type is declared and the method defined.
+        let mut segments = code.rsplit("::");
+        let function = segments.next().unwrap();
+        let owner = segments.next();
+        // `needle` followed by a character that cannot continue a name.
+        let defined = |needle: &str, after: &[char]| {
+            sources.iter().any(|(_, text)| {
+                text.match_indices(needle).any(|(at, _)| {
+                    text[at + needle.len()..]
+                        .chars()
+                        .next()
+                        .is_some_and(|c| after.contains(&c))
+                })
+            })
+        };
+        let has_fn = defined(&format!("fn {function}"), &['(', '<']);
+        let has_owner = owner.is_none_or(|o| {
+            ["struct", "enum", "mod"]
+                .iter()
+                .any(|kind| defined(&format!("{kind} {o}"), &[' ', '<', ';', '(', '{']))
+        });
+        if !(has_fn && has_owner) {
+            missing.push(code.to_owned());
+        }
+        named += 1;
+    }
+    assert!(named > 30, "only {named} names found in docs/equations.md");
+    assert!(
+        missing.is_empty(),
+        "docs/equations.md names what does not exist: {missing:?}"
     );
 }
 
