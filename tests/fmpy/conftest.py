@@ -5,7 +5,8 @@ The FMUs live in `<target dir>/fmu/`, where the target directory is `$CARGO_TARG
 when set (relative paths taken from the repository root), else `<repo>/target`: the place
 `cargo run --release -p controller_fmu --bin pack` writes to. scripts/test.sh packs before
 running pytest; a test packs only when the FMU is missing or older than a source file of
-controller_fmu (a stale FMU would be compared against a fresh control_replay).
+controller_fmu (a stale FMU would be compared against a fresh control_replay, the harness's
+binary that drives the pure-Rust controller on fmpy's grid).
 """
 
 import os

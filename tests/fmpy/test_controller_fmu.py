@@ -1,6 +1,6 @@
 """The formation controller FMU in fmpy 0.3.32: validation, simulate_fmu against the pure
-Rust controller (control_replay, which drives the control crate with fmpy's grid and
-interpolation), independent instances in one process, FMU states, misuse, and a 32-vehicle
+Rust controller (harness's control_replay, which drives the control crate with fmpy's grid,
+interpolation and CSV reading from fmi_import::simulate), independent instances in one process, FMU states, misuse, and a 32-vehicle
 pack."""
 
 import csv
@@ -114,7 +114,7 @@ def replay(cargo_bin, tmp_path, signals, params, stop=STOP, interval=H):
     args = ["--input", str(inp), "--output", str(out), "--stop", repr(stop), "--interval", repr(interval)]
     for name, value in params.items():
         args += ["--param", f"{name}={int(value) if isinstance(value, bool) else value}"]
-    cargo_bin("controller_fmu", "control_replay", *args)
+    cargo_bin("harness", "control_replay", *args)
     return read_csv(out)
 
 

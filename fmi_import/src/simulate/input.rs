@@ -77,10 +77,13 @@ pub fn locate(t: &[f64], time: f64, discrete: bool, after_event: bool) -> Pick {
     }
 }
 
-fn value(column: &[f64], pick: Pick) -> f64 {
-    match pick {
-        Pick::Row(i) => column[i],
-        Pick::Blend { i0, w0, w1 } => w0 * column[i0] + w1 * column[i0 + 1],
+impl Pick {
+    /// The value of `column` (a column of the table whose times were located) at the time.
+    pub fn value(self, column: &[f64]) -> f64 {
+        match self {
+            Pick::Row(i) => column[i],
+            Pick::Blend { i0, w0, w1 } => w0 * column[i0] + w1 * column[i0 + 1],
+        }
     }
 }
 
@@ -185,7 +188,7 @@ impl Input {
     /// fmpy scans the events from the start at every step; the events are sorted, so a
     /// binary search finds the first one after `time` and only the close ones are skipped.
     pub fn next_event(&self, time: f64) -> f64 {
-        next_event_in(&self.events, time)
+        next_event(&self.events, time)
     }
 
     /// fmpy's `Input.apply(time, after_event=...)`: continuous groups first, then the others.
@@ -200,7 +203,7 @@ impl Input {
             for g in groups {
                 let values = &mut self.reals;
                 values.clear();
-                values.extend(g.columns.iter().map(|c| value(c, pick)));
+                values.extend(g.columns.iter().map(|c| pick.value(c)));
                 match g.ty {
                     VariableType::Real => instance.set_real(&g.vrs, values)?,
                     // The columns were checked to hold integers (see `convert`).
@@ -272,8 +275,9 @@ fn convert(
     }
 }
 
-/// The first of the sorted `events` after `time` and not close to it (infinity if none).
-fn next_event_in(events: &[f64], time: f64) -> f64 {
+/// fmpy's `Input.nextEvent` on sorted `events`: the first after `time` and not close to it
+/// (infinity if none).
+pub fn next_event(events: &[f64], time: f64) -> f64 {
     let after = events.partition_point(|&t| t <= time);
     events[after..]
         .iter()
@@ -282,10 +286,21 @@ fn next_event_in(events: &[f64], time: f64) -> f64 {
         .unwrap_or(f64::INFINITY)
 }
 
-/// fmpy's `Input.findEvents`: repeated times, and the times where the column of any
-/// discrete or tunable variable changes (a NaN counts as a change, as in numpy).
+/// fmpy's `Input.findEvents` for the model's discrete and tunable variables.
 fn find_events(md: &ModelDescription, table: &SignalTable) -> Vec<f64> {
-    let t = &table.time;
+    let held = md
+        .variables
+        .iter()
+        .filter(|v| matches!(v.variability, Variability::Discrete | Variability::Tunable))
+        .filter_map(|v| table.column(&v.name));
+    time_events(&table.time, held)
+}
+
+/// fmpy's `Input.findEvents`: the times of repeated rows of `time`, and the times where one
+/// of the `held` columns (those of discrete or tunable variables) changes (a NaN counts as a
+/// change, as in numpy); sorted, without repeats, ending in +infinity.
+pub fn time_events<'a>(time: &[f64], held: impl IntoIterator<Item = &'a [f64]>) -> Vec<f64> {
+    let t = time;
     let mut events = vec![f64::INFINITY];
     if t.len() >= 2 {
         for i in 0..t.len() - 1 {
@@ -293,15 +308,10 @@ fn find_events(md: &ModelDescription, table: &SignalTable) -> Vec<f64> {
                 events.push(t[i]);
             }
         }
-        for v in &md.variables {
-            if !matches!(v.variability, Variability::Discrete | Variability::Tunable) {
-                continue;
-            }
-            if let Some(y) = table.column(&v.name) {
-                for i in 0..y.len() - 1 {
-                    if y[i + 1] - y[i] != 0.0 || (y[i + 1] - y[i]).is_nan() {
-                        events.push(t[i + 1]);
-                    }
+        for y in held {
+            for i in 0..y.len() - 1 {
+                if y[i + 1] - y[i] != 0.0 || (y[i + 1] - y[i]).is_nan() {
+                    events.push(t[i + 1]);
                 }
             }
         }
@@ -403,9 +413,9 @@ mod tests {
             1e6,
             2e6,
         ] {
-            assert_eq!(next_event_in(&events, time), scan(&events, time), "{time}");
+            assert_eq!(next_event(&events, time), scan(&events, time), "{time}");
         }
-        assert_eq!(next_event_in(&[f64::INFINITY], 5.0), f64::INFINITY);
+        assert_eq!(next_event(&[f64::INFINITY], 5.0), f64::INFINITY);
     }
 
     #[test]

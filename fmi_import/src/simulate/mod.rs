@@ -26,7 +26,7 @@ mod signals;
 pub use error::{SetupError, SignalsError};
 use fmi::{fmi2Status, fmi2StatusKind};
 
-pub use input::{isclose, locate, Input, Pick};
+pub use input::{isclose, locate, next_event, time_events, Input, Pick};
 pub use recorder::{
     default_output_variables, Column, CsvRows, Recorder, RowSink, SimulationResult, Values,
 };
@@ -161,6 +161,72 @@ pub fn experiment(
         output_interval,
         tolerance,
     })
+}
+
+/// fmpy's communication points (`simulateCS`): the regular points `start + (n + 1) *
+/// interval` (multiplied, never accumulated), cut short at the next input event and at the
+/// stop time when the FMU can vary its step. Times are compared with [`isclose`].
+#[derive(Clone, Copy, Debug)]
+pub struct Grid {
+    start: f64,
+    stop: f64,
+    interval: f64,
+    can_vary_step: bool,
+    /// Regular points reached so far.
+    n_steps: u64,
+}
+
+/// One step of a [`Grid`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridStep {
+    /// The communication point the step ends at.
+    pub to: f64,
+    /// The regular point it was aiming for (`to`, unless an event or the stop time came
+    /// first).
+    pub regular: f64,
+}
+
+impl Grid {
+    /// The grid of `exp`, for an FMU that can (`canHandleVariableCommunicationStepSize`) or
+    /// cannot vary its communication step.
+    pub fn new(exp: &Experiment, can_vary_step: bool) -> Grid {
+        Grid {
+            start: exp.start_time,
+            stop: exp.stop_time,
+            interval: exp.output_interval,
+            can_vary_step,
+            n_steps: 0,
+        }
+    }
+
+    /// The step from `time` with the next input event at `next_event` (infinity if none), or
+    /// `None` when the simulation is over: `time` reached the stop time, or the next regular
+    /// point of an FMU that cannot vary its step lies past it.
+    pub fn next_step(&self, time: f64, next_event: f64) -> Option<GridStep> {
+        if time > self.stop || isclose(time, self.stop) {
+            return None;
+        }
+        let regular = self.start + (self.n_steps + 1) as f64 * self.interval;
+        let mut to = regular;
+        if self.can_vary_step && to > next_event && !isclose(to, next_event) {
+            to = next_event;
+        }
+        if to > self.stop && !isclose(to, self.stop) {
+            if !self.can_vary_step {
+                return None;
+            }
+            to = self.stop;
+        }
+        Some(GridStep { to, regular })
+    }
+
+    /// After `step` ended at `time`: the next regular point is aimed at once this one was
+    /// reached.
+    pub fn reached(&mut self, time: f64, step: GridStep) {
+        if isclose(time, step.regular) {
+            self.n_steps += 1;
+        }
+    }
 }
 
 /// fmpy's `settable_in_instantiated`.
@@ -305,47 +371,31 @@ pub fn simulate_into(
         recorder.sample(instance, *time)?;
         rows.row_recorded(recorder.result());
 
-        let mut n_steps: u64 = 0;
+        let mut grid = Grid::new(&exp, can_vary_step);
         loop {
-            if *time > exp.stop_time || isclose(*time, exp.stop_time) {
-                break;
-            }
-            let next_regular_point = exp.start_time + (n_steps + 1) as f64 * exp.output_interval;
-            let mut next_point = next_regular_point;
             let next_input_event = input
                 .as_ref()
                 .map_or(f64::INFINITY, |i| i.next_event(*time));
-            if can_vary_step
-                && next_point > next_input_event
-                && !isclose(next_point, next_input_event)
-            {
-                next_point = next_input_event;
-            }
-            if next_point > exp.stop_time && !isclose(next_point, exp.stop_time) {
-                if can_vary_step {
-                    next_point = exp.stop_time;
-                } else {
-                    break;
-                }
-            }
+            let Some(step) = grid.next_step(*time, next_input_event) else {
+                break;
+            };
+            let next_point = step.to;
             let step_size = next_point - *time;
             if let Some(input) = &mut input {
                 input.apply(instance, *time, true)?;
             }
             if instance.is_fmi3() {
-                let step = instance.do_step3(*time, step_size, true)?;
-                if step.early_return {
+                let done = instance.do_step3(*time, step_size, true)?;
+                if done.early_return {
                     return Ok(Err(SetupError::EarlyReturn));
                 }
                 *time = next_point;
                 recorder.sample(instance, *time)?;
                 rows.row_recorded(recorder.result());
-                if step.terminate_simulation {
+                if done.terminate_simulation {
                     break;
                 }
-                if isclose(*time, next_regular_point) {
-                    n_steps += 1;
-                }
+                grid.reached(*time, step);
                 continue;
             }
             match instance.do_step(*time, step_size, true) {
@@ -363,9 +413,7 @@ pub fn simulate_into(
             }
             recorder.sample(instance, *time)?;
             rows.row_recorded(recorder.result());
-            if isclose(*time, next_regular_point) {
-                n_steps += 1;
-            }
+            grid.reached(*time, step);
         }
         instance.terminate()?;
         Ok(Ok(()))
