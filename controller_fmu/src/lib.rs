@@ -11,6 +11,8 @@
 //! `fmi2` and `fmi3` are behind the default feature `fmu`: with `default-features = false`
 //! the crate is the control maths alone, without the FMI, archive, hash and command-line
 //! dependencies.
+#![warn(missing_docs)]
+
 pub mod control;
 #[cfg(feature = "fmu")]
 pub mod fmi2;

@@ -2,6 +2,7 @@
 //! per particle sampled at 20 Hz (the simulation is `control_support::particles`).
 //!
 //! Long runs: they are ignored in debug builds and run under `cargo test --release`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod control_support;
 use control_support::particles::*;
 use controller_fmu::control::{Formation, ObserverIntegrator, ObserverKind, Params};

@@ -4,6 +4,7 @@
 //! than the thesis observer (3.9) at K1 = 10, K2 = 100 and a normalised estimation error
 //! squared consistent with the filter's covariance; the closed loop on second-order
 //! particles.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod control_support;
 use control_support::particles::{settling_time, simulate, start, SEEDS};
 use control_support::*;
@@ -520,7 +521,7 @@ fn state_round_trip_and_reacquisition() {
     let before = c.estimate_covariance(0);
     assert!(before.is_some());
     let err = c.restore_state(&bad).unwrap_err();
-    assert!(err.0.contains("neighbour 1 covariance"), "{err}");
+    assert!(err.to_string().contains("neighbour 1 covariance"), "{err}");
     assert_eq!(c.estimate_covariance(0), before);
 }
 

@@ -2,6 +2,7 @@
 //! observer when the observing vehicle turns (docs/design.md) and its removal; the path-frame
 //! equations of the feed-forward observer checked against an RK4 integration; Euler against
 //! exact.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod control_support;
 use control_support::*;
 use controller_fmu::control::{Controller, Inputs, ObserverIntegrator, ObserverKind, OwnInputs};

@@ -1,5 +1,6 @@
 //! The controller's laws through `Controller::step`, against hand calculations, and their
 //! invariance under rotation and translation of all inputs.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod control_support;
 use control_support::*;
 use controller_fmu::control::{Controller, Formation, Inputs, NeighbourInputs, OwnInputs, Params};

@@ -1,6 +1,7 @@
 //! The observer through `Controller::step`: the exact integrator against Euler at high
 //! gain, variable steps, the bias a zero-order hold would have, and the two kinds agreeing
 //! when the observing vehicle goes straight.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod control_support;
 use control_support::*;
 use controller_fmu::control::{Controller, Inputs, ObserverIntegrator, ObserverKind};

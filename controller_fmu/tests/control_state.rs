@@ -1,5 +1,6 @@
 //! Parameters (defaults, refusals, warnings), repeated calls, odd inputs (in `Controller`
 //! and through the FMU's C API), and the state save and restore of `Controller`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod control_support;
 mod robust_support;
 use control_support::*;
@@ -91,13 +92,13 @@ fn garbage_state_is_refused_and_leaves_the_controller_alone() {
     cases.push((nan, "not finite"));
     for (bytes, why) in &cases {
         let err = a.restore_state(bytes).unwrap_err();
-        assert!(err.0.contains(why), "{why}: {}", err.0);
+        assert!(err.to_string().contains(why), "{why}: {err}");
     }
     let mut other = Controller::new(params, 3).unwrap();
     assert!(other
         .restore_state(&good)
         .unwrap_err()
-        .0
+        .to_string()
         .contains("neighbours"));
     // a is unchanged by the failed restores.
     for (n, inputs) in samples.iter().enumerate().skip(5) {

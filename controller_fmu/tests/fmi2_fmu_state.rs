@@ -1,6 +1,7 @@
 //! FMU states: get/set and serialize/deserialize reproduce the same future outputs,
 //! garbage and foreign states are refused, fmi2Reset starts afresh, a diverging controller
 //! ends in the error state.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod fmi2_support;
 
 use controller_fmu::fmi2::{config::config_text, VariableTable};

@@ -1,5 +1,6 @@
 //! fmi2Instantiate: GUID check, group size from resources/config.txt, refusals, and many
 //! independent instances in one process.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod fmi2_support;
 
 use controller_fmu::control::{Controller, Inputs, NeighbourInputs, Params};

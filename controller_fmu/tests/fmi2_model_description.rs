@@ -1,5 +1,6 @@
 //! The generated modelDescription.xml against the variable table and the contract names of
 //! the README's "The controller FMU", and the 34 symbols of the built shared library.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 use controller_fmu::fmi2::{model_description_xml, VariableTable};
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;

@@ -3,6 +3,7 @@
 //! (own and neighbour inputs, the valid flags, every output) for a group of 16. The step
 //! itself is counted apart and printed: its allocations are the controller's own (the
 //! outputs it returns), not the export frame's.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 #![allow(non_snake_case)]
 
 use std::ffi::{c_void, CString};

@@ -1,5 +1,6 @@
 //! The co-simulation state machine: every call in every reachable state, against the table
 //! of FMI 2.0 section 4.2.4 written out here independently of the FMU's own table.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod fmi2_support;
 
 use controller_fmu::fmi2;

@@ -1,5 +1,6 @@
 //! Getting and setting variables through the exports: refusals name the variable and
 //! change nothing; start values and the outputs before the first step are as documented.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod fmi2_support;
 
 use controller_fmu::fmi2;

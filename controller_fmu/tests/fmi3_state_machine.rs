@@ -3,6 +3,7 @@
 //! an illegal call returns fmi3Error and logs naming the call and the state; random call
 //! sequences never crash, never return anything but fmi3OK or fmi3Error, and an instance
 //! refused a call carries on; FMU states round-trip through serialization.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::ptr;

@@ -6,6 +6,7 @@
 //! (fmi2Terminated, fmi2LastSuccessfulTime, fmi2DoStepStatus) must say the step was not
 //! taken and nothing is pending; the fuzzer (robust_fuzz.rs) checks at run time that no call
 //! of any kind ever returns fmi2Discard.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod robust_support;
 
 use controller_fmu::fmi2;

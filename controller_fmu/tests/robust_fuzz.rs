@@ -22,6 +22,7 @@
 //! another deterministic seed.
 //! A long run: `FMU_FUZZ_CASES=20000 cargo test --release -p controller_fmu --test
 //! robust_fuzz -- --nocapture`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod robust_actions;
 mod robust_exec;
 mod robust_exec_states;

@@ -5,6 +5,7 @@
 //! CI=true, where a missing valgrind fails (scripts/test.sh installs it).
 //!
 //! `FMU_LEAKCHECK_CYCLES` sets N (default 300: about 5 s of valgrind here).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 use std::process::Command;
 
 const BINARY: &str = env!("CARGO_BIN_EXE_robust_cycles");

@@ -15,6 +15,7 @@
 //!   error and never return anything but fmi2OK or fmi2Error.
 //!
 //! `FMU_FUZZ_CASES` scales the budget (default 300 here too).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod robust_support;
 
 use controller_fmu::fmi2;

@@ -8,6 +8,7 @@
 //! thread-local or a global; halfway, every instance round-trips its state through
 //! fmi2GetFMUstate / fmi2SerializeFMUstate / fmi2DeSerializeFMUstate / fmi2SetFMUstate on
 //! whichever thread holds it.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 mod robust_support;
 
 use controller_fmu::fmi2;

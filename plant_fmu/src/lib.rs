@@ -8,18 +8,24 @@
 //! - [`config`]: the fleet size and vehicle file packed into `resources/`;
 //! - [`model`]: the model behind the FMU (no FMI);
 //! - [`fmi2`]: the 34 exported symbols, from the export frame;
-//! - [`package`]: writing the `.fmu`.
+//! - [`package`]: writing the `.fmu`;
+//! - [`error`]: [`FleetFmuError`], the crate's one error type.
 //!
 //! `cargo run --release -p plant_fmu --bin pack` writes `target/fmu/SubmarineFleet.fmu`.
+#![warn(missing_docs)]
+
 pub mod config;
+pub mod error;
 pub mod model;
 pub mod package;
 pub mod variables;
 pub mod vehicle_file;
 
 /// The FMI 2.0 functions of the fleet FMU (plain `fmi2*` names).
+#[allow(missing_docs)] // the FMI functions: documented by the standard
 pub mod fmi2 {
     fmi_export::export_fmi2!(crate::model::FleetModel);
 }
 
+pub use error::FleetFmuError;
 pub use model::FleetModel;

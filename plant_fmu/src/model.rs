@@ -11,6 +11,7 @@
 //!   the same world bit for bit because every step is deterministic. The log grows by 24
 //!   bytes per boat and step (a 16-boat fleet at 20 Hz: 7.7 kB per simulated second).
 use crate::config::FleetConfig;
+use crate::error::FleetFmuError;
 use crate::variables::{
     fleet_table, Actuator, Command, FleetParam, Initial, Measured, Slot, Truth,
 };
@@ -72,6 +73,8 @@ struct StepLog {
     commands: Vec<[f64; 3]>,
 }
 
+/// The fleet as the export frame's model: its parameters, inputs, the testbed once built,
+/// and the log of steps that rebuilds it from an FMU state.
 pub struct FleetModel {
     config: FleetConfig,
     params: Parameters,
@@ -118,20 +121,19 @@ impl FleetModel {
     }
 
     /// The testbed's configuration from the parameters, every one checked.
-    fn testbed_config(&self) -> Result<TestbedConfig, String> {
+    fn testbed_config(&self) -> Result<TestbedConfig, FleetFmuError> {
         let p = &self.params;
-        let hz = |name: &str, x: i32| {
-            u32::try_from(x)
+        let hz = |name: &'static str, value: i32| {
+            u32::try_from(value)
                 .ok()
                 .filter(|&x| x > 0)
-                .ok_or_else(|| format!("{name} = {x} must be positive"))
+                .ok_or(FleetFmuError::NotPositive { name, value })
         };
         let rates = TickRates::new(
             hz("physics_hz", p.physics_hz)?,
             hz("autopilot_hz", p.autopilot_hz)?,
             hz("mocap_hz", p.mocap_hz)?,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         let vehicle = self.config.vehicle.params(&p.vehicle)?;
         let n = p.vehicles as usize;
         let initial = p.initial[..n]
@@ -161,9 +163,9 @@ impl FleetModel {
     }
 
     /// Build the testbed and measure at tick 0.
-    fn build(&mut self) -> Result<(), String> {
+    fn build(&mut self) -> Result<(), FleetFmuError> {
         let config = self.testbed_config()?;
-        let mut testbed = Testbed::new(&config).map_err(|e| e.to_string())?;
+        let mut testbed = Testbed::new(&config)?;
         testbed.measure(config.rates.time(0));
         self.truth = (0..testbed.len()).map(|k| testbed.state(k)).collect();
         self.testbed = Some(testbed);
@@ -172,9 +174,9 @@ impl FleetModel {
     }
 
     /// One step of `ticks` physics ticks with `commands` (one per boat flown).
-    fn advance(&mut self, ticks: u64, commands: &[[f64; 3]]) -> Result<(), String> {
+    fn advance(&mut self, ticks: u64, commands: &[[f64; 3]]) -> Result<(), FleetFmuError> {
         let Some(testbed) = self.testbed.as_mut() else {
-            return Err("the fleet is not built (internal error)".into());
+            return Err(FleetFmuError::NotBuilt);
         };
         for (k, c) in commands.iter().enumerate() {
             testbed.command(
@@ -186,7 +188,7 @@ impl FleetModel {
                 },
             );
         }
-        testbed.advance(ticks).map_err(|e| e.to_string())?;
+        testbed.advance(ticks)?;
         for (k, s) in self.truth.iter_mut().enumerate() {
             *s = testbed.state(k);
         }
@@ -208,7 +210,7 @@ impl Model for FleetModel {
     const STATE_MAGIC: [u8; 8] = *b"SFFMUST1";
 
     fn configure(resources: Option<&Path>) -> Result<FleetConfig, String> {
-        crate::config::load(resources)
+        Ok(crate::config::load(resources)?)
     }
 
     fn describe(config: &FleetConfig) -> String {
@@ -220,7 +222,7 @@ impl Model for FleetModel {
     }
 
     fn table(config: &FleetConfig) -> Result<VariableTable<Slot>, String> {
-        fleet_table(config.max_vehicles, &config.vehicle)
+        Ok(fleet_table(config.max_vehicles, &config.vehicle)?)
     }
 
     fn new(config: &FleetConfig, table: &VariableTable<Slot>) -> Self {
@@ -366,7 +368,7 @@ impl Model for FleetModel {
     }
 
     fn exit_initialization(&mut self, _start_time: f64, log: &dyn Log) -> Result<Status, Failure> {
-        self.build().map_err(Failure::Refused)?;
+        self.build().map_err(|e| Failure::Refused(e.to_string()))?;
         if log.events_enabled() {
             log.event(&format!(
                 "fmi2ExitInitializationMode: {} boats built{}",

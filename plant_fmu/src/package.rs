@@ -2,6 +2,7 @@
 //! `resources/config.txt` (the largest fleet) and `resources/vehicle.toml` (the vehicle file
 //! whose numbers are the start values).
 use crate::config::{config_text, FleetConfig, CONFIG_FILE, VEHICLE_FILE};
+use crate::error::FleetFmuError;
 use crate::variables::{fleet_table, MODEL_IDENTIFIER};
 use fmi_export::fmi2::{model_description_xml, Description};
 use std::path::Path;
@@ -26,9 +27,9 @@ pub fn description(config: &FleetConfig) -> Description {
 }
 
 /// `modelDescription.xml` for `config`.
-pub fn model_description(config: &FleetConfig) -> Result<String, String> {
+pub fn model_description(config: &FleetConfig) -> Result<String, FleetFmuError> {
     let table = fleet_table(config.max_vehicles, &config.vehicle)?;
-    model_description_xml(&description(config), &table)
+    model_description_xml(&description(config), &table).map_err(FleetFmuError::Export)
 }
 
 /// Write the FMU for `config` with `vehicle_text` (the text of its vehicle file) and `library`
@@ -38,7 +39,7 @@ pub fn write_fmu(
     library: &[u8],
     config: &FleetConfig,
     vehicle_text: &str,
-) -> Result<(), String> {
+) -> Result<(), FleetFmuError> {
     let xml = model_description(config)?;
     fmi_export::package::write_fmu(
         out,
@@ -53,4 +54,5 @@ pub fn write_fmu(
             (VEHICLE_FILE.to_string(), vehicle_text.as_bytes().to_vec()),
         ],
     )
+    .map_err(FleetFmuError::Export)
 }

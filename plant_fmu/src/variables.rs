@@ -6,6 +6,7 @@
 //! path>`, arrays 1-based), the two contact counters, then one block per boat k = 1..MAX:
 //! its initial state (`veh[k].x0`, ...), its three command inputs, its measured outputs, its
 //! true state and its actuator positions.
+use crate::error::FleetFmuError;
 use crate::vehicle_file::VehicleFile;
 use fmi_export::{Causality, Guid, TableBuilder, Value, VarType, Variability, VariableTable};
 
@@ -19,21 +20,34 @@ pub const MAX_MAX_VEHICLES: usize = 1024;
 /// The fleet-wide parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FleetParam {
+    /// `vehicles`: how many boats fly (at most the packed size).
     Vehicles,
+    /// `tank`: the 50 ft tank's walls and floor as colliders.
     Tank,
+    /// `physics_hz`: the physics rate, Hz.
     PhysicsHz,
+    /// `autopilot_hz`: the onboard yaw-rate autopilot's rate, Hz.
     AutopilotHz,
+    /// `mocap_hz`: the motion capture's rate, Hz.
     MocapHz,
+    /// `seed`: the seed of the motion capture's noise and dropouts.
     Seed,
+    /// `mocap`: measure through the motion capture (else the true state).
     Mocap,
+    /// `mocap_position_noise_std`: position noise, m.
     MocapPositionNoiseStd,
+    /// `mocap_attitude_noise_std`: attitude noise, rad.
     MocapAttitudeNoiseStd,
+    /// `mocap_dropout_probability`: chance per sample that tracking is lost.
     MocapDropoutProbability,
+    /// `mocap_dropout_mean_duration`: mean length of a tracking loss, s.
     MocapDropoutMeanDuration,
+    /// `mocap_derived`: speed, course and turn rate differenced from positions.
     MocapDerived,
 }
 
 impl FleetParam {
+    /// Every fleet parameter, in the table's order.
     pub const ALL: [FleetParam; 12] = [
         Self::Vehicles,
         Self::Tank,
@@ -49,6 +63,7 @@ impl FleetParam {
         Self::MocapDerived,
     ];
 
+    /// The FMU variable name.
     pub fn name(self) -> &'static str {
         match self {
             Self::Vehicles => "vehicles",
@@ -66,6 +81,7 @@ impl FleetParam {
         }
     }
 
+    /// The FMU type.
     pub fn ty(self) -> VarType {
         match self {
             Self::Vehicles | Self::PhysicsHz | Self::AutopilotHz | Self::MocapHz | Self::Seed => {
@@ -90,6 +106,7 @@ impl FleetParam {
         }
     }
 
+    /// The unit in `modelDescription.xml`, if any.
     pub fn unit(self) -> Option<&'static str> {
         match self {
             Self::MocapPositionNoiseStd => Some("m"),
@@ -99,6 +116,7 @@ impl FleetParam {
         }
     }
 
+    /// The `description` attribute.
     pub fn description(self) -> &'static str {
         match self {
             Self::Vehicles => {
@@ -136,73 +154,114 @@ impl FleetParam {
 /// A boat's initial state (parameters).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Initial {
+    /// `x0`: north, m.
     X0,
+    /// `y0`: east, m.
     Y0,
+    /// `depth0`: depth, m (positive down).
     Depth0,
+    /// `course0`: heading, rad.
     Course0,
+    /// `speed0`: forward speed, m/s.
     Speed0,
 }
 
 /// A boat's commands (inputs): the controller FMU's outputs of the same names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Command {
+    /// `turn_rate_cmd`: the autopilot's yaw-rate setpoint, rad/s.
     TurnRate,
+    /// `elevator_cmd`: the dive-plane command.
     Elevator,
+    /// `thrust_cmd`: the thrust command.
     Thrust,
 }
 
 /// What the motion capture reports of a boat (outputs): the controller FMU's inputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Measured {
+    /// North, m.
     X,
+    /// East, m.
     Y,
+    /// Course, rad.
     Course,
+    /// Horizontal speed, m/s.
     Speed,
+    /// Turn rate, rad/s.
     TurnRate,
+    /// Depth, m.
     Depth,
+    /// False while tracking is lost.
     Valid,
 }
 
 /// A boat's true state (outputs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Truth {
+    /// North, m.
     X,
+    /// East, m.
     Y,
+    /// Depth, m.
     Depth,
+    /// Roll, rad.
     Roll,
+    /// Pitch, rad.
     Pitch,
+    /// Yaw, rad.
     Yaw,
+    /// Course of the horizontal velocity, rad.
     Course,
+    /// Horizontal speed, m/s.
     Speed,
+    /// Turn rate of the course, rad/s.
     TurnRate,
+    /// Surge velocity (body x), m/s.
     U,
+    /// Sway velocity (body y), m/s.
     V,
+    /// Heave velocity (body z), m/s.
     W,
+    /// Roll rate, rad/s.
     P,
+    /// Pitch rate, rad/s.
     Q,
+    /// Yaw rate, rad/s.
     R,
 }
 
 /// A boat's actuator positions after limits and lag (outputs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Actuator {
+    /// The rudder angle.
     Rudder,
+    /// The dive-plane angle.
     Elevator,
+    /// The thrust.
     Thrust,
 }
 
 /// Where a variable's value lives. Boat indices are 0-based here (`veh[k]` is k - 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Slot {
+    /// A fleet-wide parameter.
     Fleet(FleetParam),
     /// The i-th number of the vehicle file ([`VehicleFile::numbers`]).
     Vehicle(usize),
+    /// `contacts_vehicle_vehicle`: boat-boat contacts so far.
     ContactsVehicleVehicle,
+    /// `contacts_vehicle_wall`: boat-tank contacts so far.
     ContactsVehicleWall,
+    /// Boat k's initial state.
     Initial(usize, Initial),
+    /// Boat k's command input.
     Command(usize, Command),
+    /// What the motion capture reports of boat k.
     Measured(usize, Measured),
+    /// Boat k's true state.
     Truth(usize, Truth),
+    /// Boat k's actuator positions.
     Actuator(usize, Actuator),
 }
 
@@ -371,11 +430,9 @@ fn initial_start(k: usize, field: Initial) -> f64 {
 pub fn fleet_table(
     max_vehicles: usize,
     vehicle: &VehicleFile,
-) -> Result<VariableTable<Slot>, String> {
+) -> Result<VariableTable<Slot>, FleetFmuError> {
     if !(1..=MAX_MAX_VEHICLES).contains(&max_vehicles) {
-        return Err(format!(
-            "max_vehicles = {max_vehicles} is out of range 1..={MAX_MAX_VEHICLES}"
-        ));
+        return Err(FleetFmuError::MaxVehicles(max_vehicles));
     }
     use Causality as C;
     use Variability as V;
@@ -496,7 +553,7 @@ pub fn fleet_table(
             );
         }
     }
-    t.build(Guid::Hash)
+    t.build(Guid::Hash).map_err(FleetFmuError::Export)
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! element) is one parameter `vehicle.<dotted path>`, arrays indexed from 1. The parameters'
 //! values go back into the file's text, which [`VehicleParams::from_toml_str`] reads and
 //! checks exactly as `harness run` reads the file itself, so the two build the same boat.
+use crate::error::FleetFmuError;
 use plant::vehicle::VehicleParams;
 
 /// The text of `models/albacore.toml`, the default start values.
@@ -12,7 +13,9 @@ pub const ALBACORE_TOML: &str = include_str!("../../models/albacore.toml");
 pub struct Number {
     /// `table_4_1.mass`, `table_4_1.inertia[1]`, ...
     pub path: String,
+    /// Its value in the file.
     pub value: f64,
+    /// Its unit, when the vehicle file's schema gives one.
     pub unit: Option<&'static str>,
 }
 
@@ -96,9 +99,12 @@ fn slot<'a>(value: &'a mut toml::Value, path: &str) -> Option<&'a mut toml::Valu
 
 impl VehicleFile {
     /// The vehicle file `text`, named `origin` in messages; it must be a valid vehicle file.
-    pub fn parse(text: &str, origin: &str) -> Result<Self, String> {
-        VehicleParams::from_toml_str(text, origin).map_err(|e| e.to_string())?;
-        let document: toml::Table = text.parse().map_err(|e| format!("{origin}: {e}"))?;
+    pub fn parse(text: &str, origin: &str) -> Result<Self, FleetFmuError> {
+        VehicleParams::from_toml_str(text, origin)?;
+        let document: toml::Table = text.parse().map_err(|error| FleetFmuError::Toml {
+            origin: origin.to_owned(),
+            error,
+        })?;
         let mut numbers = Vec::new();
         collect("", &toml::Value::Table(document.clone()), &mut numbers);
         Ok(Self {
@@ -109,15 +115,21 @@ impl VehicleFile {
     }
 
     /// `models/albacore.toml`.
+    #[expect(
+        clippy::expect_used,
+        reason = "the file is compiled in and parsed by the tests: it cannot fail at run time"
+    )]
     pub fn albacore() -> Self {
         Self::parse(ALBACORE_TOML, "models/albacore.toml")
             .expect("the compiled-in models/albacore.toml is valid (tested)")
     }
 
+    /// The name messages give the file (`vehicle.toml` inside an FMU).
     pub fn origin(&self) -> &str {
         &self.origin
     }
 
+    /// Every number of the file, in file-table order: one parameter each.
     pub fn numbers(&self) -> &[Number] {
         &self.numbers
     }
@@ -125,15 +137,18 @@ impl VehicleFile {
     /// The boat with the numbers replaced by `values` (one per [`VehicleFile::numbers`]);
     /// an impossible combination is refused with the message of the vehicle-file check,
     /// naming the key.
-    pub fn params(&self, values: &[f64]) -> Result<VehicleParams, String> {
+    pub fn params(&self, values: &[f64]) -> Result<VehicleParams, FleetFmuError> {
         let mut document = toml::Value::Table(self.document.clone());
         for (n, &x) in self.numbers.iter().zip(values) {
             if let Some(v) = slot(&mut document, &n.path) {
                 *v = toml::Value::Float(x);
             }
         }
-        let text = toml::to_string(&document).map_err(|e| format!("vehicle parameters: {e}"))?;
-        VehicleParams::from_toml_str(&text, "the vehicle.* parameters").map_err(|e| e.to_string())
+        let text = toml::to_string(&document)?;
+        Ok(VehicleParams::from_toml_str(
+            &text,
+            "the vehicle.* parameters",
+        )?)
     }
 }
 
@@ -160,7 +175,7 @@ mod tests {
             .position(|n| n.path == "table_4_1.mass")
             .unwrap();
         changed[mass] = -1.0;
-        let e = file.params(&changed).unwrap_err();
+        let e = file.params(&changed).unwrap_err().to_string();
         assert!(e.contains("table_4_1.mass"), "{e}");
     }
 }

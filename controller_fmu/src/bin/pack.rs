@@ -12,6 +12,7 @@
 //! `FormationController3.fmu`), where the target directory is `$CARGO_TARGET_DIR` when set,
 //! else `<workspace>/target`. Both versions pack the same library, which exports the fmi2
 //! and the fmi3 functions.
+use anyhow::{anyhow, Context as _};
 use clap::Parser;
 use controller_fmu::fmi2::{write_fmu, VariableTable, DEFAULT_MAX_VEHICLES, MODEL_IDENTIFIER};
 use controller_fmu::fmi3::{write_fmu3, FMU_FILE_STEM};
@@ -35,13 +36,16 @@ struct Args {
     fmi_version: u8,
 }
 
-fn run(args: Args) -> Result<PathBuf, String> {
+fn run(args: Args) -> anyhow::Result<PathBuf> {
     // Refuse a bad size before spending a build on it.
-    VariableTable::new(args.max_vehicles).map_err(|e| format!("--max-vehicles: {e}"))?;
+    VariableTable::new(args.max_vehicles)
+        .map_err(|e| anyhow!(e))
+        .context("--max-vehicles")?;
     let root = workspace_root(Path::new(env!("CARGO_MANIFEST_DIR")));
     let target = target_dir(&root);
-    let library = build_library(&root, &target, "controller_fmu", "controller_fmu")?;
-    let bytes = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let library = build_library(&root, &target, "controller_fmu", "controller_fmu")
+        .map_err(|e| anyhow!(e))?;
+    let bytes = std::fs::read(&library).with_context(|| library.display().to_string())?;
     let stem = if args.fmi_version == 3 {
         FMU_FILE_STEM
     } else {
@@ -52,12 +56,13 @@ fn run(args: Args) -> Result<PathBuf, String> {
         .unwrap_or_else(|| target.join("fmu").join(format!("{stem}.fmu")));
     publish(&out, |tmp| {
         if args.fmi_version == 3 {
-            write_fmu3(tmp, &bytes, args.max_vehicles)?;
+            write_fmu3(tmp, &bytes, args.max_vehicles).map_err(|e| e.to_string())?;
         } else {
-            write_fmu(tmp, &bytes, args.max_vehicles)?;
+            write_fmu(tmp, &bytes, args.max_vehicles).map_err(|e| e.to_string())?;
         }
         add_documentation(&root, tmp, "controller_fmu")
-    })?;
+    })
+    .map_err(|e| anyhow!(e))?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }
 
@@ -68,7 +73,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("pack: {e}");
+            eprintln!("pack: {e:#}");
             ExitCode::FAILURE
         }
     }

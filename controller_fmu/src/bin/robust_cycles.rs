@@ -23,6 +23,10 @@
 //! (`cc`) at start and loaded with dlopen, which formats every message with vsnprintf and
 //! counts the messages. `--no-logger` passes no logger instead. `--leak-one` leaks one
 //! allocation on purpose, to show the leak checker catches one.
+// A test driver, as the tests are: a failed unwrap is a failed check.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use anyhow::{anyhow, bail, Context as _};
 use controller_fmu::fmi2::{self, VariableTable};
 use fmi::*;
 use std::ffi::{c_char, c_int, c_void, CString};
@@ -69,32 +73,32 @@ type Logger = unsafe extern "C" fn(
 );
 
 /// Compile and load the logger shim.
-fn load_logger() -> Result<Logger, String> {
+fn load_logger() -> anyhow::Result<Logger> {
     let dir = std::env::temp_dir();
     let source = dir.join(format!("robust_cycles_shim_{}.c", std::process::id()));
     let library = dir.join(format!("robust_cycles_shim_{}.so", std::process::id()));
-    std::fs::write(&source, SHIM_C).map_err(|e| format!("{}: {e}", source.display()))?;
+    std::fs::write(&source, SHIM_C).with_context(|| source.display().to_string())?;
     let status = Command::new("cc")
         .args(["-shared", "-fPIC", "-O1", "-o"])
         .arg(&library)
         .arg(&source)
         .status()
-        .map_err(|e| format!("the logger shim needs a C compiler `cc`: {e}"))?;
+        .context("the logger shim needs a C compiler `cc`")?;
     let _ = std::fs::remove_file(&source);
     if !status.success() {
-        return Err("cc failed on the logger shim".into());
+        bail!("cc failed on the logger shim");
     }
-    let path = CString::new(library.to_str().ok_or("temp dir is not UTF-8")?).unwrap();
+    let path = CString::new(library.to_str().context("temp dir is not UTF-8")?)?;
     // SAFETY: dlopen of our own shim (no initialisers) with a NUL-terminated path.
     let handle = unsafe { dlopen(path.as_ptr(), RTLD_NOW) };
     let _ = std::fs::remove_file(&library);
     if handle.is_null() {
-        return Err(format!("dlopen {} failed", library.display()));
+        bail!("dlopen {} failed", library.display());
     }
     // SAFETY: a live handle and a NUL-terminated symbol name.
     let symbol = unsafe { dlsym(handle, c"cycles_logger".as_ptr()) };
     if symbol.is_null() {
-        return Err("cycles_logger not found in the shim".into());
+        bail!("cycles_logger not found in the shim");
     }
     // SAFETY: the symbol is the shim's function, which has the fmi2CallbackLogger signature.
     Ok(unsafe { std::mem::transmute::<*mut c_void, Logger>(symbol) })
@@ -106,7 +110,7 @@ struct Options {
     leak_one: bool,
 }
 
-fn options() -> Result<Options, String> {
+fn options() -> anyhow::Result<Options> {
     let mut o = Options {
         cycles: 1000,
         logger: true,
@@ -116,17 +120,17 @@ fn options() -> Result<Options, String> {
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--cycles" => {
-                let n = args.next().ok_or("--cycles needs a number")?;
+                let n = args.next().context("--cycles needs a number")?;
                 o.cycles = n
                     .parse()
-                    .map_err(|_| format!("--cycles {n}: not a whole number"))?;
+                    .map_err(|_| anyhow!("--cycles {n}: not a whole number"))?;
             }
             "--no-logger" => o.logger = false,
             "--leak-one" => o.leak_one = true,
             other => {
-                return Err(format!(
+                bail!(
                     "unknown argument {other} (usage: robust_cycles [--cycles N] [--no-logger] [--leak-one])"
-                ))
+                )
             }
         }
     }
@@ -134,11 +138,11 @@ fn options() -> Result<Options, String> {
 }
 
 /// Checks a status; the cycles stop at the first surprise.
-fn expect(what: &str, got: fmi2Status, want: fmi2Status) -> Result<(), String> {
+fn expect(what: &str, got: fmi2Status, want: fmi2Status) -> anyhow::Result<()> {
     if got == want {
         Ok(())
     } else {
-        Err(format!("{what}: {got:?}, expected {want:?}"))
+        Err(anyhow!("{what}: {got:?}, expected {want:?}"))
     }
 }
 
@@ -216,7 +220,7 @@ impl Run {
     ///
     /// # Safety
     /// `c` is a live instance in stepComplete.
-    unsafe fn step(&mut self, c: fmi2Component, n: usize) -> Result<(), String> {
+    unsafe fn step(&mut self, c: fmi2Component, n: usize) -> anyhow::Result<()> {
         let t = n as f64 * H;
         let r = &self.refs;
         let (vrs, valid_vrs, outputs) = (r.inputs, r.valid, &r.outputs);
@@ -252,11 +256,11 @@ impl Run {
     }
 
     /// Phase 1: one whole life of an instance.
-    fn life_cycle(&mut self, k: usize) -> Result<(), String> {
+    fn life_cycle(&mut self, k: usize) -> anyhow::Result<()> {
         let guid = self.guid.clone();
         let c = self.instantiate(&format!("cycle {k}"), &guid);
         if c.is_null() {
-            return Err("fmi2Instantiate returned NULL".into());
+            bail!("fmi2Instantiate returned NULL");
         }
         // SAFETY: `c` is live until fmi2FreeInstance at the end; arrays as given.
         unsafe {
@@ -314,17 +318,17 @@ impl Run {
         // A refused instantiation.
         let wrong = CString::new("{not-the-guid}").unwrap();
         if !self.instantiate("refused", &wrong).is_null() {
-            return Err("fmi2Instantiate accepted a wrong GUID".into());
+            bail!("fmi2Instantiate accepted a wrong GUID");
         }
         Ok(())
     }
 
     /// Phase 2: FMU-state round trips on one instance.
-    fn state_cycles(&mut self, cycles: usize) -> Result<(), String> {
+    fn state_cycles(&mut self, cycles: usize) -> anyhow::Result<()> {
         let guid = self.guid.clone();
         let c = self.instantiate("states", &guid);
         if c.is_null() {
-            return Err("fmi2Instantiate returned NULL".into());
+            bail!("fmi2Instantiate returned NULL");
         }
         // SAFETY: `c` is live until fmi2FreeInstance at the end; pointers to locals; buffers
         // of the sizes given.
@@ -414,7 +418,7 @@ unsafe extern "C" fn count_message(
 }
 
 /// Phase 3: one FMI 3.0 life of an instance, FMU-state round trip included.
-fn fmi3_life(run: &mut Run, counter: &mut Counter, logger: bool) -> Result<(), String> {
+fn fmi3_life(run: &mut Run, counter: &mut Counter, logger: bool) -> anyhow::Result<()> {
     use controller_fmu::fmi3 as f3;
     use fmi::fmi3::*;
     let ok = |what: &str, got: fmi3Status| expect(what, fmi2Status(got.0), fmi2Status::OK);
@@ -437,7 +441,7 @@ fn fmi3_life(run: &mut Run, counter: &mut Counter, logger: bool) -> Result<(), S
             None,
         );
         if c.is_null() {
-            return Err("fmi3InstantiateCoSimulation returned NULL".into());
+            bail!("fmi3InstantiateCoSimulation returned NULL");
         }
         let inputs = [1.0, 2.0, 0.3, 4.0, -1.0, -3.0, 2.5];
         let n = inputs.len();
@@ -522,7 +526,7 @@ fn main() -> ExitCode {
     let options = match options() {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("robust_cycles: {e}");
+            eprintln!("robust_cycles: {e:#}");
             return ExitCode::from(2);
         }
     };
@@ -530,7 +534,7 @@ fn main() -> ExitCode {
         match load_logger() {
             Ok(l) => Some(l),
             Err(e) => {
-                eprintln!("robust_cycles: {e}");
+                eprintln!("robust_cycles: {e:#}");
                 return ExitCode::from(2);
             }
         }
@@ -563,7 +567,7 @@ fn main() -> ExitCode {
             (0..options.cycles).try_for_each(|_| fmi3_life(&mut run, &mut counter3, options.logger))
         });
     if let Err(e) = outcome {
-        eprintln!("robust_cycles: {e}");
+        eprintln!("robust_cycles: {e:#}");
         return ExitCode::FAILURE;
     }
     println!(

@@ -11,32 +11,74 @@ use super::{
 };
 
 /// A parameter value that the controller refuses, naming the parameter.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("parameter {name}: {message}")]
 pub struct ParamError {
     /// The parameter's FMU name (`K`, `omega0`, `depth_kp`, ...).
     pub name: &'static str,
+    /// Why the value is refused (its range, or the parameter it contradicts).
     pub message: String,
 }
 
-impl std::fmt::Display for ParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "parameter {}: {}", self.name, self.message)
-    }
+/// A serialized state that cannot be restored: why, in [`StateError::0`](StateError).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct StateError(pub StateFault);
+
+/// What is wrong with a serialized controller state.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StateFault {
+    /// The bytes end before a field does.
+    #[error(
+        "controller state truncated: {field} needs {needed} bytes at offset {offset}, {left} left"
+    )]
+    Truncated {
+        /// The field being read.
+        field: String,
+        /// Its size in bytes.
+        needed: usize,
+        /// Where it starts.
+        offset: usize,
+        /// The bytes left from there.
+        left: usize,
+    },
+    /// A flag that is neither 0 nor 1.
+    #[error("controller state: {field} must be 0 or 1, got {got}")]
+    NotBool {
+        /// The flag.
+        field: String,
+        /// Its byte.
+        got: u8,
+    },
+    /// A number that is NaN or infinite (the controller never holds one).
+    #[error("controller state: {field} is not finite ({value})")]
+    NotFinite {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// The bytes do not start with the state's magic.
+    #[error("not a controller state (bad magic)")]
+    BadMagic,
+    /// A layout version this build does not read.
+    #[error("controller state version {0} not supported (expected {STATE_VERSION})")]
+    Version(u16),
+    /// A state of a controller with another number of neighbour slots.
+    #[error("controller state is for {found} neighbours, this controller has {capacity}")]
+    Capacity {
+        /// The state's number of neighbours.
+        found: usize,
+        /// This controller's.
+        capacity: usize,
+    },
+    /// A neighbour with an estimate but no valid previous sample to integrate from.
+    #[error("controller state: neighbour {0} tracked without a valid previous sample")]
+    TrackedWithoutSample(usize),
+    /// A neighbour's estimate covariance that is not positive definite.
+    #[error("controller state: neighbour {0} covariance is not positive definite")]
+    NotPositiveDefinite(usize),
 }
-
-impl std::error::Error for ParamError {}
-
-/// A serialized state that cannot be restored.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StateError(pub String);
-
-impl std::fmt::Display for StateError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for StateError {}
 
 /// The inputs of the previous sample, which the next step integrates from.
 #[derive(Clone, Debug)]
@@ -88,9 +130,11 @@ impl Controller {
             transitions: TransitionCache::default(),
         })
     }
+    /// The parameters in use.
     pub fn params(&self) -> &Params {
         &self.params
     }
+    /// The number of neighbour slots.
     pub fn capacity(&self) -> usize {
         self.capacity
     }
@@ -389,22 +433,20 @@ impl Controller {
     fn parse_state(
         &self,
         r: &mut Reader,
-    ) -> Result<(Option<Sample>, Vec<Option<Tracked>>, DepthPi), String> {
+    ) -> Result<(Option<Sample>, Vec<Option<Tracked>>, DepthPi), StateFault> {
         if r.take(4, "magic")? != STATE_MAGIC {
-            return Err("not a controller state (bad magic)".into());
+            return Err(StateFault::BadMagic);
         }
         let version = r.u16("version")?;
         if version != STATE_VERSION {
-            return Err(format!(
-                "controller state version {version} not supported (expected {STATE_VERSION})"
-            ));
+            return Err(StateFault::Version(version));
         }
         let capacity = r.u32("capacity")? as usize;
         if capacity != self.capacity {
-            return Err(format!(
-                "controller state is for {capacity} neighbours, this controller has {}",
-                self.capacity
-            ));
+            return Err(StateFault::Capacity {
+                found: capacity,
+                capacity: self.capacity,
+            });
         }
         let has_previous = r.bool("has_previous")?;
         let time = r.f64("previous time")?;
@@ -441,16 +483,10 @@ impl Controller {
                 covariance[k][i] = v;
             }
             if tracked && !(has_previous && valid) {
-                return Err(format!(
-                    "controller state: neighbour {} tracked without a valid previous sample",
-                    j + 1
-                ));
+                return Err(StateFault::TrackedWithoutSample(j + 1));
             }
             if tracked && !kalman::is_positive_definite(&covariance) {
-                return Err(format!(
-                    "controller state: neighbour {} covariance is not positive definite",
-                    j + 1
-                ));
+                return Err(StateFault::NotPositiveDefinite(j + 1));
             }
             estimates.push(tracked.then_some(Tracked {
                 estimate: est,

@@ -76,9 +76,13 @@ pub struct DepthPi {
 /// The PI's gains and limit at the reference speed, and the measured speed.
 #[derive(Clone, Copy, Debug)]
 pub struct DepthGains {
+    /// The depth setpoint, m (positive down).
     pub setpoint: f64,
+    /// Proportional gain on (depth - setpoint) at the reference speed, 1/m.
     pub kp: f64,
+    /// Integral gain at the reference speed, 1/(m s).
     pub ki: f64,
+    /// Limit of |elevator command|.
     pub limit: f64,
     /// Measured speed (m/s) the schedule uses.
     pub speed: f64,

@@ -49,9 +49,14 @@ pub enum ObserverKind {
 /// The controller's parameters. Defaults are the thesis's values (see [`Params::default`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Params {
+    /// The formation steered to (FMU parameter `formation`).
     pub formation: Formation,
+    /// Estimate the neighbours' relative velocities by an observer (chapter 3) instead of
+    /// using their measured courses.
     pub use_observer: bool,
+    /// How the observer is integrated between samples.
     pub observer_integrator: ObserverIntegrator,
+    /// Which estimator the observer is.
     pub observer_kind: ObserverKind,
     /// Formation gain K of (2.2) and (2.4): K < 0 parallel, K > 0 circular.
     pub k: f64,
@@ -59,8 +64,9 @@ pub struct Params {
     pub kp: f64,
     /// Circle turn rate omega0 of (2.3), (2.4), rad/s per (m/s); radius 1/|omega0| m.
     pub omega0: f64,
-    /// Observer gains K1 (1/s) and K2 (1/s^2) of (3.9).
+    /// Observer gain K1 of (3.9), on the position error, 1/s.
     pub k1: f64,
+    /// Observer gain K2 of (3.9), on the position error into the velocity estimate, 1/s^2.
     pub k2: f64,
     /// Kalman filter (observer kind 3): standard deviation of each axis of one vehicle's
     /// measured position, m (the relative position has sqrt(2) times it).
@@ -71,11 +77,15 @@ pub struct Params {
     /// Gain schedule of section 4.3.2: K = schedule_slope |p_theta_hat| + schedule_offset,
     /// in the parallel law only.
     pub gain_schedule: bool,
+    /// Slope of the gain schedule (per unit of |p_theta_hat|).
     pub schedule_slope: f64,
+    /// Offset of the gain schedule: the K at |p_theta_hat| = 0.
     pub schedule_offset: f64,
-    /// Depth PI of section 4.2: setpoint (m, down), gains on (depth - setpoint).
+    /// Depth PI of section 4.2: the setpoint, m (positive down).
     pub depth_setpoint: f64,
+    /// Depth PI: proportional gain on (depth - setpoint), 1/m.
     pub depth_kp: f64,
+    /// Depth PI: integral gain on (depth - setpoint), 1/(m s).
     pub depth_ki: f64,
     /// Limit of |elevator_cmd| (normalised dive-plane command, at most 1).
     pub elevator_limit: f64,
@@ -88,8 +98,9 @@ pub struct Params {
 /// The vehicle's own measurements at a sample time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct OwnInputs {
-    /// Position, m (inertial x north, y east).
+    /// Position north, m (inertial x).
     pub x: f64,
+    /// Position east, m (inertial y).
     pub y: f64,
     /// Course theta_k: direction of the horizontal velocity from x toward y, rad.
     pub course: f64,
@@ -104,8 +115,9 @@ pub struct OwnInputs {
 /// What vehicle k measures of neighbour j at a sample time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NeighbourInputs {
-    /// Position, m, in the same inertial frame as [`OwnInputs`].
+    /// Position north, m, in the same inertial frame as [`OwnInputs`].
     pub x: f64,
+    /// Position east, m.
     pub y: f64,
     /// Course, rad; used only without the observer.
     pub course: f64,
@@ -116,7 +128,9 @@ pub struct NeighbourInputs {
 /// All inputs at one sample time. `neighbours.len()` is the controller's capacity.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Inputs {
+    /// The vehicle's own measurements.
     pub own: OwnInputs,
+    /// What it measures of each neighbour slot.
     pub neighbours: Vec<NeighbourInputs>,
 }
 
@@ -126,10 +140,13 @@ pub struct NeighbourOutputs {
     /// Relative course theta_j - theta_k in use, wrapped to (-pi, pi].
     pub rel_course: f64,
     /// Observer state (x, y, s, v) of (3.9) in the path frame B_k (for the Kalman kind, the
-    /// filter's mean of the same quantities).
+    /// filter's mean of the same quantities): the relative position along the path, m.
     pub est_x: f64,
+    /// The relative position across the path, m.
     pub est_y: f64,
+    /// The relative velocity along the path, m/s.
     pub est_s: f64,
+    /// The relative velocity across the path, m/s.
     pub est_v: f64,
 }
 
@@ -148,6 +165,7 @@ pub struct Outputs {
     pub order_estimate: f64,
     /// The K in use (scheduled or fixed).
     pub k_effective: f64,
+    /// Per neighbour slot, in the order of [`Inputs::neighbours`].
     pub neighbours: Vec<NeighbourOutputs>,
 }
 
@@ -159,4 +177,4 @@ pub mod lti;
 pub mod observer;
 mod params;
 mod state;
-pub use controller::{Controller, ParamError, StateError};
+pub use controller::{Controller, ParamError, StateError, StateFault};

@@ -94,20 +94,28 @@ pub fn initial_estimate(own: &OwnInputs, neighbour: Vec2) -> Estimate {
 /// previous sample (0) and at the current one (1), `h` seconds apart (h > 0).
 #[derive(Clone, Copy, Debug)]
 pub struct StepEnds<'a> {
+    /// The own sample at the previous time.
     pub own0: &'a OwnInputs,
+    /// The own sample now.
     pub own1: &'a OwnInputs,
+    /// The neighbour's inertial position at the previous time, m.
     pub neighbour0: Vec2,
+    /// The neighbour's inertial position now, m.
     pub neighbour1: Vec2,
+    /// The time between the two samples, s.
     pub h: f64,
 }
 
 /// The observer's configuration.
 #[derive(Clone, Copy, Debug)]
 pub struct ObserverConfig {
+    /// Which estimator.
     pub kind: ObserverKind,
+    /// How it is integrated between samples.
     pub integrator: ObserverIntegrator,
-    /// K1, 1/s, and K2, 1/s^2, of (3.9).
+    /// K1 of (3.9), 1/s.
     pub k1: f64,
+    /// K2 of (3.9), 1/s^2.
     pub k2: f64,
 }
 

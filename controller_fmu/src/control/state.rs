@@ -1,7 +1,9 @@
 //! A little-endian byte codec for the controller's dynamic state.
 
+use super::controller::StateFault;
+
 /// Appends fields to a byte buffer.
-pub struct Writer<'a>(pub &'a mut Vec<u8>);
+pub(crate) struct Writer<'a>(pub &'a mut Vec<u8>);
 
 impl Writer<'_> {
     pub fn bytes(&mut self, b: &[u8]) {
@@ -25,7 +27,7 @@ impl Writer<'_> {
 }
 
 /// Reads fields back, with an error naming the field on a short or malformed buffer.
-pub struct Reader<'a> {
+pub(crate) struct Reader<'a> {
     bytes: &'a [u8],
     pub position: usize,
 }
@@ -34,7 +36,7 @@ impl<'a> Reader<'a> {
     pub fn new(bytes: &'a [u8]) -> Self {
         Self { bytes, position: 0 }
     }
-    pub fn take(&mut self, n: usize, field: &str) -> Result<&'a [u8], String> {
+    pub fn take(&mut self, n: usize, field: &str) -> Result<&'a [u8], StateFault> {
         let end = self
             .position
             .checked_add(n)
@@ -45,43 +47,48 @@ impl<'a> Reader<'a> {
                 self.position = end;
                 Ok(slice)
             }
-            None => Err(format!(
-                "controller state truncated: {field} needs {n} bytes at offset {}, {} left",
-                self.position,
-                self.bytes.len().saturating_sub(self.position)
-            )),
+            None => Err(StateFault::Truncated {
+                field: field.to_owned(),
+                needed: n,
+                offset: self.position,
+                left: self.bytes.len().saturating_sub(self.position),
+            }),
         }
     }
-    fn array<const N: usize>(&mut self, field: &str) -> Result<[u8; N], String> {
+    fn array<const N: usize>(&mut self, field: &str) -> Result<[u8; N], StateFault> {
         let mut out = [0u8; N];
         out.copy_from_slice(self.take(N, field)?);
         Ok(out)
     }
-    pub fn u8(&mut self, field: &str) -> Result<u8, String> {
+    pub fn u8(&mut self, field: &str) -> Result<u8, StateFault> {
         Ok(self.array::<1>(field)?[0])
     }
-    pub fn u16(&mut self, field: &str) -> Result<u16, String> {
+    pub fn u16(&mut self, field: &str) -> Result<u16, StateFault> {
         Ok(u16::from_le_bytes(self.array(field)?))
     }
-    pub fn u32(&mut self, field: &str) -> Result<u32, String> {
+    pub fn u32(&mut self, field: &str) -> Result<u32, StateFault> {
         Ok(u32::from_le_bytes(self.array(field)?))
     }
-    pub fn bool(&mut self, field: &str) -> Result<bool, String> {
+    pub fn bool(&mut self, field: &str) -> Result<bool, StateFault> {
         match self.u8(field)? {
             0 => Ok(false),
             1 => Ok(true),
-            other => Err(format!(
-                "controller state: {field} must be 0 or 1, got {other}"
-            )),
+            other => Err(StateFault::NotBool {
+                field: field.to_owned(),
+                got: other,
+            }),
         }
     }
     /// A finite f64 (the controller never holds NaN or infinity in its state).
-    pub fn f64(&mut self, field: &str) -> Result<f64, String> {
+    pub fn f64(&mut self, field: &str) -> Result<f64, StateFault> {
         let v = f64::from_le_bytes(self.array(field)?);
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(format!("controller state: {field} is not finite ({v})"))
+            Err(StateFault::NotFinite {
+                field: field.to_owned(),
+                value: v,
+            })
         }
     }
 }

@@ -23,26 +23,99 @@ pub fn config_text(max_vehicles: usize) -> String {
     )
 }
 
+/// Why `resources/config.txt` gives no group size. The messages name the file and line.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// A line that is not `key = value` (the export frame's message).
+    #[error("{0}")]
+    Syntax(String),
+    /// `max_vehicles` is not a whole number.
+    #[error("{origin}:{line}: max_vehicles = `{value}` is not a whole number")]
+    NotWhole {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The value given.
+        value: String,
+    },
+    /// `max_vehicles` outside 1..=[`MAX_MAX_VEHICLES`].
+    #[error("{origin}:{line}: max_vehicles = {value} is out of range 1..={MAX_MAX_VEHICLES}")]
+    OutOfRange {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The value given.
+        value: usize,
+    },
+    /// A key other than `max_vehicles`.
+    #[error("{origin}:{line}: unknown key `{key}`")]
+    UnknownKey {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The key.
+        key: String,
+    },
+    /// No `max_vehicles` line.
+    #[error("{origin}: no max_vehicles line")]
+    Missing {
+        /// The file.
+        origin: String,
+    },
+    /// The file exists but cannot be read.
+    #[error("{}: {error}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+}
+
+/// The model's `configure` reports errors as text to the export frame.
+impl From<ConfigError> for String {
+    fn from(e: ConfigError) -> String {
+        e.to_string()
+    }
+}
+
 /// Parse `text` (read from `origin`): `key = value` lines, `#` comments.
-pub fn parse_config(text: &str, origin: &str) -> Result<usize, String> {
+pub fn parse_config(text: &str, origin: &str) -> Result<usize, ConfigError> {
     let mut max_vehicles = None;
-    for (line_no, key, value) in fmi_export::resources::key_values(text, origin)? {
+    for (line, key, value) in
+        fmi_export::resources::key_values(text, origin).map_err(ConfigError::Syntax)?
+    {
         match key {
             "max_vehicles" => {
-                let n: usize = value.parse().map_err(|_| {
-                    format!("{origin}:{line_no}: max_vehicles = `{value}` is not a whole number")
+                let n: usize = value.parse().map_err(|_| ConfigError::NotWhole {
+                    origin: origin.to_owned(),
+                    line,
+                    value: value.to_owned(),
                 })?;
                 if !(1..=MAX_MAX_VEHICLES).contains(&n) {
-                    return Err(format!(
-                        "{origin}:{line_no}: max_vehicles = {n} is out of range 1..={MAX_MAX_VEHICLES}"
-                    ));
+                    return Err(ConfigError::OutOfRange {
+                        origin: origin.to_owned(),
+                        line,
+                        value: n,
+                    });
                 }
                 max_vehicles = Some(n);
             }
-            other => return Err(format!("{origin}:{line_no}: unknown key `{other}`")),
+            other => {
+                return Err(ConfigError::UnknownKey {
+                    origin: origin.to_owned(),
+                    line,
+                    key: other.to_owned(),
+                })
+            }
         }
     }
-    max_vehicles.ok_or_else(|| format!("{origin}: no max_vehicles line"))
+    max_vehicles.ok_or_else(|| ConfigError::Missing {
+        origin: origin.to_owned(),
+    })
 }
 
 pub use fmi_export::resources::resource_dir;
@@ -50,20 +123,23 @@ pub use fmi_export::resources::resource_dir;
 /// Where the group size came from, for the log.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ConfigSource {
+    /// The importer gave no resource location: the default size.
     NoResourceLocation,
+    /// The resource directory has no config file: the default size.
     Missing(PathBuf),
+    /// The size was read from this file.
     File(PathBuf),
 }
 
 /// The group size for an instance whose importer named the resource directory `resources`.
-pub fn max_vehicles_for(resources: Option<&Path>) -> Result<(usize, ConfigSource), String> {
+pub fn max_vehicles_for(resources: Option<&Path>) -> Result<(usize, ConfigSource), ConfigError> {
     let Some(dir) = resources else {
         return Ok((DEFAULT_MAX_VEHICLES, ConfigSource::NoResourceLocation));
     };
     read_config(&dir.join(CONFIG_FILE))
 }
 
-fn read_config(path: &Path) -> Result<(usize, ConfigSource), String> {
+fn read_config(path: &Path) -> Result<(usize, ConfigSource), ConfigError> {
     match std::fs::read_to_string(path) {
         Ok(text) => {
             let n = parse_config(&text, &path.display().to_string())?;
@@ -73,7 +149,10 @@ fn read_config(path: &Path) -> Result<(usize, ConfigSource), String> {
             DEFAULT_MAX_VEHICLES,
             ConfigSource::Missing(path.to_path_buf()),
         )),
-        Err(e) => Err(format!("{}: {e}", path.display())),
+        Err(error) => Err(ConfigError::Read {
+            path: path.to_path_buf(),
+            error,
+        }),
     }
 }
 
@@ -103,9 +182,13 @@ mod tests {
     #[test]
     fn config_round_trip_and_errors() {
         assert_eq!(parse_config(&config_text(32), "c").unwrap(), 32);
-        let e = parse_config("max_vehicles = many\n", "cfg").unwrap_err();
+        let e = parse_config("max_vehicles = many\n", "cfg")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("cfg:1") && e.contains("many"), "{e}");
-        let e = parse_config("# c\nmax_vehicle = 3\n", "cfg").unwrap_err();
+        let e = parse_config("# c\nmax_vehicle = 3\n", "cfg")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("cfg:2") && e.contains("max_vehicle"), "{e}");
         assert!(parse_config("max_vehicles = 0", "cfg").is_err());
         assert!(parse_config("", "cfg").is_err());

@@ -28,17 +28,21 @@
 mod values;
 
 pub mod config;
+#[allow(missing_docs)] // its interface is being reworked with the export frame's
 pub mod model;
 pub mod model_description;
 pub mod package;
 pub mod params;
+#[allow(missing_docs)] // its interface is being reworked with the export frame's
 pub mod variables;
 
+// The FMI functions the frame generates: documented by the standard.
+#[allow(missing_docs)]
 mod exports {
     fmi_export::export_fmi2!(super::model::ControllerModel);
 }
 
 pub use exports::*;
 pub use model_description::model_description_xml;
-pub use package::write_fmu;
+pub use package::{write_fmu, PackError};
 pub use variables::{VariableTable, DEFAULT_MAX_VEHICLES, MODEL_IDENTIFIER};

@@ -6,25 +6,45 @@ use crate::control::{Formation, ObserverIntegrator, ObserverKind, Params};
 /// One FMU parameter, i.e. one field of [`Params`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ParamSlot {
+    /// [`Params::formation`].
     Formation,
+    /// [`Params::use_observer`].
     UseObserver,
+    /// [`Params::observer_integrator`].
     ObserverIntegrator,
+    /// [`Params::observer_kind`].
     ObserverKind,
+    /// [`Params::k`].
     K,
+    /// [`Params::kp`].
     Kp,
+    /// [`Params::omega0`].
     Omega0,
+    /// [`Params::k1`].
     K1,
+    /// [`Params::k2`].
     K2,
+    /// [`Params::ekf_position_noise`].
     EkfPositionNoise,
+    /// [`Params::ekf_accel_noise`].
     EkfAccelNoise,
+    /// [`Params::gain_schedule`].
     GainSchedule,
+    /// [`Params::schedule_slope`].
     ScheduleSlope,
+    /// [`Params::schedule_offset`].
     ScheduleOffset,
+    /// [`Params::depth_setpoint`].
     DepthSetpoint,
+    /// [`Params::depth_kp`].
     DepthKp,
+    /// [`Params::depth_ki`].
     DepthKi,
+    /// [`Params::elevator_limit`].
     ElevatorLimit,
+    /// [`Params::thrust`].
     Thrust,
+    /// [`Params::turn_rate_limit`].
     TurnRateLimit,
 }
 
@@ -79,6 +99,7 @@ impl ParamSlot {
         }
     }
 
+    /// The FMU type: Int32 for the codes, Boolean for the switches, Float64 for the rest.
     pub fn ty(self) -> VarType {
         match self {
             Self::Formation | Self::ObserverIntegrator | Self::ObserverKind => VarType::Int32,
@@ -94,6 +115,7 @@ impl ParamSlot {
         self.ty() == VarType::Float64
     }
 
+    /// The unit `modelDescription.xml` gives the parameter, if it has one.
     pub fn unit(self) -> Option<&'static str> {
         match self {
             Self::Kp | Self::K1 => Some("1/s"),
@@ -108,6 +130,7 @@ impl ParamSlot {
         }
     }
 
+    /// The `description` attribute of the parameter's variable.
     pub fn description(self) -> &'static str {
         match self {
             Self::Formation => "1: parallel motion, law (2.2); 2: circular motion, law (2.4)/(4.4)",

@@ -17,6 +17,8 @@
 pub mod model_description;
 pub mod package;
 
+// The FMI functions the frame generates: documented by the standard.
+#[allow(missing_docs)]
 mod exports {
     fmi_export::export_fmi3!(crate::fmi2::model::ControllerModel);
 }

@@ -2,7 +2,7 @@
 //! `binaries/x86_64-linux/FormationController.so` (the same library as the FMI 2.0 FMU's,
 //! which exports both versions' functions) and `resources/config.txt`.
 use super::model_description::model_description_xml3;
-use crate::fmi2::package::resources;
+use crate::fmi2::package::{resources, PackError};
 use crate::fmi2::variables::{VariableTable, MODEL_IDENTIFIER};
 use std::path::Path;
 
@@ -13,8 +13,8 @@ pub fn library_path_in_fmu3() -> String {
 
 /// Write the FMI 3.0 FMU for groups of up to `max_vehicles` to `out`, with `library` the
 /// bytes of the cdylib; the same inputs give the same bytes.
-pub fn write_fmu3(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(), String> {
-    let table = VariableTable::new(max_vehicles)?;
+pub fn write_fmu3(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(), PackError> {
+    let table = VariableTable::new(max_vehicles).map_err(PackError::Table)?;
     let xml = model_description_xml3(&table)?;
     fmi_export::package::write_archive(
         out,
@@ -23,4 +23,5 @@ pub fn write_fmu3(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(),
         library,
         &resources(max_vehicles),
     )
+    .map_err(PackError::Archive)
 }

@@ -7,6 +7,7 @@
 //! Builds the `plant_fmu` cdylib into the target directory this binary was built in, and
 //! writes `<target dir>/fmu/SubmarineFleet.fmu` (`$CARGO_TARGET_DIR` when set, else
 //! `<workspace>/target`).
+use anyhow::{anyhow, Context as _};
 use clap::Parser;
 use fmi_export::package::{add_documentation, build_library, publish, target_dir, workspace_root};
 use plant_fmu::config::FleetConfig;
@@ -29,33 +30,34 @@ struct Args {
     vehicle: Option<PathBuf>,
 }
 
-fn run(args: Args) -> Result<PathBuf, String> {
+fn run(args: Args) -> anyhow::Result<PathBuf> {
     let root = workspace_root(Path::new(env!("CARGO_MANIFEST_DIR")));
     let vehicle_path = args
         .vehicle
         .unwrap_or_else(|| root.join("models").join("albacore.toml"));
     let text = std::fs::read_to_string(&vehicle_path)
-        .map_err(|e| format!("--vehicle {}: {e}", vehicle_path.display()))?;
+        .with_context(|| format!("--vehicle {}", vehicle_path.display()))?;
     // Named as the instance will name it, so the descriptions (and the GUID) agree.
     let vehicle = VehicleFile::parse(&text, "vehicle.toml")
-        .map_err(|e| format!("--vehicle {}: {e}", vehicle_path.display()))?;
+        .with_context(|| format!("--vehicle {}", vehicle_path.display()))?;
     let config = FleetConfig {
         max_vehicles: args.max_vehicles,
         vehicle,
     };
     // Refuse a bad size before spending a build on it.
-    fleet_table(config.max_vehicles, &config.vehicle)
-        .map_err(|e| format!("--max-vehicles: {e}"))?;
+    fleet_table(config.max_vehicles, &config.vehicle).context("--max-vehicles")?;
     let target = target_dir(&root);
-    let library = build_library(&root, &target, "plant_fmu", "plant_fmu")?;
-    let bytes = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let library =
+        build_library(&root, &target, "plant_fmu", "plant_fmu").map_err(|e| anyhow!(e))?;
+    let bytes = std::fs::read(&library).with_context(|| library.display().to_string())?;
     let out = args
         .out
         .unwrap_or_else(|| target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")));
     publish(&out, |tmp| {
         plant_fmu::package::write_fmu(tmp, &bytes, &config, &text)?;
         add_documentation(&root, tmp, "plant_fmu")
-    })?;
+    })
+    .map_err(|e| anyhow!(e))?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }
 
@@ -66,7 +68,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("pack: {e}");
+            eprintln!("pack: {e:#}");
             ExitCode::FAILURE
         }
     }

@@ -1,0 +1,103 @@
+//! Why the fleet FMU cannot be configured, described, packed or flown: one enum for the
+//! crate. The messages name the file and line, the parameter or the step; the export frame's
+//! `Model` methods hand them on as text.
+
+use std::path::PathBuf;
+
+use plant::testbed::TestbedError;
+use plant::vehicle::ParamsError;
+
+use crate::variables::MAX_MAX_VEHICLES;
+
+/// An error of the fleet FMU.
+#[derive(Debug, thiserror::Error)]
+pub enum FleetFmuError {
+    /// A line of `config.txt` that is not `key = value` (the export frame's message).
+    #[error("{0}")]
+    ConfigSyntax(String),
+    /// `max_vehicles` in `config.txt` is not a whole number.
+    #[error("{origin}:{line}: max_vehicles = `{value}` is not a whole number")]
+    NotWhole {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The value given.
+        value: String,
+    },
+    /// `max_vehicles` in `config.txt` outside 1..=[`MAX_MAX_VEHICLES`].
+    #[error("{origin}:{line}: max_vehicles = {value} is out of range 1..={MAX_MAX_VEHICLES}")]
+    OutOfRange {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The value given.
+        value: usize,
+    },
+    /// A key of `config.txt` other than `max_vehicles`.
+    #[error("{origin}:{line}: unknown key `{key}`")]
+    UnknownKey {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The key.
+        key: String,
+    },
+    /// `config.txt` has no `max_vehicles` line.
+    #[error("{origin}: no max_vehicles line")]
+    NoMaxVehicles {
+        /// The file.
+        origin: String,
+    },
+    /// A resource file exists but cannot be read.
+    #[error("{}: {error}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// The vehicle file, or the boat its parameters make, is refused by the plant's check.
+    #[error(transparent)]
+    Vehicle(#[from] ParamsError),
+    /// The vehicle file is not TOML.
+    #[error("{origin}: {error}")]
+    Toml {
+        /// The file.
+        origin: String,
+        /// The parser's message.
+        error: toml::de::Error,
+    },
+    /// The vehicle parameters cannot be written back as TOML.
+    #[error("vehicle parameters: {0}")]
+    Serialize(#[from] toml::ser::Error),
+    /// A fleet size outside 1..=[`MAX_MAX_VEHICLES`].
+    #[error("max_vehicles = {0} is out of range 1..={MAX_MAX_VEHICLES}")]
+    MaxVehicles(usize),
+    /// A rate parameter that is not positive.
+    #[error("{name} = {value} must be positive")]
+    NotPositive {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: i32,
+    },
+    /// The testbed refused its configuration or stopped in a step.
+    #[error(transparent)]
+    Testbed(#[from] TestbedError),
+    /// A step before the fleet was built.
+    #[error("the fleet is not built (internal error)")]
+    NotBuilt,
+    /// The export frame could not describe or pack the FMU (its message).
+    #[error("{0}")]
+    Export(String),
+}
+
+/// The export frame's `Model` methods report errors as text.
+impl From<FleetFmuError> for String {
+    fn from(e: FleetFmuError) -> String {
+        e.to_string()
+    }
+}
