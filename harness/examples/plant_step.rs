@@ -9,6 +9,7 @@
 //! Arguments: the case (`rk4`, `fast`, `pipeline` or `tank`), the number of vehicles and the
 //! number of steps. Two counts with different step numbers give the instructions per step
 //! without the set-up: (I(2 s) - I(s)) / s.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // an example may unwrap
 
 use harness::bench::plant::{fleet_cost, rk4_cost, Case};
 

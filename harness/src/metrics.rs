@@ -203,11 +203,13 @@ impl Recorder {
         }
     }
 
+    #[expect(clippy::expect_used, reason = "Recorder::new sets the config")]
     pub fn config(&self) -> &MetricsConfig {
         self.config.as_ref().expect("Recorder::new sets the config")
     }
 
     /// Take in one sample.
+    #[expect(clippy::expect_used, reason = "Recorder::new sets the config")]
     pub fn record(&mut self, sample: &Sample) {
         let config = self.config.clone().expect("Recorder::new sets the config");
         self.time.push(sample.time);

@@ -1,5 +1,6 @@
 //! `harness bench --quick` runs and prints every section, and `--markdown` writes them with
 //! the machine. No timing is asserted: the figures of a smoke run mean nothing.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -2,6 +2,7 @@
 //! equations as the plant's independent reference model (plant/tests/reference, written
 //! from the text with its own force code and quaternion algebra): stepped side by side with
 //! the same step, the two trajectories agree to rounding.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 #[path = "../../plant/tests/reference/mod.rs"]
 mod reference;

@@ -3,6 +3,7 @@
 //! `docs/depth_control.md`), then the closed loop on the 6-DOF plant at every thrust of the
 //! envelope: level flight and 1 m setpoint steps with the default parameters.
 //! Release mode: `cargo test --release -p harness --test depth_envelope -- --nocapture`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -3,6 +3,7 @@
 //! connections and OSP step sizes of the scenario. Needs the packed controller and fleet FMUs
 //! (built here when missing). That libcosim runs the export and agrees with `harness run` is
 //! checked by tests/fmpy/test_libcosim.py.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

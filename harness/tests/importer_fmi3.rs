@@ -2,6 +2,7 @@
 //! aliases, String starts, unsupported types, value-reference links), and a clear error
 //! naming the line, element and field for each malformed one (and the file, through
 //! `Fmu::read_model_description`).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use std::io::Write;
 

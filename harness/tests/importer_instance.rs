@@ -1,5 +1,6 @@
 //! The safe instance API on the Feedthrough FMU: the call sequence, typed get/set by value
 //! reference and by name, errors carrying the FMU's log, FMU states, threads.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod importer_support;
 

@@ -1,5 +1,6 @@
 //! Opening FMUs: the Feedthrough FMU, and each broken archive gives an error naming the file
 //! and the problem.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod importer_support;
 

@@ -2,6 +2,7 @@
 //! with `[thesis]` tables, one whose run fails, one that cannot be read, and a small sweep
 //! definition. The page names every scenario, quotes its claim, links its plots, shows the
 //! errors; the command exits non-zero.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

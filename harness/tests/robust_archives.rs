@@ -1,5 +1,6 @@
 //! Broken FMU archives a user meets in practice, beyond those of `importer_open.rs`: each
 //! error names the file and says what is wrong, precisely enough to fix it.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod importer_support;
 mod robust_support;

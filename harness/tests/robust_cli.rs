@@ -2,6 +2,7 @@
 //! `$TMPDIR`, the FMUs in a folder of their own): `harness simulate` and `harness info` fail
 //! with exit status 1 and a message naming the file and the problem, and leave nothing
 //! behind but the output file (zip-slip entries included: they would land in the sandbox).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod importer_support;
 mod robust_support;

@@ -2,6 +2,7 @@
 //! `do_step_segfault_at` faults) is reported as an error of that FMU: exit status 3, a
 //! message naming the FMU file, the instance, the call and the simulated time, the CSV rows
 //! recorded before the crash on disk, and the unpacked FMU removed from `$TMPDIR`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod importer_support;
 mod robust_support;

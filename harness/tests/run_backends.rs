@@ -2,6 +2,7 @@
 //! 2.0 and FMI 3.0 controller FMUs: the same scenario
 //! gives the same bytes of timeseries.csv. Needs the packed controller FMU (built here when
 //! it is missing).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -1,4 +1,5 @@
 //! `harness run` as a user calls it: exit status, messages, output directory.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -1,5 +1,6 @@
 //! `harness run` with no scenario: five submarines, observer-based parallel formation through
 //! the controller FMU (packed on demand). Release mode: `cargo test --release`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -1,6 +1,7 @@
 //! The output grows as N, not N^2, and stays bounded in a long run: the default log is the
 //! per-vehicle timeseries.csv, every plot is drawn from thinned series (no SVG over 1 MB),
 //! and the per-neighbour log is written only when asked.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -1,6 +1,7 @@
 //! The output directory: timeseries.csv round-trips the logged numbers, summary.json has the
 //! fields the README lists and metrics computed independently here, plots are SVG, and a failing
 //! run keeps its partial output.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use std::path::Path;
 

@@ -1,6 +1,7 @@
 //! The particle closed loop (native controllers): it equals a master written here from
 //! scratch (its own RK4 of (2.5), its own schedule), and the formations of chapters 2 and 3
 //! emerge. Long runs: `cargo test --release`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

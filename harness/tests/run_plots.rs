@@ -2,6 +2,7 @@
 //! one size, so plots side by side have the same height; no text is smaller than 13 px at
 //! that width; and vehicle k has one colour in the trajectories, the depth and the estimate
 //! errors (read from the SVGs themselves).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -3,6 +3,7 @@
 //! turn-rate command, and the slightly buoyant boat rises until the link comes back; without
 //! `[radio]` nothing changes; bad values are refused with file, line and key.
 //! Release mode: `cargo test --release`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

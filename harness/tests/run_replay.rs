@@ -5,6 +5,7 @@
 //! displacement of `timeseries.csv`, on one scale with y up. Screenshots of both frames must
 //! differ. Under `CI=true` a missing browser is a failure (scripts/test.sh installs Debian's
 //! `chromium`); elsewhere the browser part says it skipped.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -1,4 +1,5 @@
 //! Scenario files: the shipped ones load; every mistake names file, line and key.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

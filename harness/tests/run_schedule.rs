@@ -1,6 +1,7 @@
 //! The scheduler's order, rates, latency and neighbour layout, checked with recording
 //! backends (no physics, no controller math: what is checked is who is called when, with
 //! what).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use std::cell::RefCell;
 use std::rc::Rc;

@@ -1,6 +1,7 @@
 //! The submarine closed loop with the native controllers: the default scenario's formation
 //! and depth hold, a virtual vehicle leading one boat (section 5.3.1), and the motion capture
 //! with noise and tracking loss in the loop. Release mode: `cargo test --release`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

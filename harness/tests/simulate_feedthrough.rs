@@ -1,5 +1,6 @@
 //! `harness simulate` on the Feedthrough FMU against outputs worked out by hand from fmpy's
 //! rules, for an input table with continuous, discrete, Integer, Boolean and tunable columns.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod importer_support;
 

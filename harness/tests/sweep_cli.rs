@@ -1,6 +1,7 @@
 //! `harness sweep` as a user calls it: rows, order, determinism across --jobs, shards that
 //! concatenate into the single-run table, --set errors, failing runs, definition files; and
 //! a row's metrics against `harness run` on the same scenario written out by hand.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -7,6 +7,7 @@
 //! (state, exit code, log), and `--resume` must run only those two shards again. Under
 //! `CI=true` a cluster that cannot be brought up is a failure; elsewhere the test says it
 //! skipped.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -1,6 +1,7 @@
 //! Chapters 2 and 3 of the thesis on the particle plant: what figures 2.2, 2.3, 3.3 and 3.4
 //! show, asserted on the shipped scenarios over seeds 1 to 4 (random starts).
 //! Release mode: `cargo test --release -p harness --test thesis_particle`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod thesis_support;
 

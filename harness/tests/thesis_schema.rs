@@ -1,5 +1,6 @@
 //! The `[thesis]` table of a scenario: every shipped `fig*` scenario names its figure (the
 //! number in its file name), the claim and its notes; mistakes in the table name their key.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -9,6 +9,7 @@
 //! leaves (about 0.005 rad/s, the boats' residual roll-yaw coupling), and steady flight below
 //! 0.02 rad/s. Claims that hold from most starts but not all are counted over 40 seeds with
 //! a threshold whose binomial odds are in the test.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod thesis_support;
 

@@ -3,6 +3,7 @@
 //! 20 Hz with noise, tracking loss and differenced course and turn rate). Each claim is
 //! checked over three seeds (three noise and dropout draws), as the thesis shows three test
 //! runs per figure. Release mode: `cargo test --release -p harness --test thesis_tank`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod thesis_support;
 

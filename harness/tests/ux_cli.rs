@@ -2,6 +2,7 @@
 //! values, exit status 2 for every command-line mistake, archive size limits (zip bombs made
 //! here), Model Exchange FMUs, the wrong FMU as the controller, setup errors that write no
 //! output, the default FMU from a subdirectory, and `bench` saying what it skips.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod importer_support;
 mod robust_support;

@@ -2,6 +2,7 @@
 //! the next tick, what was computed is on disk, summary.json says when, the unpacked FMU
 //! directory is gone from `$TMPDIR`, and the exit status is 130 / 143. A run into a
 //! directory that holds an older run removes that run's files first (and only those).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

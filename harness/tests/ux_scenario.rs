@@ -1,6 +1,7 @@
 //! Scenario checks a new user trips over: explicit starting points and depths, the
 //! latency, a physics rate that cannot finish, parameter ranges with the line where the
 //! value was set, and paths resolved from the scenario file's directory.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 

@@ -1,6 +1,8 @@
 //! Why the fleet FMU cannot be configured, described, packed or flown: one enum for the
 //! crate. The messages name the file and line, the parameter or the step; the export frame's
-//! `Model` methods hand them on as text.
+//! `Model` methods hand them on as text. A message holds those of the errors inside it, so
+//! none is reported as a `source` (a chain printed by anyhow says everything once), except
+//! where the variant is the plant's error itself (`transparent`).
 
 use std::path::PathBuf;
 
@@ -72,7 +74,7 @@ pub enum FleetFmuError {
     },
     /// The vehicle parameters cannot be written back as TOML.
     #[error("vehicle parameters: {0}")]
-    Serialize(#[from] toml::ser::Error),
+    Serialize(toml::ser::Error),
     /// A fleet size outside 1..=[`MAX_MAX_VEHICLES`].
     #[error("max_vehicles = {0} is out of range 1..={MAX_MAX_VEHICLES}")]
     MaxVehicles(usize),

@@ -144,7 +144,7 @@ impl VehicleFile {
                 *v = toml::Value::Float(x);
             }
         }
-        let text = toml::to_string(&document)?;
+        let text = toml::to_string(&document).map_err(FleetFmuError::Serialize)?;
         Ok(VehicleParams::from_toml_str(
             &text,
             "the vehicle.* parameters",

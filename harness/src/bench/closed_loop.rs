@@ -126,6 +126,7 @@ struct Timings {
 
 /// `repeat` runs with the FMU and `repeat` natively, alternating (after one warm-up run of
 /// each), so that a change of the machine's load hits both alike.
+#[expect(clippy::expect_used, reason = "measure with an FMU times it")]
 fn measure_both(
     scenario: &Scenario,
     fmu: &Path,

@@ -212,6 +212,7 @@ fn run_fmpy(
 }
 
 /// Time the harness on `case`; returns its seconds and the last result.
+#[expect(clippy::expect_used, reason = "samples runs the closure at least once")]
 fn run_harness(
     case: &Case,
     input: &Path,

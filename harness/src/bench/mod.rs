@@ -242,6 +242,10 @@ pub fn write_markdown(path: &Path, figures: &str) -> Result<(), String> {
 
 /// Run `harness bench`: print each section's table as it finishes; fail when a section
 /// failed (then no Markdown is written).
+#[expect(
+    clippy::expect_used,
+    reason = "each section's inputs are loaded and checked before the loop"
+)]
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let sizes = Sizes::from_args(args).map_err(anyhow::Error::msg)?;
     let sections: Vec<Section> = if args.sections.is_empty() {

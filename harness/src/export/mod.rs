@@ -222,6 +222,10 @@ pub fn check(scenario: &Scenario) -> Result<(), ExportError> {
 /// The system of `scenario`: components, bindings and connections, checked against the two
 /// FMUs' model descriptions (every connector and parameter must exist there with its type
 /// and causality).
+#[expect(
+    clippy::expect_used,
+    reason = "the scenario check keeps the seed within i32"
+)]
 pub fn system(
     scenario: &Scenario,
     params: &[Params],

@@ -12,6 +12,10 @@ pub const VEHICLE_COLORS: [&str; 10] = [
 ];
 
 /// Vehicle k's colour for plotters.
+#[expect(
+    clippy::expect_used,
+    reason = "the palette is a constant table of hex colours"
+)]
 pub fn vehicle_color(k: usize) -> RGBColor {
     let hex = VEHICLE_COLORS[k % VEHICLE_COLORS.len()];
     let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).expect("the palette is hex");

@@ -125,6 +125,10 @@ fn kept(samples: usize, max_frames: usize) -> (usize, Vec<usize>) {
 }
 
 /// The page's HTML for `replay`.
+#[expect(
+    clippy::expect_used,
+    reason = "plain numbers and strings always serialize"
+)]
 pub fn page(replay: &ReplayRecorder, info: &ReplayInfo) -> String {
     let (stride, indices) = kept(replay.samples(), MAX_FRAMES);
     let pick = |series: &[Vec<f64>], scale: f64| -> Vec<Vec<Option<f64>>> {

@@ -103,6 +103,7 @@ type Setting = Vec<(String, String)>;
 type ByValue<'a> = Vec<(String, Vec<&'a Row>)>;
 
 /// Group `rows` by every setting but `compare`, in run order.
+#[expect(clippy::expect_used, reason = "the element was pushed the line before")]
 pub fn group(rows: &[Row], compare: &str) -> Vec<Group> {
     let mut groups: Vec<Group> = Vec::new();
     let key = |r: &Row| -> Vec<(String, String)> {

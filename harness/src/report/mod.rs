@@ -100,10 +100,59 @@ pub fn glob_match(pattern: &str, text: &str) -> bool {
     go(&p, &t)
 }
 
+/// Why a scenario or a sweep of the report could not be flown, or its files not found. The
+/// report shows the message in the page (the error of one scenario does not stop the others).
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A directory of scenarios or sweeps that cannot be listed.
+    #[error("cannot read {}: {error}", dir.display())]
+    ReadDir {
+        /// The directory.
+        dir: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A scenario file that is refused.
+    #[error("{0}")]
+    Scenario(crate::scenario::ScenarioError),
+    /// Two scenarios with one name, which would share an output directory.
+    #[error("{}: the name `{name}` is already taken by {}: every scenario needs its own output directory", file.display(), other.display())]
+    NameTaken {
+        /// The later file.
+        file: PathBuf,
+        /// The name.
+        name: String,
+        /// The file that has it first.
+        other: PathBuf,
+    },
+    /// A sweep definition that is refused.
+    #[error(transparent)]
+    Sweep(Box<crate::sweep::SweepError>),
+    /// A sweep's table that cannot be created.
+    #[error("cannot create {}: {error}", path.display())]
+    CreateCsv {
+        /// The table.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A sweep that failed as a whole while writing its table.
+    #[error("{}: {error}", csv.display())]
+    SweepRun {
+        /// The table.
+        csv: PathBuf,
+        /// Why.
+        error: Box<crate::sweep::SweepError>,
+    },
+}
+
 /// The `.toml` files of `dir` whose name or stem matches `pattern`, in natural order of their
 /// names (numbers compared as numbers, so `fig5_7` comes before `fig5_10`).
-pub fn list(dir: &Path, pattern: &str) -> Result<Vec<PathBuf>, String> {
-    let read = std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
+pub fn list(dir: &Path, pattern: &str) -> Result<Vec<PathBuf>, ReportError> {
+    let read = std::fs::read_dir(dir).map_err(|error| ReportError::ReadDir {
+        dir: dir.to_path_buf(),
+        error,
+    })?;
     let mut files: Vec<PathBuf> = read
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
@@ -186,24 +235,23 @@ fn context(scenario: &Scenario) -> checks::Context {
 /// A scenario file read, or why not.
 struct Loaded {
     file: PathBuf,
-    scenario: Result<Scenario, String>,
+    scenario: Result<Scenario, ReportError>,
 }
 
 fn load(files: Vec<PathBuf>) -> Vec<Loaded> {
     let mut loaded: Vec<Loaded> = Vec::new();
     for file in files {
-        let mut scenario = Scenario::from_file(&file).map_err(|e| e.to_string());
+        let mut scenario = Scenario::from_file(&file).map_err(ReportError::Scenario);
         if let Ok(s) = &scenario {
             let clash = loaded
                 .iter()
                 .find(|l| l.scenario.as_ref().is_ok_and(|o| o.name == s.name));
             if let Some(other) = clash {
-                scenario = Err(format!(
-                    "{}: the name `{}` is already taken by {}: every scenario needs its own output directory",
-                    file.display(),
-                    s.name,
-                    other.file.display()
-                ));
+                scenario = Err(ReportError::NameTaken {
+                    file: file.clone(),
+                    name: s.name.clone(),
+                    other: other.file.clone(),
+                });
             }
         }
         loaded.push(Loaded { file, scenario });
@@ -231,7 +279,7 @@ fn fly(loaded: &Loaded, out: &Path, fmu_problem: Option<&str>) -> Entry {
     let scenario = match &loaded.scenario {
         Ok(s) => s,
         Err(e) => {
-            entry.error = Some(e.clone());
+            entry.error = Some(e.to_string());
             return entry;
         }
     };
@@ -275,7 +323,7 @@ fn bar(len: usize, what: &str, enabled: bool) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
     bar.set_style(
         ProgressStyle::with_template(&format!("{{bar:40}} {{pos}}/{{len}} {what} ({{elapsed}})"))
-            .expect("the template is valid"),
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
 }
@@ -288,7 +336,7 @@ pub fn execute(args: &ReportArgs) -> anyhow::Result<()> {
         Some(n) => n,
         None => pool::default_jobs(),
     };
-    let files = list(&args.scenario_dir, &args.scenarios).map_err(anyhow::Error::msg)?;
+    let files = list(&args.scenario_dir, &args.scenarios)?;
     if files.is_empty() {
         anyhow::bail!(
             "no scenario in {} matches `{}`",
@@ -338,7 +386,7 @@ pub fn execute(args: &ReportArgs) -> anyhow::Result<()> {
         let sweep_dir = args.out.join("sweeps");
         std::fs::create_dir_all(&sweep_dir)
             .with_context(|| format!("cannot create {}", sweep_dir.display()))?;
-        for file in list(&args.sweep_dir, &args.sweeps).map_err(anyhow::Error::msg)? {
+        for file in list(&args.sweep_dir, &args.sweeps)? {
             match sweep_section(&file, &args.out, &sweep_dir, jobs, args) {
                 Ok((html, failed)) => {
                     if failed > 0 {
@@ -350,9 +398,9 @@ pub fn execute(args: &ReportArgs) -> anyhow::Result<()> {
                     sections.push(format!(
                         "<section><h2>{}</h2><pre class=\"error\">{}</pre></section>\n",
                         html::escape(&file.display().to_string()),
-                        html::escape(&e)
+                        html::escape(&e.to_string())
                     ));
-                    sweep_failures.push(e);
+                    sweep_failures.push(e.to_string());
                 }
             }
         }
@@ -392,12 +440,15 @@ fn sweep_section(
     sweep_dir: &Path,
     jobs: usize,
     args: &ReportArgs,
-) -> Result<(String, usize), String> {
-    let def = Definition::from_file(file)?;
-    let plan = def.plan(args.full)?;
+) -> Result<(String, usize), ReportError> {
+    let sweep = |e| ReportError::Sweep(Box::new(e));
+    let def = Definition::from_file(file).map_err(sweep)?;
+    let plan = def.plan(args.full).map_err(sweep)?;
     let csv = sweep_dir.join(format!("{}.csv", def.name));
-    let handle =
-        std::fs::File::create(&csv).map_err(|e| format!("cannot create {}: {e}", csv.display()))?;
+    let handle = std::fs::File::create(&csv).map_err(|error| ReportError::CreateCsv {
+        path: csv.clone(),
+        error,
+    })?;
     let options = SweepOptions {
         fly: Default::default(),
         jobs,
@@ -406,8 +457,12 @@ fn sweep_section(
         keep_runs: None,
         progress: !args.quiet,
     };
-    let result = run_plan(&plan, &options, std::io::BufWriter::new(handle))
-        .map_err(|e| format!("{}: {e}", csv.display()))?;
+    let result = run_plan(&plan, &options, std::io::BufWriter::new(handle)).map_err(|error| {
+        ReportError::SweepRun {
+            csv: csv.clone(),
+            error: Box::new(error),
+        }
+    })?;
     let link = csv
         .strip_prefix(out)
         .unwrap_or(&csv)

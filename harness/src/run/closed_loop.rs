@@ -139,6 +139,7 @@ pub fn fly(
             commands.extend(latest.iter().map(ControlCommand::from_outputs));
             queue.push_back(commands);
             if queue.len() > schedule.latency as usize {
+                #[expect(clippy::expect_used, reason = "longer than the latency: not empty")]
                 let arrived = queue.pop_front().expect("queue is not empty");
                 spare.push(std::mem::replace(&mut in_force, arrived));
             }

@@ -363,7 +363,7 @@ impl Progress {
                 ProgressBar::with_draw_target(Some(total_ticks), ProgressDrawTarget::hidden());
             bar.set_style(
                 ProgressStyle::with_template("{bar:40} {msg} ({elapsed}, {eta} left)")
-                    .expect("the template is valid"),
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             bar
         });

@@ -213,9 +213,8 @@ fn check_parameters(
             .unwrap_or_else(|| "controller.parameters".to_owned())
     };
     for (k, assignments) in controller.parameters.iter().enumerate() {
-        let p = params::resolve_naming(assignments).map_err(|(name, message)| {
-            map.error_at(&key_of(k, &name), format!("vehicle {k}: {message}"))
-        })?;
+        let p = params::resolve(assignments)
+            .map_err(|e| map.error_at(&key_of(k, &e.name), format!("vehicle {k}: {}", e.error)))?;
         if !particle && p.depth_setpoint < 0.0 {
             return Err(map.error_at(
                 &key_of(k, "depth_setpoint"),
@@ -584,7 +583,7 @@ fn check_controller(
     let mut common = Vec::new();
     for (name, value) in &c.parameters {
         let v = params::convert(name, value)
-            .map_err(|m| map.error_at(&format!("controller.parameters.{name}"), m))?;
+            .map_err(|m| map.error_at(&format!("controller.parameters.{name}"), m.to_string()))?;
         common.push((name.clone(), v));
     }
     let mut per_vehicle = vec![common; count];
@@ -592,7 +591,10 @@ fn check_controller(
         let mut assignments = Vec::new();
         for (name, value) in &o.parameters {
             let v = params::convert(name, value).map_err(|m| {
-                map.error_at(&format!("controller.override[{i}].parameters.{name}"), m)
+                map.error_at(
+                    &format!("controller.override[{i}].parameters.{name}"),
+                    m.to_string(),
+                )
             })?;
             assignments.push((name.clone(), v));
         }

@@ -27,6 +27,7 @@ use serde::Deserialize;
 
 use super::plan::{parse_seeds, Axis, Plan};
 use super::settings::SetValue;
+use super::SweepError;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -65,25 +66,22 @@ pub struct Definition {
 
 impl Definition {
     /// Read and check `path`; errors name the file and the key.
-    pub fn from_file(path: &Path) -> Result<Self, String> {
-        let at = |m: String| format!("{}: {m}", path.display());
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| at(format!("cannot read the sweep definition: {e}")))?;
-        let raw: DefinitionFile = toml::from_str(&text).map_err(|e| at(e.to_string()))?;
+    pub fn from_file(path: &Path) -> Result<Self, SweepError> {
+        let at = |e: SweepError| e.in_file(path);
+        let text = std::fs::read_to_string(path).map_err(|e| at(SweepError::ReadDefinition(e)))?;
+        let raw: DefinitionFile =
+            toml::from_str(&text).map_err(|e| at(SweepError::DefinitionToml(e)))?;
         if raw.name.is_empty()
             || !raw
                 .name
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-'))
         {
-            return Err(at(format!(
-                "key `name`: `{}` is not a usable file name: use letters, digits, `_`, `-`",
-                raw.name
-            )));
+            return Err(at(SweepError::BadName(raw.name).at_key("name")));
         }
-        let seeds = parse_seeds(&raw.seeds).map_err(|e| at(format!("key `seeds`: {e}")))?;
+        let seeds = parse_seeds(&raw.seeds).map_err(|e| at(e.at_key("seeds")))?;
         let full_seeds = match &raw.full_seeds {
-            Some(s) => parse_seeds(s).map_err(|e| at(format!("key `full_seeds`: {e}")))?,
+            Some(s) => parse_seeds(s).map_err(|e| at(e.at_key("full_seeds")))?,
             None => seeds.clone(),
         };
         let mut axes = Vec::new();
@@ -92,20 +90,21 @@ impl Definition {
             let mut columns = Vec::new();
             for (name, values) in table {
                 let toml::Value::Array(values) = values else {
-                    return Err(at(format!(
-                        "key `axis[{i}].{name}`: expected a list of values"
-                    )));
+                    return Err(at(SweepError::NotAList.at_key(format!("axis[{i}].{name}"))));
                 };
                 names.push(name.clone());
                 columns.push(values.iter().cloned().map(SetValue::from_value).collect());
             }
-            axes.push(Axis::zipped(names, columns).map_err(|e| at(format!("axis[{i}]: {e}")))?);
+            axes.push(Axis::zipped(names, columns).map_err(|e| {
+                at(SweepError::Axis {
+                    index: i,
+                    error: Box::new(e),
+                })
+            })?);
         }
         if let Some(c) = &raw.compare {
             if !axes.iter().any(|a| a.names.contains(c)) {
-                return Err(at(format!(
-                    "key `compare`: `{c}` is not the name of any axis"
-                )));
+                return Err(at(SweepError::NoSuchAxis(c.clone()).at_key("compare")));
             }
         }
         Ok(Self {
@@ -123,10 +122,10 @@ impl Definition {
     }
 
     /// The plan with the default or the full seeds.
-    pub fn plan(&self, full: bool) -> Result<Plan, String> {
+    pub fn plan(&self, full: bool) -> Result<Plan, SweepError> {
         let seeds = if full { &self.full_seeds } else { &self.seeds };
         Plan::new(&self.scenario, self.axes.clone(), seeds.clone())
-            .map_err(|e| format!("{}: {e}", self.file.display()))
+            .map_err(|e| e.in_file(&self.file))
     }
 
     /// The label of a compared value.

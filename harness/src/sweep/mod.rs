@@ -21,6 +21,7 @@
 //! goes on; the command then exits non-zero.
 
 pub mod definition;
+mod error;
 pub mod fly;
 pub mod part;
 pub mod plan;
@@ -44,6 +45,8 @@ use crate::scenario::Backend;
 use fly::{fly_in_memory, keep_run, FlyOptions};
 use plan::{Axis, Plan, Shard};
 use table::{Row, TableWriter};
+
+pub use error::SweepError;
 
 /// `harness sweep`.
 #[derive(Args, Debug, Clone)]
@@ -166,15 +169,15 @@ pub struct Seeds(pub Vec<u64>, pub String);
 pub struct SetArg(pub Axis, pub String);
 
 // The command line's values are checked by clap, so a mistake exits with status 2.
-fn seeds_arg(text: &str) -> Result<Seeds, String> {
+fn seeds_arg(text: &str) -> Result<Seeds, SweepError> {
     plan::parse_seeds(text).map(|seeds| Seeds(seeds, text.to_owned()))
 }
 
-fn shard_arg(text: &str) -> Result<Shard, String> {
+fn shard_arg(text: &str) -> Result<Shard, SweepError> {
     Shard::parse(text)
 }
 
-fn set_arg(text: &str) -> Result<SetArg, String> {
+fn set_arg(text: &str) -> Result<SetArg, SweepError> {
     Axis::parse(text).map(|axis| SetArg(axis, text.to_owned()))
 }
 
@@ -211,12 +214,12 @@ pub fn run_plan(
     plan: &Plan,
     options: &SweepOptions,
     out: impl Write,
-) -> Result<SweepResult, String> {
+) -> Result<SweepResult, SweepError> {
     let started = Instant::now();
     prepare_fmu(plan, &options.fly)?;
     let range = options.shard.range(plan.len());
     let mut writer = TableWriter::new(out, plan, options.header && options.shard.index == 1)
-        .map_err(|e| format!("cannot write the CSV: {e}"))?;
+        .map_err(SweepError::WriteCsv)?;
     let bar = progress_bar(range.len() as u64, options.progress);
     let mut rows = Vec::with_capacity(range.len());
     let mut write_error = None;
@@ -231,7 +234,7 @@ pub fn run_plan(
             let run = plan.run(range.start + i);
             let flight = match plan.scenario(&run) {
                 Err(e) => fly::Flight {
-                    error: Some(e),
+                    error: Some(e.to_string()),
                     ..fly::Flight::default()
                 },
                 Ok(scenario) => {
@@ -275,12 +278,12 @@ pub fn run_plan(
     );
     bar.finish_and_clear();
     if let Some(e) = write_error {
-        return Err(format!("cannot write the CSV: {e}"));
+        return Err(SweepError::WriteCsv(e));
     }
     writer
         .into_inner()
         .and_then(|mut w| w.flush())
-        .map_err(|e| format!("cannot write the CSV: {e}"))?;
+        .map_err(SweepError::WriteCsv)?;
     let failed = rows.iter().filter(|r| r.flight.error.is_some()).count();
     Ok(SweepResult {
         rows,
@@ -290,13 +293,13 @@ pub fn run_plan(
 }
 
 /// Build the default FMU once, before the workers (or the cluster's tasks) need it.
-fn prepare_fmu(plan: &Plan, fly: &FlyOptions) -> Result<(), String> {
+fn prepare_fmu(plan: &Plan, fly: &FlyOptions) -> Result<(), SweepError> {
     let first = plan.scenario(&plan.run(0)).ok();
     let uses_fmu =
         |s: &crate::scenario::Scenario| fly.backend.unwrap_or(s.controller.backend) == Backend::Fmu;
     if let Some(s) = first.filter(uses_fmu) {
         let path = fly.fmu.clone().unwrap_or(s.controller.fmu.clone());
-        ensure_default_fmu(&path).map_err(|e| e.to_string())?;
+        ensure_default_fmu(&path).map_err(|e| SweepError::PrepareFmu(Box::new(e)))?;
     }
     Ok(())
 }
@@ -308,7 +311,7 @@ fn progress_bar(len: u64, enabled: bool) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs ({elapsed}, {eta} left)")
-            .expect("the template is valid"),
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
 }
@@ -317,18 +320,20 @@ fn progress_bar(len: u64, enabled: bool) -> ProgressBar {
 /// as its context.
 pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(SweepAction::Merge(merge)) = &args.action {
-        return execute_merge(merge).map_err(anyhow::Error::msg);
+        return execute_merge(merge);
     }
     let mut axes = Vec::new();
     let (scenario, mut seeds) = match &args.definition {
         Some(file) => {
-            let d = definition::Definition::from_file(file).map_err(anyhow::Error::msg)?;
+            let d = definition::Definition::from_file(file)?;
             axes = d.axes.clone();
             let seeds = if args.full { d.full_seeds } else { d.seeds };
             (d.scenario, seeds)
         }
         None => (
-            args.scenario.clone().expect("clap requires a scenario"),
+            args.scenario
+                .clone()
+                .ok_or_else(|| anyhow::anyhow!("a scenario or --definition is required"))?,
             Vec::new(),
         ),
     };
@@ -336,7 +341,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
         seeds = s.0.clone();
     }
     axes.extend(args.set.iter().map(|s| s.0.clone()));
-    let plan = Plan::new(&scenario, axes, seeds).map_err(anyhow::Error::msg)?;
+    let plan = Plan::new(&scenario, axes, seeds)?;
     let options = SweepOptions {
         fly: FlyOptions {
             backend: args.controller.map(|b| match b {
@@ -352,7 +357,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
         progress: !args.quiet,
     };
     if args.slurm {
-        return execute_slurm(args, &plan, &options).map_err(anyhow::Error::msg);
+        return execute_slurm(args, &plan, &options);
     }
     let result = match &args.out {
         Some(path) => {
@@ -370,7 +375,6 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
             let file =
                 File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
             let result = run_plan(&plan, &options, std::io::BufWriter::new(file))
-                .map_err(anyhow::Error::msg)
                 .with_context(|| path.display().to_string())?;
             if let Some(sweep) = &sweep {
                 part::write_manifest(
@@ -387,7 +391,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
             }
             result
         }
-        None => run_plan(&plan, &options, std::io::stdout().lock()).map_err(anyhow::Error::msg)?,
+        None => run_plan(&plan, &options, std::io::stdout().lock())?,
     };
     if !args.quiet {
         eprintln!(
@@ -411,21 +415,19 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
             plan.len()
         );
     }
-    failed_runs(result.failed, result.rows.len()).map_err(anyhow::Error::msg)
+    failed_runs(result.failed, result.rows.len())
 }
 
 /// `--slurm`: the sweep as a job array, merged into `--out`.
-fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> Result<(), String> {
-    let out = args.out.clone().expect("clap requires --out with --slurm");
+fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> anyhow::Result<()> {
+    let out = args.out.clone().context("--slurm needs --out")?;
     let absolute =
-        |p: &std::path::Path| std::path::absolute(p).map_err(|e| format!("{}: {e}", p.display()));
+        |p: &std::path::Path| std::path::absolute(p).with_context(|| p.display().to_string());
     let runs = plan.len();
     let shards = match args.shards {
-        Some(0) => return Err("--shards 0: give at least one shard".into()),
+        Some(0) => anyhow::bail!("--shards 0: give at least one shard"),
         Some(m) if m > runs => {
-            return Err(format!(
-                "--shards {m}: the sweep has {runs} run(s); give at most {runs}"
-            ))
+            anyhow::bail!("--shards {m}: the sweep has {runs} run(s); give at most {runs}")
         }
         Some(m) => m,
         None => slurm::default_shards(runs),
@@ -438,10 +440,10 @@ fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> Resul
             PathBuf::from(name)
         }
     };
-    let exe = std::env::current_exe()
-        .map_err(|e| format!("cannot find the harness binary to run on the nodes: {e}"))?;
+    let exe =
+        std::env::current_exe().context("cannot find the harness binary to run on the nodes")?;
     let mut command: Vec<String> = vec![exe.to_string_lossy().into_owned(), "sweep".into()];
-    let mut push_path = |flag: Option<&str>, p: &std::path::Path| -> Result<(), String> {
+    let mut push_path = |flag: Option<&str>, p: &std::path::Path| -> anyhow::Result<()> {
         command.extend(flag.map(str::to_owned));
         command.push(absolute(p)?.to_string_lossy().into_owned());
         Ok(())
@@ -480,17 +482,17 @@ fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> Resul
         command.push("--no-header".into());
     }
     if !(args.slurm_poll.is_finite() && args.slurm_poll > 0.0) {
-        return Err(format!(
+        anyhow::bail!(
             "--slurm-poll {}: give a positive number of seconds",
             args.slurm_poll
-        ));
+        );
     }
     let job = slurm::SlurmJob {
         out,
         work_dir,
         shards,
         runs,
-        sweep: part::fingerprint(plan, &options.fly, options.header)?,
+        sweep: part::fingerprint(plan, &options.fly, options.header).map_err(anyhow::Error::msg)?,
         task_command: command,
         jobs_given: args.jobs.is_some(),
         sbatch_args: args.slurm_args.clone(),
@@ -500,24 +502,24 @@ fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> Resul
     if !args.slurm_dry_run {
         prepare_fmu(plan, &options.fly)?;
     }
-    let Some(merged) = slurm::run(&job, args.resume, args.slurm_dry_run)? else {
+    let Some(merged) =
+        slurm::run(&job, args.resume, args.slurm_dry_run).map_err(anyhow::Error::msg)?
+    else {
         return Ok(());
     };
     failed_runs(merged.failed_runs, merged.runs)
 }
 
-fn failed_runs(failed: usize, runs: usize) -> Result<(), String> {
+fn failed_runs(failed: usize, runs: usize) -> anyhow::Result<()> {
     if failed > 0 {
-        return Err(format!(
-            "{failed} of {runs} run(s) failed; their rows carry the error"
-        ));
+        anyhow::bail!("{failed} of {runs} run(s) failed; their rows carry the error");
     }
     Ok(())
 }
 
 /// `harness sweep merge`.
-fn execute_merge(args: &MergeArgs) -> Result<(), String> {
-    let merged = part::merge(&args.parts, &args.out)?;
+fn execute_merge(args: &MergeArgs) -> anyhow::Result<()> {
+    let merged = part::merge(&args.parts, &args.out).map_err(anyhow::Error::msg)?;
     if !args.quiet {
         eprintln!(
             "harness sweep merge: {} run(s) from {} shard(s) into {}{}",

@@ -134,6 +134,10 @@ pub struct Finished<'a> {
 }
 
 /// Sync `csv` and write its manifest beside it.
+#[expect(
+    clippy::expect_used,
+    reason = "a manifest of plain fields always serializes"
+)]
 pub fn write_manifest(csv: &Path, done: &Finished) -> Result<(), String> {
     let at = |e: std::io::Error| format!("{}: {e}", csv.display());
     File::open(csv).and_then(|f| f.sync_all()).map_err(at)?;

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use toml::Table;
 
 use super::settings::{self, SetValue, Target};
+use super::SweepError;
 use crate::scenario::Scenario;
 
 /// One axis of the sweep: one or more names set together (a definition file may tie, say,
@@ -29,9 +30,9 @@ pub struct Axis {
 
 impl Axis {
     /// `NAME=V1,V2,...` as given to `--set` (commas inside brackets or quotes do not split).
-    pub fn parse(arg: &str) -> Result<Self, String> {
+    pub fn parse(arg: &str) -> Result<Self, SweepError> {
         let Some((name, values)) = arg.split_once('=') else {
-            return Err(format!("--set {arg}: expected NAME=V1,V2,..."));
+            return Err(SweepError::SetSyntax.in_set(arg));
         };
         let name = name.trim();
         let values: Vec<SetValue> = split_values(values)
@@ -39,27 +40,28 @@ impl Axis {
             .map(|v| SetValue::parse(v))
             .collect();
         if values.iter().any(|v| v.text.is_empty()) {
-            return Err(format!("--set {arg}: an empty value"));
+            return Err(SweepError::EmptyValue.in_set(arg));
         }
-        Self::zipped(vec![name.to_owned()], vec![values]).map_err(|e| format!("--set {arg}: {e}"))
+        Self::zipped(vec![name.to_owned()], vec![values]).map_err(|e| e.in_set(arg))
     }
 
     /// An axis that sets every `names[n]` to `columns[n][i]` at step i.
-    pub fn zipped(names: Vec<String>, columns: Vec<Vec<SetValue>>) -> Result<Self, String> {
+    pub fn zipped(names: Vec<String>, columns: Vec<Vec<SetValue>>) -> Result<Self, SweepError> {
         let targets = names
             .iter()
             .map(|n| settings::target(n))
             .collect::<Result<Vec<_>, _>>()?;
         let steps = columns.first().map_or(0, Vec::len);
         if steps == 0 {
-            return Err(format!("`{}` has no values", names.join("`, `")));
+            return Err(SweepError::NoValues(names));
         }
         if let Some((n, c)) = names.iter().zip(&columns).find(|(_, c)| c.len() != steps) {
-            return Err(format!(
-                "`{n}` has {} values but `{}` has {steps}: values set together need as many each",
-                c.len(),
-                names[0]
-            ));
+            return Err(SweepError::UnevenAxis {
+                name: n.clone(),
+                count: c.len(),
+                first: names[0].clone(),
+                steps,
+            });
         }
         Ok(Self {
             names,
@@ -92,17 +94,15 @@ fn split_values(text: &str) -> Vec<String> {
 }
 
 /// `A..B` (A to B - 1), `A..=B` (A to B) or a single seed `A`.
-pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, SweepError> {
     let number = |s: &str| {
         s.trim()
             .parse::<u64>()
             .ok()
             .filter(|&v| i64::try_from(v).is_ok())
-            .ok_or_else(|| {
-                format!(
-                    "--seeds {text}: `{}` is not a seed (an integer from 0 to 2^63 - 1)",
-                    s.trim()
-                )
+            .ok_or_else(|| SweepError::NotASeed {
+                text: text.to_owned(),
+                seed: s.trim().to_owned(),
             })
     };
     let seeds: Vec<u64> = if let Some((a, b)) = text.split_once("..=") {
@@ -113,9 +113,7 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
         vec![number(text)?]
     };
     if seeds.is_empty() {
-        return Err(format!(
-            "--seeds {text}: the range is empty (A..B runs A to B - 1; A..=B includes B)"
-        ));
+        return Err(SweepError::EmptySeeds(text.to_owned()));
     }
     Ok(seeds)
 }
@@ -128,7 +126,7 @@ pub struct Shard {
 }
 
 impl Shard {
-    pub fn parse(text: &str) -> Result<Self, String> {
+    pub fn parse(text: &str) -> Result<Self, SweepError> {
         let parsed = text
             .split_once('/')
             .and_then(|(i, m)| Some((i.trim().parse().ok()?, m.trim().parse().ok()?)));
@@ -136,9 +134,7 @@ impl Shard {
             Some((index, count)) if count >= 1 && (1..=count).contains(&index) => {
                 Ok(Self { index, count })
             }
-            _ => Err(format!(
-                "--shard {text}: expected I/M with 1 <= I <= M, e.g. 2/8"
-            )),
+            _ => Err(SweepError::Shard(text.to_owned())),
         }
     }
 
@@ -173,16 +169,18 @@ pub struct Plan {
 impl Plan {
     /// Read the base scenario and check that it, and every value of every axis on its own,
     /// makes a valid scenario. Errors name the file or the `--set` and the value.
-    pub fn new(scenario_file: &Path, axes: Vec<Axis>, seeds: Vec<u64>) -> Result<Self, String> {
-        Scenario::from_file(scenario_file).map_err(|e| e.to_string())?;
-        let text = std::fs::read_to_string(scenario_file)
-            .map_err(|e| format!("cannot read {}: {e}", scenario_file.display()))?;
+    pub fn new(scenario_file: &Path, axes: Vec<Axis>, seeds: Vec<u64>) -> Result<Self, SweepError> {
+        Scenario::from_file(scenario_file).map_err(SweepError::Scenario)?;
+        let text = std::fs::read_to_string(scenario_file).map_err(|error| SweepError::Read {
+            path: scenario_file.to_path_buf(),
+            error,
+        })?;
         let base: Table = toml::from_str(&text)
-            .map_err(|e| format!("{}: {}", scenario_file.display(), e.message()))?;
+            .map_err(|e| SweepError::ScenarioToml(e.message().to_owned()).in_file(scenario_file))?;
         let mut seen: Vec<&str> = Vec::new();
         for name in axes.iter().flat_map(|a| &a.names) {
             if seen.contains(&name.as_str()) {
-                return Err(format!("`{name}` is set twice: give each setting once"));
+                return Err(SweepError::SetTwice(name.clone()));
             }
             seen.push(name);
         }
@@ -198,7 +196,7 @@ impl Plan {
                     let mut doc = plan.base.clone();
                     settings::apply(&mut doc, target, &value.value)
                         .and_then(|()| plan.check(&doc))
-                        .map_err(|e| format!("--set {name}={}: {e}", value.text))?;
+                        .map_err(|e| e.in_set(format!("{name}={}", value.text)))?;
                 }
             }
         }
@@ -245,7 +243,7 @@ impl Plan {
     }
 
     /// The checked scenario of `run`.
-    pub fn scenario(&self, run: &RunSpec) -> Result<Scenario, String> {
+    pub fn scenario(&self, run: &RunSpec) -> Result<Scenario, SweepError> {
         let mut doc = self.base.clone();
         doc.insert("seed".into(), toml::Value::Integer(run.seed as i64));
         for (axis, &step) in self.axes.iter().zip(&run.steps) {
@@ -253,26 +251,28 @@ impl Plan {
                 settings::apply(&mut doc, target, &value.value)?;
             }
         }
-        let text = toml::to_string(&doc).map_err(|e| format!("cannot write the scenario: {e}"))?;
-        Scenario::from_toml_str(&text, &self.scenario_file).map_err(|e| describe(&e))
+        let text = toml::to_string(&doc).map_err(SweepError::WriteScenario)?;
+        Scenario::from_toml_str(&text, &self.scenario_file).map_err(describe)
     }
 
-    fn check(&self, doc: &Table) -> Result<(), String> {
-        let text = toml::to_string(doc).map_err(|e| format!("cannot write the scenario: {e}"))?;
-        let scenario =
-            Scenario::from_toml_str(&text, &self.scenario_file).map_err(|e| describe(&e))?;
+    fn check(&self, doc: &Table) -> Result<(), SweepError> {
+        let text = toml::to_string(doc).map_err(SweepError::WriteScenario)?;
+        let scenario = Scenario::from_toml_str(&text, &self.scenario_file).map_err(describe)?;
         crate::run::vehicle_params(&scenario)
             .map(drop)
-            .map_err(|e| e.message)
+            .map_err(|e| SweepError::SetScenario {
+                key: None,
+                message: e.message,
+            })
     }
 }
 
 /// A scenario error of a modified document: its key and message (its line numbers are those
 /// of the rewritten text, not of the file).
-fn describe(e: &crate::scenario::ScenarioError) -> String {
-    match &e.key {
-        Some(key) => format!("key `{key}`: {}", e.message),
-        None => e.message.clone(),
+fn describe(e: crate::scenario::ScenarioError) -> SweepError {
+    SweepError::SetScenario {
+        key: e.key,
+        message: e.message,
     }
 }
 
@@ -285,8 +285,11 @@ mod tests {
         assert_eq!(parse_seeds("1..4").unwrap(), vec![1, 2, 3]);
         assert_eq!(parse_seeds("1..=4").unwrap(), vec![1, 2, 3, 4]);
         assert_eq!(parse_seeds(" 7 ").unwrap(), vec![7]);
-        assert!(parse_seeds("4..4").unwrap_err().contains("empty"));
-        assert!(parse_seeds("a..4").unwrap_err().contains("`a`"));
+        assert!(parse_seeds("4..4")
+            .unwrap_err()
+            .to_string()
+            .contains("empty"));
+        assert!(parse_seeds("a..4").unwrap_err().to_string().contains("`a`"));
         assert!(parse_seeds("-1..4").is_err());
     }
 
@@ -303,7 +306,7 @@ mod tests {
                 assert_eq!(next, total);
             }
         }
-        assert_eq!(Shard::parse("2/3"), Ok(Shard { index: 2, count: 3 }));
+        assert_eq!(Shard::parse("2/3").unwrap(), Shard { index: 2, count: 3 });
         for bad in ["0/3", "4/3", "1/0", "x", "1/"] {
             assert!(Shard::parse(bad).is_err(), "{bad}");
         }
@@ -324,11 +327,12 @@ mod tests {
             vec!["K".into(), "K2".into()],
             vec![vec![v("1"), v("2")], vec![v("3")]],
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("`K2` has 1 values but `K` has 2"), "{err}");
-        let err = Axis::parse("K").unwrap_err();
+        let err = Axis::parse("K").unwrap_err().to_string();
         assert!(err.contains("NAME=V1"), "{err}");
-        let err = Axis::parse("K=1,,2").unwrap_err();
+        let err = Axis::parse("K=1,,2").unwrap_err().to_string();
         assert!(err.contains("empty value"), "{err}");
     }
 }

@@ -21,6 +21,7 @@
 
 use toml::{Table, Value};
 
+use super::SweepError;
 use crate::scenario::params;
 
 /// The pseudo-key for the start box's side.
@@ -68,10 +69,10 @@ pub enum Target {
 }
 
 /// What `name` sets, or an error naming it and saying what is accepted.
-pub fn target(name: &str) -> Result<Target, String> {
+pub fn target(name: &str) -> Result<Target, SweepError> {
     let name = name.trim();
     if name == "seed" {
-        return Err("`seed` is not a setting: give the seeds with --seeds A..B".into());
+        return Err(SweepError::SeedSetting(name.to_owned()));
     }
     if name == BOX_SIZE {
         return Ok(Target::BoxSize);
@@ -93,47 +94,32 @@ pub fn target(name: &str) -> Result<Target, String> {
                 && parts.get(1) == Some(&"random")
                 && parts.get(2) == Some(&"seed"))
         {
-            return Err(format!(
-                "`{name}` is not a setting: give the seeds with --seeds A..B"
-            ));
+            return Err(SweepError::SeedSetting(name.to_owned()));
         }
         return Ok(Target::Key(parts.into_iter().map(str::to_owned).collect()));
     }
-    let names: Vec<&str> = params::PARAMETERS.iter().map(|(n, _)| *n).collect();
-    Err(format!(
-        "unknown setting `{name}`: expected a controller parameter ({}), `{BOX_SIZE}`, `duration`, or a dotted scenario key such as mocap.position_noise_std",
-        names.join(", ")
-    ))
+    Err(SweepError::UnknownSetting(name.to_owned()))
 }
 
 /// Write `value` for `target` into the scenario document `doc`.
-pub fn apply(doc: &mut Table, target: &Target, value: &Value) -> Result<(), String> {
+pub fn apply(doc: &mut Table, target: &Target, value: &Value) -> Result<(), SweepError> {
     match target {
         Target::Parameter(name) => insert(doc, &["controller", "parameters", name], value.clone()),
         Target::BoxSize => {
             let side = match value {
                 Value::Float(v) => *v,
                 Value::Integer(v) => *v as f64,
-                other => {
-                    return Err(format!(
-                        "`{BOX_SIZE}` must be a number of metres, got {}",
-                        other.type_str()
-                    ))
-                }
+                other => return Err(SweepError::BoxSizeType(other.type_str())),
             };
             if !(side.is_finite() && side > 0.0) {
-                return Err(format!(
-                    "`{BOX_SIZE}` must be a positive length in m, got {side}"
-                ));
+                return Err(SweepError::BoxSizeValue(side));
             }
             let has_random = doc
                 .get("vehicles")
                 .and_then(Value::as_table)
                 .is_some_and(|v| v.contains_key("random"));
             if !has_random {
-                return Err(format!(
-                    "`{BOX_SIZE}` needs random initial conditions ([vehicles.random]); this scenario lists them"
-                ));
+                return Err(SweepError::BoxSizeNeedsRandom);
             }
             let half = side / 2.0;
             let range = Value::Array(vec![Value::Float(-half), Value::Float(half)]);
@@ -148,7 +134,8 @@ pub fn apply(doc: &mut Table, target: &Target, value: &Value) -> Result<(), Stri
 }
 
 /// Set `doc.path = value`, creating missing tables.
-fn insert(doc: &mut Table, path: &[&str], value: Value) -> Result<(), String> {
+#[expect(clippy::expect_used, reason = "every key path has at least one key")]
+fn insert(doc: &mut Table, path: &[&str], value: Value) -> Result<(), SweepError> {
     let (last, parents) = path.split_last().expect("a key path has a key");
     let mut table = doc;
     for (i, part) in parents.iter().enumerate() {
@@ -158,11 +145,10 @@ fn insert(doc: &mut Table, path: &[&str], value: Value) -> Result<(), String> {
         table = match entry {
             Value::Table(t) => t,
             other => {
-                return Err(format!(
-                    "`{}` is not a table but a value of type {}",
-                    path[..=i].join("."),
-                    other.type_str()
-                ))
+                return Err(SweepError::NotATable {
+                    key: path[..=i].join("."),
+                    ty: other.type_str(),
+                })
             }
         };
     }
@@ -188,19 +174,20 @@ mod tests {
 
     #[test]
     fn names_resolve_to_targets() {
-        assert_eq!(target("K2"), Ok(Target::Parameter("K2".into())));
-        assert_eq!(target("box_size"), Ok(Target::BoxSize));
+        assert_eq!(target("K2").unwrap(), Target::Parameter("K2".into()));
+        assert_eq!(target("box_size").unwrap(), Target::BoxSize);
         assert_eq!(
-            target("mocap.position_noise_std"),
-            Ok(Target::Key(vec![
-                "mocap".into(),
-                "position_noise_std".into()
-            ]))
+            target("mocap.position_noise_std").unwrap(),
+            Target::Key(vec!["mocap".into(), "position_noise_std".into()])
         );
-        assert!(target("k2").unwrap_err().contains("unknown setting `k2`"));
-        assert!(target("seed").unwrap_err().contains("--seeds"));
+        assert!(target("k2")
+            .unwrap_err()
+            .to_string()
+            .contains("unknown setting `k2`"));
+        assert!(target("seed").unwrap_err().to_string().contains("--seeds"));
         assert!(target("vehicles.random.seed")
             .unwrap_err()
+            .to_string()
             .contains("--seeds"));
         assert!(target("mocap..x").is_err());
     }
@@ -225,14 +212,17 @@ mod tests {
         )
         .unwrap();
         assert_eq!(doc["mocap"]["position_noise_std"], Value::Float(0.01));
-        let err = apply(&mut doc, &Target::BoxSize, &Value::Float(-1.0)).unwrap_err();
+        let err = apply(&mut doc, &Target::BoxSize, &Value::Float(-1.0))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("positive"), "{err}");
         let err = apply(
             &mut doc,
             &target("vehicles.count.x").unwrap(),
             &Value::Float(1.0),
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("`vehicles.count` is not a table"), "{err}");
     }
 }

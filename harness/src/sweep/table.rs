@@ -50,6 +50,10 @@ impl Row {
 }
 
 /// The names and values of the metrics, in `summary.json`'s order (serde's field order).
+#[expect(
+    clippy::expect_used,
+    reason = "serializing plain numbers into memory cannot fail"
+)]
 fn metric_record(m: &MetricsSummary) -> (StringRecord, StringRecord) {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.serialize(m).expect("metrics serialize to CSV");
