@@ -371,7 +371,7 @@ pub fn execute(args: &ReportArgs) -> anyhow::Result<()> {
                 checks: Vec::new(),
                 plots: Vec::new(),
                 replay: None,
-                error: Some(e),
+                error: Some(e.to_string()),
                 wall_time_s: None,
             }))
         },

@@ -43,12 +43,12 @@ pub struct SimulateArgs {
 }
 
 /// Parse `NAME=VALUE`.
-fn split_start_value(text: &str) -> Result<(String, String), String> {
+fn split_start_value(text: &str) -> anyhow::Result<(String, String)> {
     match text.split_once('=') {
         Some((name, value)) if !name.trim().is_empty() => {
             Ok((name.trim().to_owned(), value.to_owned()))
         }
-        _ => Err(format!("--start-value {text:?}: expected NAME=VALUE")),
+        _ => anyhow::bail!("--start-value {text:?}: expected NAME=VALUE"),
     }
 }
 
@@ -59,8 +59,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         .start_values
         .iter()
         .map(|s| split_start_value(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(anyhow::Error::msg)?;
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let input = match &args.input_file {
         Some(path) => Some(read_signals(path)?),
         None => None,
@@ -137,7 +136,10 @@ mod tests {
 
     #[test]
     fn start_values_need_name_and_value() {
-        assert_eq!(split_start_value("a=1=2"), Ok(("a".into(), "1=2".into())));
+        assert_eq!(
+            split_start_value("a=1=2").unwrap(),
+            ("a".into(), "1=2".into())
+        );
         assert!(split_start_value("=1").is_err());
         assert!(split_start_value("a").is_err());
     }

@@ -262,7 +262,7 @@ pub fn run_plan(
                     plan,
                     run,
                     fly::Flight {
-                        error: Some(e),
+                        error: Some(e.to_string()),
                         ..fly::Flight::default()
                     },
                 )
@@ -364,11 +364,8 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
             // A part of a sharded sweep: its manifest is written once the rows are complete.
             let sweep = match args.shard {
                 Some(_) => {
-                    part::forget(path).map_err(anyhow::Error::msg)?;
-                    Some(
-                        part::fingerprint(&plan, &options.fly, options.header)
-                            .map_err(anyhow::Error::msg)?,
-                    )
+                    part::forget(path)?;
+                    Some(part::fingerprint(&plan, &options.fly, options.header)?)
                 }
                 None => None,
             };
@@ -386,8 +383,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
                         header: options.header && options.shard.index == 1,
                         failed_runs: result.failed,
                     },
-                )
-                .map_err(anyhow::Error::msg)?;
+                )?;
             }
             result
         }
@@ -492,7 +488,7 @@ fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> anyho
         work_dir,
         shards,
         runs,
-        sweep: part::fingerprint(plan, &options.fly, options.header).map_err(anyhow::Error::msg)?,
+        sweep: part::fingerprint(plan, &options.fly, options.header)?,
         task_command: command,
         jobs_given: args.jobs.is_some(),
         sbatch_args: args.slurm_args.clone(),
@@ -502,9 +498,7 @@ fn execute_slurm(args: &SweepArgs, plan: &Plan, options: &SweepOptions) -> anyho
     if !args.slurm_dry_run {
         prepare_fmu(plan, &options.fly)?;
     }
-    let Some(merged) =
-        slurm::run(&job, args.resume, args.slurm_dry_run).map_err(anyhow::Error::msg)?
-    else {
+    let Some(merged) = slurm::run(&job, args.resume, args.slurm_dry_run)? else {
         return Ok(());
     };
     failed_runs(merged.failed_runs, merged.runs)
@@ -519,7 +513,7 @@ fn failed_runs(failed: usize, runs: usize) -> anyhow::Result<()> {
 
 /// `harness sweep merge`.
 fn execute_merge(args: &MergeArgs) -> anyhow::Result<()> {
-    let merged = part::merge(&args.parts, &args.out).map_err(anyhow::Error::msg)?;
+    let merged = part::merge(&args.parts, &args.out)?;
     if !args.quiet {
         eprintln!(
             "harness sweep merge: {} run(s) from {} shard(s) into {}{}",

@@ -57,10 +57,182 @@ pub fn manifest_path(csv: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// Why a shard's manifest cannot be written, or parts cannot be merged. Every message names
+/// the file (the part, its manifest or the merged table).
+#[derive(Debug, thiserror::Error)]
+pub enum PartError {
+    /// A file that cannot be read.
+    #[error("cannot read {}: {error}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A file that cannot be written (the manifest, or the merged table).
+    #[error("cannot write {}: {error}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// The old manifest that cannot be removed before a shard writes anew.
+    #[error("cannot remove the old manifest {}: {error}", path.display())]
+    Forget {
+        /// The manifest.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A shard's table that cannot be synced or hashed.
+    #[error("{}: {error}", csv.display())]
+    Sync {
+        /// The table.
+        csv: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A part that cannot be inspected.
+    #[error("part {}: {error}", csv.display())]
+    Part {
+        /// The part.
+        csv: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A part that is not a file.
+    #[error("part {}: not a file", .0.display())]
+    NotAFile(PathBuf),
+    /// A part without a manifest: its shard did not finish.
+    #[error("part {} is incomplete: it has no manifest {} (the shard did not finish)", csv.display(), manifest.display())]
+    NoManifest {
+        /// The part.
+        csv: PathBuf,
+        /// Where its manifest would be.
+        manifest: PathBuf,
+    },
+    /// A manifest that does not parse.
+    #[error("{}: not a part manifest: {error}", path.display())]
+    NotAManifest {
+        /// The manifest.
+        path: PathBuf,
+        /// The parser's message.
+        error: serde_json::Error,
+    },
+    /// A manifest of another format.
+    #[error("{}: format `{format}`, expected `{FORMAT}`", path.display())]
+    Format {
+        /// The manifest.
+        path: PathBuf,
+        /// Its format.
+        format: String,
+    },
+    /// A part shorter than its manifest says.
+    #[error("part {} is truncated: {bytes} bytes, its manifest says {expected}", csv.display())]
+    Truncated {
+        /// The part.
+        csv: PathBuf,
+        /// Its size.
+        bytes: u64,
+        /// The manifest's size.
+        expected: u64,
+    },
+    /// A part whose size or hash differs from its manifest's.
+    #[error("part {} does not match its manifest ({bytes} bytes, manifest {expected}; content changed after the shard wrote it)", csv.display())]
+    Changed {
+        /// The part.
+        csv: PathBuf,
+        /// Its size.
+        bytes: u64,
+        /// The manifest's size.
+        expected: u64,
+    },
+    /// `merge` without parts.
+    #[error("no parts to merge")]
+    NoParts,
+    /// Parts of different sweeps.
+    #[error("parts {} and {} belong to different sweeps ({} runs in {} shards vs {} runs in {} shards{})", a.display(), b.display(), a_runs, a_shards, b_runs, b_shards, if *other_sweep { ", other scenario, settings or seeds" } else { "" })]
+    DifferentSweeps {
+        /// One part.
+        a: PathBuf,
+        /// The other.
+        b: PathBuf,
+        /// Runs of the first's sweep.
+        a_runs: usize,
+        /// Its shards.
+        a_shards: usize,
+        /// Runs of the second's sweep.
+        b_runs: usize,
+        /// Its shards.
+        b_shards: usize,
+        /// The sweeps' fingerprints differ.
+        other_sweep: bool,
+    },
+    /// Two parts of one shard.
+    #[error("parts {} and {} are both shard {shard}/{shards}", a.display(), b.display())]
+    SameShard {
+        /// One part.
+        a: PathBuf,
+        /// The other.
+        b: PathBuf,
+        /// The shard.
+        shard: usize,
+        /// Of so many.
+        shards: usize,
+    },
+    /// A part whose runs are not its shard's.
+    #[error("part {} holds runs {first}..{end}, but shard {index}/{count} of {runs} runs is {start}..{expected_end}", csv.display())]
+    WrongRuns {
+        /// The part.
+        csv: PathBuf,
+        /// Its first run.
+        first: usize,
+        /// Its end run.
+        end: usize,
+        /// The shard.
+        index: usize,
+        /// Of so many.
+        count: usize,
+        /// Runs of the sweep.
+        runs: usize,
+        /// The shard's first run.
+        start: usize,
+        /// The shard's end run.
+        expected_end: usize,
+    },
+    /// A shard no part is.
+    #[error("shard {index}/{count} (runs {start}..{end}) is missing: none of the parts given is it{hint}")]
+    MissingShard {
+        /// The shard.
+        index: usize,
+        /// Of so many.
+        count: usize,
+        /// Its first run.
+        start: usize,
+        /// Its end run.
+        end: usize,
+        /// ` (expected PATH)`, when the parts are named as `part_path` names them.
+        hint: String,
+    },
+    /// A part that claims a shard beyond the count.
+    #[error("part {} says shard {shard}/{count}", csv.display())]
+    ShardBeyond {
+        /// The part.
+        csv: PathBuf,
+        /// Its shard.
+        shard: usize,
+        /// The count.
+        count: usize,
+    },
+}
+
 /// The identity of a sweep, as a hex SHA-256 (see the module docs for what goes in).
-pub fn fingerprint(plan: &Plan, fly: &FlyOptions, header: bool) -> Result<String, String> {
-    let contents = std::fs::read(&plan.scenario_file)
-        .map_err(|e| format!("cannot read {}: {e}", plan.scenario_file.display()))?;
+pub fn fingerprint(plan: &Plan, fly: &FlyOptions, header: bool) -> Result<String, PartError> {
+    let contents = std::fs::read(&plan.scenario_file).map_err(|error| PartError::Read {
+        path: plan.scenario_file.clone(),
+        error,
+    })?;
     let mut h = Sha256::new();
     let mut field = |name: &str, value: &[u8]| {
         h.update(name.as_bytes());
@@ -114,12 +286,12 @@ fn digest_file(path: &Path) -> std::io::Result<(u64, String)> {
 }
 
 /// Remove the manifest of `csv` if there is one (before a shard writes `csv` anew).
-pub fn forget(csv: &Path) -> Result<(), String> {
+pub fn forget(csv: &Path) -> Result<(), PartError> {
     match std::fs::remove_file(manifest_path(csv)) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(format!(
-            "cannot remove the old manifest {}: {e}",
-            manifest_path(csv).display()
-        )),
+        Err(error) if error.kind() != std::io::ErrorKind::NotFound => Err(PartError::Forget {
+            path: manifest_path(csv),
+            error,
+        }),
         _ => Ok(()),
     }
 }
@@ -138,8 +310,11 @@ pub struct Finished<'a> {
     clippy::expect_used,
     reason = "a manifest of plain fields always serializes"
 )]
-pub fn write_manifest(csv: &Path, done: &Finished) -> Result<(), String> {
-    let at = |e: std::io::Error| format!("{}: {e}", csv.display());
+pub fn write_manifest(csv: &Path, done: &Finished) -> Result<(), PartError> {
+    let at = |error| PartError::Sync {
+        csv: csv.to_path_buf(),
+        error,
+    };
     File::open(csv).and_then(|f| f.sync_all()).map_err(at)?;
     let (bytes, sha256) = digest_file(csv).map_err(at)?;
     let range = done.shard.range(done.runs);
@@ -167,7 +342,7 @@ pub fn write_manifest(csv: &Path, done: &Finished) -> Result<(), String> {
         f.sync_all()?;
         std::fs::rename(&temporary, &path)
     };
-    write().map_err(|e| format!("cannot write {}: {e}", path.display()))
+    write().map_err(|error| PartError::Write { path, error })
 }
 
 /// A part whose CSV matches its manifest.
@@ -179,44 +354,51 @@ pub struct Part {
 
 /// Read the manifest of `csv` and check the CSV against it. The error names the file and
 /// says what is wrong (no manifest: the shard did not finish; a size or hash mismatch).
-pub fn read(csv: &Path) -> Result<Part, String> {
-    let name = csv.display();
-    let meta = std::fs::metadata(csv).map_err(|e| format!("part {name}: {e}"))?;
+pub fn read(csv: &Path) -> Result<Part, PartError> {
+    let part = |error| PartError::Part {
+        csv: csv.to_path_buf(),
+        error,
+    };
+    let meta = std::fs::metadata(csv).map_err(part)?;
     if !meta.is_file() {
-        return Err(format!("part {name}: not a file"));
+        return Err(PartError::NotAFile(csv.to_path_buf()));
     }
     let mpath = manifest_path(csv);
     let text = match std::fs::read_to_string(&mpath) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(format!(
-                "part {name} is incomplete: it has no manifest {} (the shard did not finish)",
-                mpath.display()
-            ))
+            return Err(PartError::NoManifest {
+                csv: csv.to_path_buf(),
+                manifest: mpath,
+            })
         }
-        Err(e) => return Err(format!("cannot read {}: {e}", mpath.display())),
+        Err(error) => return Err(PartError::Read { path: mpath, error }),
     };
-    let manifest: Manifest = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a part manifest: {e}", mpath.display()))?;
+    let manifest: Manifest =
+        serde_json::from_str(&text).map_err(|error| PartError::NotAManifest {
+            path: mpath.clone(),
+            error,
+        })?;
     if manifest.format != FORMAT {
-        return Err(format!(
-            "{}: format `{}`, expected `{FORMAT}`",
-            mpath.display(),
-            manifest.format
-        ));
+        return Err(PartError::Format {
+            path: mpath,
+            format: manifest.format,
+        });
     }
-    let (bytes, sha256) = digest_file(csv).map_err(|e| format!("part {name}: {e}"))?;
+    let (bytes, sha256) = digest_file(csv).map_err(part)?;
     if bytes < manifest.bytes {
-        return Err(format!(
-            "part {name} is truncated: {bytes} bytes, its manifest says {}",
-            manifest.bytes
-        ));
+        return Err(PartError::Truncated {
+            csv: csv.to_path_buf(),
+            bytes,
+            expected: manifest.bytes,
+        });
     }
     if bytes != manifest.bytes || sha256 != manifest.sha256 {
-        return Err(format!(
-            "part {name} does not match its manifest ({bytes} bytes, manifest {}; content changed after the shard wrote it)",
-            manifest.bytes
-        ));
+        return Err(PartError::Changed {
+            csv: csv.to_path_buf(),
+            bytes,
+            expected: manifest.bytes,
+        });
     }
     Ok(Part {
         csv: csv.to_path_buf(),
@@ -234,9 +416,9 @@ pub struct Merged {
 
 /// Check that `parts` are every shard of one sweep exactly once, and concatenate them in
 /// shard order into `out` (written to a temporary file beside it, then renamed).
-pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Merged, String> {
+pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Merged, PartError> {
     if parts.is_empty() {
-        return Err("no parts to merge".into());
+        return Err(PartError::NoParts);
     }
     let mut read_parts = parts
         .iter()
@@ -246,28 +428,26 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Merged, String> {
     for p in &read_parts[1..] {
         let (a, b) = (&first.manifest, &p.manifest);
         if a.sweep != b.sweep || a.runs != b.runs || a.shards != b.shards {
-            return Err(format!(
-                "parts {} and {} belong to different sweeps ({} runs in {} shards vs {} runs in {} shards{})",
-                first.csv.display(),
-                p.csv.display(),
-                a.runs,
-                a.shards,
-                b.runs,
-                b.shards,
-                if a.sweep != b.sweep { ", other scenario, settings or seeds" } else { "" }
-            ));
+            return Err(PartError::DifferentSweeps {
+                a: first.csv.clone(),
+                b: p.csv.clone(),
+                a_runs: a.runs,
+                a_shards: a.shards,
+                b_runs: b.runs,
+                b_shards: b.shards,
+                other_sweep: a.sweep != b.sweep,
+            });
         }
     }
     read_parts.sort_by_key(|p| p.manifest.shard);
     for pair in read_parts.windows(2) {
         if pair[0].manifest.shard == pair[1].manifest.shard {
-            return Err(format!(
-                "parts {} and {} are both shard {}/{}",
-                pair[0].csv.display(),
-                pair[1].csv.display(),
-                pair[0].manifest.shard,
-                pair[0].manifest.shards
-            ));
+            return Err(PartError::SameShard {
+                a: pair[0].csv.clone(),
+                b: pair[1].csv.clone(),
+                shard: pair[0].manifest.shard,
+                shards: pair[0].manifest.shards,
+            });
         }
     }
     let count = first.manifest.shards;
@@ -280,35 +460,38 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Merged, String> {
             Some(p) if p.manifest.shard == index => {
                 let m = &p.manifest;
                 if m.first_run != expected.start || m.end_run != expected.end {
-                    return Err(format!(
-                        "part {} holds runs {}..{}, but shard {index}/{count} of {runs} runs is {}..{}",
-                        p.csv.display(),
-                        m.first_run,
-                        m.end_run,
-                        expected.start,
-                        expected.end
-                    ));
+                    return Err(PartError::WrongRuns {
+                        csv: p.csv.clone(),
+                        first: m.first_run,
+                        end: m.end_run,
+                        index,
+                        count,
+                        runs,
+                        start: expected.start,
+                        expected_end: expected.end,
+                    });
                 }
                 next_run = m.end_run;
                 given.next();
             }
             _ => {
-                return Err(format!(
-                "shard {index}/{count} (runs {}..{}) is missing: none of the parts given is it{}",
-                expected.start,
-                expected.end,
-                like_sibling(&first.csv, index, count)
-            ))
+                return Err(PartError::MissingShard {
+                    index,
+                    count,
+                    start: expected.start,
+                    end: expected.end,
+                    hint: like_sibling(&first.csv, index, count),
+                })
             }
         }
     }
     debug_assert_eq!(next_run, runs);
     if let Some(p) = read_parts.iter().find(|p| p.manifest.shard > count) {
-        return Err(format!(
-            "part {} says shard {}/{count}",
-            p.csv.display(),
-            p.manifest.shard
-        ));
+        return Err(PartError::ShardBeyond {
+            csv: p.csv.clone(),
+            shard: p.manifest.shard,
+            count,
+        });
     }
     let temporary = out.with_file_name(format!(
         ".{}.merging",
@@ -324,9 +507,12 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Merged, String> {
             .sync_all()?;
         std::fs::rename(&temporary, out)
     };
-    write().map_err(|e| {
+    write().map_err(|error| {
         std::fs::remove_file(&temporary).ok();
-        format!("cannot write {}: {e}", out.display())
+        PartError::Write {
+            path: out.to_path_buf(),
+            error,
+        }
     })?;
     Ok(Merged {
         runs,
@@ -390,28 +576,38 @@ mod tests {
         assert_eq!(merged.runs, 5);
         assert_eq!(std::fs::read_to_string(&out).unwrap(), "h\n0\n1\n2\n3\n4\n");
 
-        let e = merge(&[p1.clone(), p3.clone()], &out).unwrap_err();
+        let e = merge(&[p1.clone(), p3.clone()], &out)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("shard 2/3 (runs 1..3) is missing"), "{e}");
         assert!(e.contains("part-0002-of-0003.csv"), "{e}");
-        let e = merge(&[p1.clone(), p2.clone(), p2.clone(), p3.clone()], &out).unwrap_err();
+        let e = merge(&[p1.clone(), p2.clone(), p2.clone(), p3.clone()], &out)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("are both shard 2/3"), "{e}");
 
         let other = tempfile::tempdir().unwrap();
         let q2 = write_part(other.path(), s(2), 5, "b", "1\n2\n");
-        let e = merge(&[p1.clone(), q2, p3.clone()], &out).unwrap_err();
+        let e = merge(&[p1.clone(), q2, p3.clone()], &out)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("belong to different sweeps"), "{e}");
 
         std::fs::write(&p2, "1\n").unwrap();
-        let e = merge(&[p1.clone(), p2.clone(), p3.clone()], &out).unwrap_err();
+        let e = merge(&[p1.clone(), p2.clone(), p3.clone()], &out)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("part-0002-of-0003.csv is truncated: 2 bytes"),
             "{e}"
         );
         std::fs::write(&p2, "1\n3\n").unwrap();
-        let e = merge(&[p1.clone(), p2.clone(), p3.clone()], &out).unwrap_err();
+        let e = merge(&[p1.clone(), p2.clone(), p3.clone()], &out)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("does not match its manifest"), "{e}");
         std::fs::remove_file(manifest_path(&p2)).unwrap();
-        let e = merge(&[p1, p2, p3], &out).unwrap_err();
+        let e = merge(&[p1, p2, p3], &out).unwrap_err().to_string();
         assert!(e.contains("is incomplete: it has no manifest"), "{e}");
         // The failed merges left the first result alone.
         assert_eq!(std::fs::read_to_string(&out).unwrap(), "h\n0\n1\n2\n3\n4\n");

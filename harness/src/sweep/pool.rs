@@ -20,12 +20,12 @@ pub fn run_ordered<T, W, D, F>(count: usize, jobs: usize, work: W, mut done: D, 
 where
     T: Send,
     W: Fn(usize) -> T + Sync,
-    D: FnMut(usize, Result<T, String>),
+    D: FnMut(usize, Result<T, Panicked>),
     F: FnMut(usize),
 {
     let jobs = jobs.clamp(1, count.max(1));
     let next = AtomicUsize::new(0);
-    let (send, receive) = mpsc::channel::<(usize, Result<T, String>)>();
+    let (send, receive) = mpsc::channel::<(usize, Result<T, Panicked>)>();
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             let send = send.clone();
@@ -55,13 +55,18 @@ where
     });
 }
 
-fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
+/// A work item that panicked: the panic's message.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("internal error (panic): {0}")]
+pub struct Panicked(pub String);
+
+fn panic_message(payload: Box<dyn std::any::Any + Send>) -> Panicked {
     let text = payload
         .downcast_ref::<&str>()
         .map(|s| (*s).to_owned())
         .or_else(|| payload.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "unknown panic".into());
-    format!("internal error (panic): {text}")
+    Panicked(text)
 }
 
 #[cfg(test)]
@@ -105,7 +110,11 @@ mod tests {
             |_| {},
         );
         assert_eq!(results[0], Ok(0));
-        assert!(results[1].as_ref().unwrap_err().contains("item one broke"));
+        assert!(results[1]
+            .as_ref()
+            .unwrap_err()
+            .to_string()
+            .contains("item one broke"));
         assert_eq!(results[2], Ok(2));
     }
 }

@@ -185,9 +185,12 @@ impl SlurmJob {
     /// Prepare the work directory: with `resume`, keep the complete parts; otherwise (and for
     /// the incomplete ones) remove what an earlier submission left. Returns the array tasks
     /// to run.
-    fn prepare(&self, resume: bool) -> Result<Vec<usize>, String> {
-        std::fs::create_dir_all(self.logs())
-            .map_err(|e| format!("cannot create {}: {e}", self.logs().display()))?;
+    fn prepare(&self, resume: bool) -> Result<Vec<usize>, SlurmError> {
+        std::fs::create_dir_all(self.logs()).map_err(|error| SlurmError::File {
+            what: "create",
+            path: self.logs(),
+            error,
+        })?;
         let complete = if resume {
             self.complete_shards()
         } else {
@@ -201,8 +204,12 @@ impl SlurmJob {
             let csv = part_path(&self.work_dir, self.shard(task + 1));
             for file in [part::manifest_path(&csv), csv, self.log_path(task)] {
                 match std::fs::remove_file(&file) {
-                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                        return Err(format!("cannot remove {}: {e}", file.display()))
+                    Err(error) if error.kind() != std::io::ErrorKind::NotFound => {
+                        return Err(SlurmError::File {
+                            what: "remove",
+                            path: file,
+                            error,
+                        })
                     }
                     _ => {}
                 }
@@ -219,28 +226,86 @@ impl SlurmJob {
     }
 }
 
+/// Why a sweep on Slurm could not be submitted, waited for or merged.
+#[derive(Debug, thiserror::Error)]
+pub enum SlurmError {
+    /// The working directory cannot be found.
+    #[error("the current directory: {0}")]
+    CurrentDir(std::io::Error),
+    /// A directory or file of the work directory that cannot be made, written or removed.
+    #[error("cannot {what} {}: {error}", path.display())]
+    File {
+        /// `create`, `write` or `remove`.
+        what: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A Slurm command that cannot be started.
+    #[error("cannot run `{program}` ({error}): is Slurm installed and on PATH? (scripts/local-slurm.sh up starts a one-node cluster here)")]
+    Spawn {
+        /// The command.
+        program: String,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A Slurm command that failed.
+    #[error("`{command}` failed: {stderr}")]
+    Failed {
+        /// The command line.
+        command: String,
+        /// What it said on stderr.
+        stderr: String,
+    },
+    /// `--resume` while the earlier job still runs.
+    #[error("--resume: job {0} of this work directory still has tasks queued or running; wait for it or `scancel {0}`")]
+    StillRunning(String),
+    /// sbatch's answer is no job id.
+    #[error("sbatch answered `{0}`, not a job id")]
+    NotAJobId(String),
+    /// Shards whose parts are not complete after the job.
+    #[error("{failed} of {tasks} shard(s) failed (reported above); the complete parts stay in {}: rerun the same command with --resume to run only the failed shards", work_dir.display())]
+    ShardsFailed {
+        /// How many failed.
+        failed: usize,
+        /// Of so many run.
+        tasks: usize,
+        /// The work directory.
+        work_dir: PathBuf,
+    },
+    /// The parts cannot be merged.
+    #[error(transparent)]
+    Merge(#[from] part::PartError),
+}
+
 /// Run `program args`; stdout on success, else an error with stderr.
-fn output(program: &str, args: &[&str]) -> Result<String, String> {
-    let out = Command::new(program).args(args).output().map_err(|e| {
-        format!("cannot run `{program}` ({e}): is Slurm installed and on PATH? (scripts/local-slurm.sh up starts a one-node cluster here)")
-    })?;
+fn output(program: &str, args: &[&str]) -> Result<String, SlurmError> {
+    let out = Command::new(program)
+        .args(args)
+        .output()
+        .map_err(|error| SlurmError::Spawn {
+            program: program.to_owned(),
+            error,
+        })?;
     if out.status.success() {
         Ok(String::from_utf8_lossy(&out.stdout).into_owned())
     } else {
-        Err(format!(
-            "`{program} {}` failed: {}",
-            args.join(" "),
-            String::from_utf8_lossy(&out.stderr).trim()
-        ))
+        Err(SlurmError::Failed {
+            command: format!("{program} {}", args.join(" ")),
+            stderr: String::from_utf8_lossy(&out.stderr).trim().to_owned(),
+        })
     }
 }
 
 /// `squeue`'s pending and running tasks of `job`: array index -> state.
-fn active_tasks(job: &str) -> Result<BTreeMap<usize, String>, String> {
+fn active_tasks(job: &str) -> Result<BTreeMap<usize, String>, SlurmError> {
     let text = match output("squeue", &["-h", "-r", "-j", job, "-o", "%K|%T"]) {
         Ok(t) => t,
         // A job the controller has forgotten has no active task.
-        Err(e) if e.contains("Invalid job id") => String::new(),
+        Err(SlurmError::Failed { stderr, .. }) if stderr.contains("Invalid job id") => {
+            String::new()
+        }
         Err(e) => return Err(e),
     };
     let mut tasks = BTreeMap::new();
@@ -310,8 +375,12 @@ fn tail(path: &Path, lines: usize) -> Option<String> {
 }
 
 /// Submit, wait, merge. `dry_run` prints the script instead (and returns `None`).
-pub fn run(job: &SlurmJob, resume: bool, dry_run: bool) -> Result<Option<part::Merged>, String> {
-    let cwd = std::env::current_dir().map_err(|e| format!("the current directory: {e}"))?;
+pub fn run(
+    job: &SlurmJob,
+    resume: bool,
+    dry_run: bool,
+) -> Result<Option<part::Merged>, SlurmError> {
+    let cwd = std::env::current_dir().map_err(SlurmError::CurrentDir)?;
     if dry_run {
         let all: Vec<usize> = (0..job.shards).collect();
         print!("{}", job.script(&all, &cwd));
@@ -323,9 +392,7 @@ pub fn run(job: &SlurmJob, resume: bool, dry_run: bool) -> Result<Option<part::M
         if let Ok(previous) = std::fs::read_to_string(&job_id_file) {
             let previous = previous.trim();
             if !previous.is_empty() && !active_tasks(previous).unwrap_or_default().is_empty() {
-                return Err(format!(
-                    "--resume: job {previous} of this work directory still has tasks queued or running; wait for it or `scancel {previous}`"
-                ));
+                return Err(SlurmError::StillRunning(previous.to_owned()));
             }
         }
     }
@@ -342,8 +409,11 @@ pub fn run(job: &SlurmJob, resume: bool, dry_run: bool) -> Result<Option<part::M
         ));
     } else {
         let script = job.work_dir.join("job.sh");
-        std::fs::write(&script, job.script(&tasks, &cwd))
-            .map_err(|e| format!("cannot write {}: {e}", script.display()))?;
+        std::fs::write(&script, job.script(&tasks, &cwd)).map_err(|error| SlurmError::File {
+            what: "write",
+            path: script.clone(),
+            error,
+        })?;
         let script_text = script.to_string_lossy().into_owned();
         let submitted = output("sbatch", &["--parsable", &script_text])?;
         let id = submitted
@@ -353,13 +423,13 @@ pub fn run(job: &SlurmJob, resume: bool, dry_run: bool) -> Result<Option<part::M
             .unwrap_or_default()
             .to_owned();
         if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
-            return Err(format!(
-                "sbatch answered `{}`, not a job id",
-                submitted.trim()
-            ));
+            return Err(SlurmError::NotAJobId(submitted.trim().to_owned()));
         }
-        std::fs::write(&job_id_file, format!("{id}\n"))
-            .map_err(|e| format!("cannot write {}: {e}", job_id_file.display()))?;
+        std::fs::write(&job_id_file, format!("{id}\n")).map_err(|error| SlurmError::File {
+            what: "write",
+            path: job_id_file.clone(),
+            error,
+        })?;
         let which = if tasks.len() == job.shards {
             format!("all {} shards", job.shards)
         } else {
@@ -387,7 +457,7 @@ pub fn run(job: &SlurmJob, resume: bool, dry_run: bool) -> Result<Option<part::M
 
 /// Poll until no task of `tasks` is queued or running; report the ones whose part is not
 /// complete.
-fn wait(job: &SlurmJob, id: &str, tasks: &[usize]) -> Result<(), String> {
+fn wait(job: &SlurmJob, id: &str, tasks: &[usize]) -> Result<(), SlurmError> {
     let terminal = std::io::stderr().is_terminal() && !job.quiet;
     let mut last_line = String::new();
     let mut errors = 0;
@@ -491,12 +561,11 @@ fn wait(job: &SlurmJob, id: &str, tasks: &[usize]) -> Result<(), String> {
             None => eprintln!("  no log at {}: the task did not start", log.display()),
         }
     }
-    Err(format!(
-        "{} of {} shard(s) failed (reported above); the complete parts stay in {}: rerun the same command with --resume to run only the failed shards",
-        failed.len(),
-        tasks.len(),
-        job.work_dir.display()
-    ))
+    Err(SlurmError::ShardsFailed {
+        failed: failed.len(),
+        tasks: tasks.len(),
+        work_dir: job.work_dir.clone(),
+    })
 }
 
 #[cfg(test)]
