@@ -13,18 +13,18 @@
 
 use harness::bench::plant::{fleet_cost, rk4_cost, Case};
 
-fn main() -> Result<(), String> {
+fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: plant_step rk4|fast|pipeline|tank VEHICLES STEPS";
     let [case, n, steps] = args.as_slice() else {
-        return Err(usage.into());
+        anyhow::bail!(usage);
     };
-    let n: usize = n.parse().map_err(|_| usage.to_string())?;
-    let steps: usize = steps.parse().map_err(|_| usage.to_string())?;
+    let n: usize = n.parse().map_err(|_| anyhow::anyhow!(usage))?;
+    let steps: usize = steps.parse().map_err(|_| anyhow::anyhow!(usage))?;
     let seconds = if case == "rk4" {
         rk4_cost(n, steps)?
     } else {
-        let case = Case::named(case).ok_or(usage)?;
+        let case = Case::named(case).ok_or_else(|| anyhow::anyhow!(usage))?;
         fleet_cost(case, n, steps)?.0
     };
     println!("{case} N = {n}: {:.3} us per vehicle-step", seconds * 1e6);

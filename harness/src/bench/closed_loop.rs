@@ -9,6 +9,7 @@
 //! and the 20 Hz `timeseries.csv`), and separately the whole run (loading the FMU,
 //! instantiating, and drawing the plots at the end).
 
+use anyhow::{anyhow, Context as _};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -30,19 +31,19 @@ pub const GROUP_SIZES: [usize; 6] = [2, 4, 8, 16, 32, 64];
 pub const PARTICLE_GROUP_SIZES: [usize; 5] = [5, 16, 64, 256, 1024];
 
 /// The scenario at `path`, or a message that says where to run from.
-pub fn load_scenario(path: &Path) -> Result<Scenario, String> {
+pub fn load_scenario(path: &Path) -> anyhow::Result<Scenario> {
     if !path.is_file() {
-        return Err(format!(
+        return Err(anyhow!(
             "{} is missing: run the bench from the project root, or pass --scenario",
             path.display()
         ));
     }
-    Scenario::from_file(path).map_err(|e| e.to_string())
+    Ok(Scenario::from_file(path)?)
 }
 
 /// (loop seconds, whole-run seconds) of one run of `scenario` with `backend`.
-fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> Result<(f64, f64), String> {
-    let dir = tempfile::tempdir().map_err(|e| format!("temporary directory: {e}"))?;
+fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> anyhow::Result<(f64, f64)> {
+    let dir = tempfile::tempdir().context("temporary directory")?;
     let options = RunOptions {
         out_dir: Some(dir.path().to_path_buf()),
         backend: Some(backend),
@@ -52,7 +53,7 @@ fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> Result<(f64, f64), 
     };
     let start = Instant::now();
     let report = run_scenario(scenario, &options).map_err(|e| {
-        format!(
+        anyhow!(
             "{} ({} vehicles, {backend:?}): {e}",
             scenario.name,
             scenario.vehicles()
@@ -65,11 +66,11 @@ fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> Result<(f64, f64), 
 /// Wall seconds of `harness run` as a process (this executable), timed from outside: start,
 /// load the scenario, build and instantiate, fly, write timeseries.csv, summary.json and the
 /// plots with the default logging, exit. The scenario is `source` (its text) with `duration`.
-fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> Result<f64, String> {
-    let dir = tempfile::tempdir().map_err(|e| format!("temporary directory: {e}"))?;
-    let text = std::fs::read_to_string(source).map_err(|e| format!("{}: {e}", source.display()))?;
+fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> anyhow::Result<f64> {
+    let dir = tempfile::tempdir().context("temporary directory")?;
+    let text = std::fs::read_to_string(source).with_context(|| source.display().to_string())?;
     let mut doc: toml::Table =
-        toml::from_str(&text).map_err(|e| format!("{}: {e}", source.display()))?;
+        toml::from_str(&text).with_context(|| source.display().to_string())?;
     doc.insert("duration".into(), toml::Value::Float(duration));
     // Paths in a scenario are relative to its file: keep the vehicle file the source names.
     let origin = std::path::absolute(source).unwrap_or_else(|_| source.to_path_buf());
@@ -87,9 +88,8 @@ fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> Re
         );
     }
     let scenario = dir.path().join("scenario.toml");
-    std::fs::write(&scenario, doc.to_string())
-        .map_err(|e| format!("{}: {e}", scenario.display()))?;
-    let exe = std::env::current_exe().map_err(|e| format!("this executable: {e}"))?;
+    std::fs::write(&scenario, doc.to_string()).with_context(|| scenario.display().to_string())?;
+    let exe = std::env::current_exe().context("this executable")?;
     let start = Instant::now();
     let out = Command::new(&exe)
         .arg("run")
@@ -105,10 +105,10 @@ fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> Re
         .arg("--fmu")
         .arg(fmu)
         .output()
-        .map_err(|e| format!("{}: {e}", exe.display()))?;
+        .with_context(|| exe.display().to_string())?;
     let seconds = seconds_since(start);
     if !out.status.success() {
-        return Err(format!(
+        return Err(anyhow!(
             "`harness run {}` failed ({}): {}",
             source.display(),
             out.status,
@@ -131,7 +131,7 @@ fn measure_both(
     scenario: &Scenario,
     fmu: &Path,
     repeat: usize,
-) -> Result<(Timings, Timings), String> {
+) -> anyhow::Result<(Timings, Timings)> {
     measure(scenario, Some(fmu), repeat).map(|(f, n)| (f.expect("with an FMU"), n))
 }
 
@@ -140,7 +140,7 @@ fn measure(
     scenario: &Scenario,
     fmu: Option<&Path>,
     repeat: usize,
-) -> Result<(Option<Timings>, Timings), String> {
+) -> anyhow::Result<(Option<Timings>, Timings)> {
     let mut fmu_runs = Timings {
         loops: Vec::new(),
         whole: Vec::new(),
@@ -174,7 +174,7 @@ fn measure(
 }
 
 /// The five-submarine section. `source` is the scenario's file (the process runs read it).
-pub fn section(base: &Scenario, source: &Path, fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
+pub fn section(base: &Scenario, source: &Path, fmu: &Path, sizes: &Sizes) -> anyhow::Result<Table> {
     let mut scenario = base.clone();
     scenario.duration = sizes.closed_loop_duration;
     let mut table = Table::new(
@@ -273,7 +273,7 @@ pub fn group_with(base: &Scenario, n: usize, duration: f64, observer: bool) -> S
 /// newer than `reference` (the default FMU), else packed by
 /// `$CARGO run --release -p controller_fmu --bin pack -- --out OUT --max-vehicles N` from the
 /// project root.
-pub fn large_fmu(reference: &Path, out: &Path, max_vehicles: usize) -> Result<PathBuf, String> {
+pub fn large_fmu(reference: &Path, out: &Path, max_vehicles: usize) -> anyhow::Result<PathBuf> {
     let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
     if let (Some(ours), Some(theirs)) = (modified(out), modified(reference)) {
         if ours >= theirs {
@@ -305,10 +305,10 @@ pub fn large_fmu(reference: &Path, out: &Path, max_vehicles: usize) -> Result<Pa
         .stdout(std::process::Stdio::null())
         .status()
         .map_err(|e| {
-            format!("cannot run `{how}` ({e}); run it from the project root, or pass --fmu-64")
+            anyhow!("cannot run `{how}` ({e}); run it from the project root, or pass --fmu-64")
         })?;
     if !status.success() || !out.is_file() {
-        return Err(format!(
+        return Err(anyhow!(
             "`{how}` failed ({status}); run it from the project root, or pass --fmu-64"
         ));
     }
@@ -316,14 +316,14 @@ pub fn large_fmu(reference: &Path, out: &Path, max_vehicles: usize) -> Result<Pa
 }
 
 /// The number of neighbour slots of the controller FMU at `path`.
-pub fn slots_of(path: &Path) -> Result<usize, String> {
-    let (md, _) = crate::fmu::Fmu::read_model_description(path).map_err(|e| e.to_string())?;
+pub fn slots_of(path: &Path) -> anyhow::Result<usize> {
+    let (md, _) = crate::fmu::Fmu::read_model_description(path)?;
     Ok(super::fmu_step::neighbour_slots(&md))
 }
 
 /// The scaling section: `sizes.group_sizes` vehicles, FMU `large_fmu` (enough slots for the
 /// largest group) and native.
-pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
+pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> anyhow::Result<Table> {
     let duration = sizes.scaling_duration;
     let mut table = scaling_series(
         "Scaling: wall time per simulated second against the group size N",
@@ -355,7 +355,7 @@ pub fn particle_duration(longest: f64, n: usize) -> f64 {
 /// The particle scaling section: `sizes.particle_sizes` second-order particles (2.5) with the
 /// parallel law (2.6) and the full state (no observer), FMU `large_fmu` (for the groups it
 /// holds: the FMU is packed for at most [`MAX_FMU_GROUP`]) and native.
-pub fn particle_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> Result<Table, String> {
+pub fn particle_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> anyhow::Result<Table> {
     let longest = sizes.particle_duration;
     let mut table = scaling_series(
         "Scaling, particle plant: wall time per simulated second against the group size N",
@@ -385,11 +385,11 @@ fn scaling_series(
     native_beyond_fmu: bool,
     repeat: usize,
     scenario_for: impl Fn(usize) -> (Scenario, f64),
-) -> Result<Table, String> {
+) -> anyhow::Result<Table> {
     let largest = groups.iter().copied().max().unwrap_or(1);
     let slots = slots_of(large_fmu)?;
     if slots + 1 < largest && !native_beyond_fmu {
-        return Err(format!(
+        return Err(anyhow!(
             "{} serves groups of up to {} vehicles, the scaling needs {largest} (pack it with --max-vehicles {largest})",
             large_fmu.display(),
             slots + 1

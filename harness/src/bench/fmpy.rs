@@ -11,6 +11,7 @@
 //! CSV and writing the result CSV included), against the same fmpy figure; its CSV file is
 //! compared with fmpy's too.
 
+use anyhow::{anyhow, Context as _};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -130,16 +131,16 @@ pub fn find_python(explicit: Option<&Path>) -> Option<PathBuf> {
 }
 
 /// fmpy's version when `python` can import it; otherwise why not.
-fn fmpy_version(python: &Path) -> Result<String, String> {
+fn fmpy_version(python: &Path) -> anyhow::Result<String> {
     let out = Command::new(python)
         .args(["-c", "import fmpy, numpy; print(fmpy.__version__)"])
         .output()
-        .map_err(|e| format!("{} cannot be run: {e}", python.display()))?;
+        .map_err(|e| anyhow!("{} cannot be run: {e}", python.display()))?;
     if out.status.success() {
         Ok(String::from_utf8_lossy(&out.stdout).trim().to_owned())
     } else {
         let stderr = String::from_utf8_lossy(&out.stderr);
-        Err(format!(
+        Err(anyhow!(
             "{} cannot import fmpy: {}",
             python.display(),
             stderr.lines().last().unwrap_or("").trim()
@@ -170,7 +171,7 @@ fn run_fmpy(
     out: &Path,
     stop_time: f64,
     repeat: usize,
-) -> Result<Vec<f64>, String> {
+) -> anyhow::Result<Vec<f64>> {
     let start_values: serde_json::Map<String, serde_json::Value> = case
         .start_values
         .iter()
@@ -189,9 +190,9 @@ fn run_fmpy(
         .arg(script)
         .arg(args.to_string())
         .output()
-        .map_err(|e| format!("{} cannot be run: {e}", python.display()))?;
+        .map_err(|e| anyhow!("{} cannot be run: {e}", python.display()))?;
     if !result.status.success() {
-        return Err(format!(
+        return Err(anyhow!(
             "fmpy's simulate_fmu failed on {} ({}):\n{}",
             case.fmu.display(),
             result.status,
@@ -203,12 +204,12 @@ fn run_fmpy(
         .lines()
         .last()
         .and_then(|l| serde_json::from_str(l).ok())
-        .ok_or_else(|| format!("the fmpy script printed no result: {stdout:?}"))?;
+        .ok_or_else(|| anyhow!("the fmpy script printed no result: {stdout:?}"))?;
     reply["seconds"]
         .as_array()
         .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
         .filter(|v: &Vec<f64>| !v.is_empty())
-        .ok_or_else(|| format!("the fmpy script's result has no times: {reply}"))
+        .ok_or_else(|| anyhow!("the fmpy script's result has no times: {reply}"))
 }
 
 /// Time the harness on `case`; returns its seconds and the last result.
@@ -218,7 +219,7 @@ fn run_harness(
     input: &Path,
     stop_time: f64,
     repeat: usize,
-) -> Result<(Vec<f64>, SimulationResult), String> {
+) -> anyhow::Result<(Vec<f64>, SimulationResult)> {
     let options = SimulationOptions {
         start_time: Some(0.0),
         stop_time: Some(stop_time),
@@ -228,18 +229,18 @@ fn run_harness(
             .iter()
             .map(|(n, v, _)| ((*n).to_owned(), (*v).to_owned()))
             .collect(),
-        input: Some(read_signals(input).map_err(|e| e.to_string())?),
+        input: Some(read_signals(input)?),
         ..SimulationOptions::default()
     };
     let mut last = None;
     let seconds = samples(repeat, || {
         let start = Instant::now();
-        let fmu = Fmu::open(&case.fmu).map_err(|e| e.to_string())?;
+        let fmu = Fmu::open(&case.fmu)?;
         let result = simulate(&fmu, &options)
-            .map_err(|e| format!("harness simulate {}: {e}", case.fmu.display()))?;
+            .map_err(|e| anyhow!("harness simulate {}: {e}", case.fmu.display()))?;
         let elapsed = seconds_since(start);
         last = Some(result);
-        Ok::<f64, String>(elapsed)
+        Ok::<f64, anyhow::Error>(elapsed)
     })?;
     Ok((seconds, last.expect("at least one run")))
 }
@@ -253,8 +254,8 @@ fn run_harness_process(
     out: &Path,
     stop_time: f64,
     repeat: usize,
-) -> Result<Vec<f64>, String> {
-    let exe = std::env::current_exe().map_err(|e| format!("this executable: {e}"))?;
+) -> anyhow::Result<Vec<f64>> {
+    let exe = std::env::current_exe().context("this executable")?;
     let mut command = Command::new(&exe);
     command
         .arg("simulate")
@@ -274,10 +275,10 @@ fn run_harness_process(
         let start = Instant::now();
         let result = command
             .output()
-            .map_err(|e| format!("{}: {e}", exe.display()))?;
+            .with_context(|| exe.display().to_string())?;
         let seconds = seconds_since(start);
         if !result.status.success() {
-            return Err(format!(
+            return Err(anyhow!(
                 "`harness simulate {}` failed ({}): {}",
                 case.fmu.display(),
                 result.status,
@@ -296,7 +297,7 @@ pub fn section(
     feedthrough: &Path,
     python: Option<&Path>,
     sizes: &Sizes,
-) -> Result<Table, String> {
+) -> anyhow::Result<Table> {
     let steps = sizes.simulate_steps;
     let mut table = Table::new(
         "Master against fmpy: harness simulate vs fmpy simulate_fmu",
@@ -323,19 +324,18 @@ pub fn section(
     let version = match fmpy_version(python) {
         Ok(v) => v,
         Err(why) => {
-            table.note(format!("SKIPPED: {why}"));
+            table.note(format!("SKIPPED: {why:#}"));
             return Ok(table);
         }
     };
-    let dir = tempfile::tempdir().map_err(|e| format!("temporary directory: {e}"))?;
+    let dir = tempfile::tempdir().context("temporary directory")?;
     let script = dir.path().join("fmpy_simulate.py");
-    std::fs::write(&script, SCRIPT).map_err(|e| format!("{}: {e}", script.display()))?;
+    std::fs::write(&script, SCRIPT).with_context(|| script.display().to_string())?;
     let row_every = 10;
-    let slots = Fmu::open(controller)
-        .map(|f| super::fmu_step::neighbour_slots(f.model_description()))
-        .map_err(|e| e.to_string())?;
+    let slots =
+        Fmu::open(controller).map(|f| super::fmu_step::neighbour_slots(f.model_description()))?;
     if slots < 4 {
-        return Err(format!(
+        return Err(anyhow!(
             "{}: {slots} neighbour slots; the fmpy case needs 4",
             controller.display()
         ));
@@ -361,7 +361,7 @@ pub fn section(
     ];
     for (k, case) in cases.iter().enumerate() {
         let input = dir.path().join(format!("input{k}.csv"));
-        std::fs::write(&input, &case.input_csv).map_err(|e| format!("{}: {e}", input.display()))?;
+        std::fs::write(&input, &case.input_csv).with_context(|| input.display().to_string())?;
         let stop_time = steps as f64 * case.output_interval;
         let (harness_s, result) = run_harness(case, &input, stop_time, sizes.repeat)?;
         let fmpy_csv = dir.path().join(format!("fmpy{k}.csv"));
@@ -377,16 +377,16 @@ pub fn section(
         let mut ours = Vec::new();
         result
             .write_csv(&mut ours)
-            .map_err(|e| format!("writing the harness's CSV: {e}"))?;
-        let ours = String::from_utf8(ours).map_err(|e| e.to_string())?;
-        let theirs = std::fs::read_to_string(&fmpy_csv)
-            .map_err(|e| format!("{}: {e}", fmpy_csv.display()))?;
+            .context("writing the harness's CSV")?;
+        let ours = String::from_utf8(ours)?;
+        let theirs =
+            std::fs::read_to_string(&fmpy_csv).with_context(|| fmpy_csv.display().to_string())?;
         let process_csv = dir.path().join(format!("process{k}.csv"));
         let process_s = run_harness_process(case, &input, &process_csv, stop_time, sizes.repeat)?;
         let written = std::fs::read_to_string(&process_csv)
-            .map_err(|e| format!("{}: {e}", process_csv.display()))?;
+            .with_context(|| process_csv.display().to_string())?;
         if written != theirs {
-            return Err(format!(
+            return Err(anyhow!(
                 "MISMATCH: the CSV `harness simulate` wrote and fmpy's write_csv differ on {} ({}); first difference at {}",
                 case.fmu.display(),
                 case.label,
@@ -394,7 +394,7 @@ pub fn section(
             ));
         }
         if ours != theirs {
-            return Err(format!(
+            return Err(anyhow!(
                 "MISMATCH: harness simulate and fmpy's simulate_fmu gave different outputs on {} ({}); first difference at {}",
                 case.fmu.display(),
                 case.label,

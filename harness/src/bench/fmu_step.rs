@@ -3,6 +3,7 @@
 //! integrators; and of the whole exchange of one control period (set the inputs, step, get
 //! every output), which is what the closed loop pays per vehicle and period.
 
+use anyhow::{anyhow, Context as _};
 use std::path::Path;
 use std::time::Instant;
 
@@ -56,12 +57,12 @@ struct Wiring {
 }
 
 impl Wiring {
-    fn new(instance: &Instance) -> Result<Wiring, String> {
+    fn new(instance: &Instance) -> anyhow::Result<Wiring> {
         let md = instance.model_description();
         let vr = |name: &str| {
             md.variable(name)
                 .map(|v| v.value_reference)
-                .ok_or_else(|| format!("the controller FMU has no variable {name:?}"))
+                .ok_or_else(|| anyhow!("the controller FMU has no variable {name:?}"))
         };
         let mut reals_in = Vec::new();
         for name in ["x", "y", "course", "speed", "turn_rate", "depth"] {
@@ -118,12 +119,12 @@ fn inputs_at(t: f64, active: usize, slots: usize, reals: &mut [f64], valid: &mut
 }
 
 /// (seconds per fmi2DoStep, seconds per control period) over `steps` periods of `case`.
-fn measure(fmu: &Fmu, case: Case, steps: usize) -> Result<(f64, f64), String> {
-    let fail = |e: crate::fmu::FmuError| format!("FMU bench: {e}");
+fn measure(fmu: &Fmu, case: Case, steps: usize) -> anyhow::Result<(f64, f64)> {
+    let fail = |e: crate::fmu::FmuError| anyhow!("FMU bench: {e}");
     let mut instance = fmu.instantiate("bench", false).map_err(fail)?;
     let wiring = Wiring::new(&instance)?;
     if case.neighbours > wiring.slots {
-        return Err(format!(
+        return Err(anyhow!(
             "FMU bench: {} neighbours asked, the FMU has {} slots (pack it with --max-vehicles {})",
             case.neighbours,
             wiring.slots,
@@ -174,15 +175,17 @@ fn measure(fmu: &Fmu, case: Case, steps: usize) -> Result<(f64, f64), String> {
     }
     let period = seconds_since(start);
     if !outputs.iter().all(|x| x.is_finite()) {
-        return Err("FMU bench: the controller's outputs are not finite".into());
+        return Err(anyhow!(
+            "FMU bench: the controller's outputs are not finite"
+        ));
     }
     instance.terminate().map_err(fail)?;
     Ok((in_step / steps as f64, period / steps as f64))
 }
 
 /// The FMU section, on the controller FMU at `fmu_path` (at least 15 neighbour slots).
-pub fn section(fmu_path: &Path, sizes: &Sizes) -> Result<Table, String> {
-    let fmu = Fmu::open(fmu_path).map_err(|e| format!("FMU bench: {e}"))?;
+pub fn section(fmu_path: &Path, sizes: &Sizes) -> anyhow::Result<Table> {
+    let fmu = Fmu::open(fmu_path).context("FMU bench")?;
     let steps = sizes.fmu_steps;
     let mut table = Table::new(
         "FMU: one fmi2DoStep of the controller, through the importer",
@@ -203,7 +206,7 @@ pub fn section(fmu_path: &Path, sizes: &Sizes) -> Result<Table, String> {
             let steps_only = samples(sizes.repeat, || {
                 let (step, period) = measure(&fmu, case, steps)?;
                 periods.push(period);
-                Ok::<f64, String>(step)
+                Ok::<f64, anyhow::Error>(step)
             })?;
             // The first period figure is the warm-up's.
             let periods = &periods[1..];

@@ -12,6 +12,7 @@
 //! FILE (between the markers [`BEGIN_MARKER`] and [`END_MARKER`] when FILE already has them,
 //! so that the text around the figures stays). Timings live here, never in asserting tests.
 
+use anyhow::{anyhow, Context as _};
 pub mod closed_loop;
 pub mod fmpy;
 pub mod fmu_step;
@@ -149,7 +150,7 @@ impl Sizes {
         particle_sizes: &[5, 16],
     };
 
-    fn from_args(args: &BenchArgs) -> Result<Sizes, String> {
+    fn from_args(args: &BenchArgs) -> anyhow::Result<Sizes> {
         let mut sizes = if args.quick {
             Sizes::QUICK
         } else {
@@ -157,7 +158,7 @@ impl Sizes {
         };
         if let Some(n) = args.repeat {
             if n == 0 {
-                return Err("--repeat must be at least 1".into());
+                return Err(anyhow!("--repeat must be at least 1"));
             }
             sizes.repeat = n;
         }
@@ -181,7 +182,7 @@ fn require_fmu(
     default_name: &str,
     package: &str,
     bin: &str,
-) -> Result<PathBuf, String> {
+) -> anyhow::Result<PathBuf> {
     let path = given.map_or_else(
         || target_dir().join("fmu").join(default_name),
         Path::to_path_buf,
@@ -189,9 +190,9 @@ fn require_fmu(
     if path.is_file() {
         Ok(path)
     } else if given.is_some() {
-        Err(format!("{}: no such FMU", path.display()))
+        Err(anyhow!("{}: no such FMU", path.display()))
     } else {
-        crate::run::setup::pack_missing(&path, package, bin)?;
+        crate::run::setup::pack_missing(&path, package, bin).map_err(|e| anyhow!(e))?;
         Ok(path)
     }
 }
@@ -221,7 +222,7 @@ impl BenchReport {
 
 /// Put `figures` into the Markdown file `path`: between the markers when it has them,
 /// otherwise as the whole file (with the markers, for the next time).
-pub fn write_markdown(path: &Path, figures: &str) -> Result<(), String> {
+pub fn write_markdown(path: &Path, figures: &str) -> anyhow::Result<()> {
     let block = format!("{BEGIN_MARKER}\n{figures}{END_MARKER}\n");
     let text = match std::fs::read_to_string(path) {
         Ok(old) => match (old.find(BEGIN_MARKER), old.find(END_MARKER)) {
@@ -237,7 +238,7 @@ pub fn write_markdown(path: &Path, figures: &str) -> Result<(), String> {
         },
         Err(_) => format!("# Benchmarks\n\n{block}"),
     };
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::write(path, text).with_context(|| path.display().to_string())
 }
 
 /// Run `harness bench`: print each section's table as it finishes; fail when a section
@@ -247,7 +248,7 @@ pub fn write_markdown(path: &Path, figures: &str) -> Result<(), String> {
     reason = "each section's inputs are loaded and checked before the loop"
 )]
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    let sizes = Sizes::from_args(args).map_err(anyhow::Error::msg)?;
+    let sizes = Sizes::from_args(args)?;
     let sections: Vec<Section> = if args.sections.is_empty() {
         Section::ALL.to_vec()
     } else {
@@ -258,28 +259,22 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     };
     let needs = |s: Section| sections.contains(&s);
     let controller = if sections.iter().any(|s| *s != Section::Plant) {
-        Some(
-            require_fmu(
-                args.fmu.as_deref(),
-                "FormationController.fmu",
-                "controller_fmu",
-                "pack",
-            )
-            .map_err(anyhow::Error::msg)?,
-        )
+        Some(require_fmu(
+            args.fmu.as_deref(),
+            "FormationController.fmu",
+            "controller_fmu",
+            "pack",
+        )?)
     } else {
         None
     };
     let feedthrough = if needs(Section::Fmpy) {
-        Some(
-            require_fmu(
-                args.feedthrough.as_deref(),
-                "Feedthrough.fmu",
-                "feedthrough_fmu",
-                "pack_feedthrough",
-            )
-            .map_err(anyhow::Error::msg)?,
-        )
+        Some(require_fmu(
+            args.feedthrough.as_deref(),
+            "Feedthrough.fmu",
+            "feedthrough_fmu",
+            "pack_feedthrough",
+        )?)
     } else {
         None
     };
@@ -288,17 +283,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| crate::scenario::project_root().join(closed_loop::SCENARIO));
     let scenario = if needs(Section::ClosedLoop) || needs(Section::Scaling) {
-        Some(closed_loop::load_scenario(&scenario_path).map_err(anyhow::Error::msg)?)
+        Some(closed_loop::load_scenario(&scenario_path)?)
     } else {
         None
     };
     let particles = if needs(Section::Particles) {
-        Some(
-            closed_loop::load_scenario(
-                &crate::scenario::project_root().join(closed_loop::PARTICLE_SCENARIO),
-            )
-            .map_err(anyhow::Error::msg)?,
-        )
+        Some(closed_loop::load_scenario(
+            &crate::scenario::project_root().join(closed_loop::PARTICLE_SCENARIO),
+        )?)
     } else {
         None
     };
@@ -364,8 +356,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 tables.push(table);
             }
             Err(e) => {
-                println!("== {section:?}: FAILED\n  {e}\n");
-                failures.push(format!("{section:?}: {e}"));
+                println!("== {section:?}: FAILED\n  {e:#}\n");
+                failures.push(format!("{section:?}: {e:#}"));
             }
         }
         let _ = std::io::stdout().flush();
@@ -388,7 +380,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             command: command_line(args),
             tables,
         };
-        write_markdown(path, &report.to_markdown()).map_err(anyhow::Error::msg)?;
+        write_markdown(path, &report.to_markdown())?;
         println!("figures written to {}", path.display());
     }
     Ok(())
@@ -400,10 +392,10 @@ fn large_controller(
     default_fmu: &Path,
     given: Option<&Path>,
     largest: usize,
-) -> Result<PathBuf, String> {
+) -> anyhow::Result<PathBuf> {
     match given {
         Some(p) if p.is_file() => Ok(p.to_path_buf()),
-        Some(p) => Err(format!("{}: no such FMU", p.display())),
+        Some(p) => Err(anyhow!("{}: no such FMU", p.display())),
         None if closed_loop::slots_of(default_fmu).unwrap_or(0) + 1 >= largest => {
             Ok(default_fmu.to_path_buf())
         }

@@ -4,6 +4,7 @@
 //! open water through rapier's pipeline every step (as the plant stepped before the fast path,
 //! without colliders), and with the tank's colliders.
 
+use anyhow::{anyhow, Context as _};
 use std::time::Instant;
 
 use plant::submarine::{ActuatorCommand, FleetBuilder, InitialState, Stepping, DEFAULT_PHYSICS_DT};
@@ -94,7 +95,7 @@ impl Case {
 
 /// Seconds per vehicle-step of the rapier fleet of `n` vehicles, and the share of its steps
 /// that went through rapier's pipeline.
-pub fn fleet_cost(case: Case, n: usize, steps: usize) -> Result<(f64, f64), String> {
+pub fn fleet_cost(case: Case, n: usize, steps: usize) -> anyhow::Result<(f64, f64)> {
     let params = VehicleParams::albacore();
     let mut builder = FleetBuilder::new(DEFAULT_PHYSICS_DT);
     for k in 0..n {
@@ -111,20 +112,20 @@ pub fn fleet_cost(case: Case, n: usize, steps: usize) -> Result<(f64, f64), Stri
     };
     let mut fleet = builder
         .build()
-        .map_err(|e| format!("plant bench: building {n} vehicles: {e}"))?;
+        .map_err(|e| anyhow!("plant bench: building {n} vehicles: {e}"))?;
     for k in 0..n {
         fleet.set_command(k, COMMAND);
     }
     let start = Instant::now();
     for _ in 0..steps {
-        fleet.step().map_err(|e| format!("plant bench: {e}"))?;
+        fleet.step().context("plant bench")?;
     }
     let cost = seconds_since(start) / (steps * n) as f64;
     Ok((cost, fleet.pipeline_steps() as f64 / steps as f64))
 }
 
 /// Seconds per vehicle-step of the RK4 floor, `n` vehicles stepped one after the other.
-pub fn rk4_cost(n: usize, steps: usize) -> Result<f64, String> {
+pub fn rk4_cost(n: usize, steps: usize) -> anyhow::Result<f64> {
     let params = VehicleParams::albacore();
     let act = ActuatorCommand {
         thrust: COMMAND.thrust,
@@ -151,13 +152,13 @@ pub fn rk4_cost(n: usize, steps: usize) -> Result<f64, String> {
     let cost = seconds_since(start) / (steps * n) as f64;
     let s = std::hint::black_box(&states[0]);
     if !s.position.is_finite() {
-        return Err("plant bench: the RK4 floor diverged".into());
+        return Err(anyhow!("plant bench: the RK4 floor diverged"));
     }
     Ok(cost)
 }
 
 /// The plant section.
-pub fn section(sizes: &Sizes) -> Result<Table, String> {
+pub fn section(sizes: &Sizes) -> anyhow::Result<Table> {
     let steps = sizes.plant_steps;
     let mut table = Table::new(
         "Plant: cost per vehicle per physics step (200 Hz)",

@@ -81,6 +81,12 @@ pub enum SweepError {
     /// A `--shard` that is not `I/M` with 1 <= I <= M.
     #[error("--shard {0}: expected I/M with 1 <= I <= M, e.g. 2/8")]
     Shard(String),
+    /// `--jobs 0`.
+    #[error("give at least one worker")]
+    NoWorkers,
+    /// `--jobs` that is not a whole number.
+    #[error("expected a number of worker threads (1, 2, ...)")]
+    NotAJobCount,
     /// A name given to two axes.
     #[error("`{0}` is set twice: give each setting once")]
     SetTwice(String),

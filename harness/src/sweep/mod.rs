@@ -181,11 +181,11 @@ fn set_arg(text: &str) -> Result<SetArg, SweepError> {
     Axis::parse(text).map(|axis| SetArg(axis, text.to_owned()))
 }
 
-fn jobs_arg(text: &str) -> Result<usize, String> {
+fn jobs_arg(text: &str) -> Result<usize, SweepError> {
     match text.trim().parse::<usize>() {
-        Ok(0) => Err("give at least one worker".into()),
+        Ok(0) => Err(SweepError::NoWorkers),
         Ok(n) => Ok(n),
-        Err(_) => Err("expected a number of worker threads (1, 2, ...)".into()),
+        Err(_) => Err(SweepError::NotAJobCount),
     }
 }
 
