@@ -12,6 +12,8 @@
 //! - [`crash`]: the handler that reports an FMU crashing the process as that FMU's error
 //!   (re-exported from [`fmi_import`]);
 //! - [`interrupt`]: SIGINT and SIGTERM stop `run` and `sweep` at the next tick.
+#![warn(missing_docs)]
+
 pub use fmi_import::{crash, fmu};
 
 pub mod bench;
@@ -19,8 +21,11 @@ pub mod export;
 pub mod info;
 pub mod interrupt;
 pub mod metrics;
+// The closed loop and its output are being reworked for speed; they are documented with it.
+#[allow(missing_docs)]
 pub mod output;
 pub mod report;
+#[allow(missing_docs)]
 pub mod run;
 pub mod scenario;
 pub mod simulate;

@@ -29,13 +29,16 @@ pub const SPREAD_THRESHOLD: f64 = 0.05;
 /// Which formation the group flies: selects the metrics that apply.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FormationKind {
+    /// Parallel motion: the order parameter tends to 1.
     Parallel,
+    /// Circular motion: the centres tend to one point.
     Circular,
 }
 
 /// What the metrics need to know about the run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MetricsConfig {
+    /// Which formation the run steers to.
     pub formation: FormationKind,
     /// omega0 of each row's vehicle (virtual ones: the first controlled vehicle's), rad/s
     /// per (m/s).
@@ -173,7 +176,9 @@ pub fn center_spread(centers: &[[f64; 2]]) -> (f64, [f64; 2]) {
 #[derive(Clone, Debug, Default)]
 pub struct Recorder {
     config: Option<MetricsConfig>,
+    /// Sample times, s.
     pub time: Vec<f64>,
+    /// |p_theta| at each sample.
     pub order: Vec<f64>,
     /// Circular only.
     pub center_spread: Vec<f64>,
@@ -185,10 +190,13 @@ pub struct Recorder {
     pub depth: Vec<Vec<f64>>,
     /// Per observing pair (k, j): label and series of position / velocity estimate errors.
     pub pairs: Vec<(usize, usize)>,
+    /// Per pair, position-estimate error, m.
     pub position_error: Vec<Vec<f64>>,
+    /// Per pair, velocity-estimate error, m/s.
     pub velocity_error: Vec<Vec<f64>>,
     /// Per controlled vehicle: true turn rate, rad/s, and horizontal speed, m/s.
     pub turn_rate: Vec<Vec<f64>>,
+    /// Per controlled vehicle, horizontal speed, m/s.
     pub speed: Vec<Vec<f64>>,
     /// Circular with virtual vehicles: the centre and radius offsets of
     /// [`windows::virtual_circle_offsets`] at each sample.
@@ -196,6 +204,7 @@ pub struct Recorder {
 }
 
 impl Recorder {
+    /// An empty recorder for a run of `config`.
     pub fn new(config: MetricsConfig) -> Self {
         Self {
             config: Some(config),
@@ -204,6 +213,7 @@ impl Recorder {
     }
 
     #[expect(clippy::expect_used, reason = "Recorder::new sets the config")]
+    /// What the run is.
     pub fn config(&self) -> &MetricsConfig {
         self.config.as_ref().expect("Recorder::new sets the config")
     }

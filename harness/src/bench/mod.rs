@@ -200,8 +200,11 @@ fn require_fmu(
 /// Everything a bench run found: the machine and one table per section.
 #[derive(Clone, Debug)]
 pub struct BenchReport {
+    /// The machine the figures were measured on.
     pub machine: Machine,
+    /// The command line that produced them.
     pub command: String,
+    /// One table per section.
     pub tables: Vec<Table>,
 }
 

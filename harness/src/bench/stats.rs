@@ -6,8 +6,11 @@ use std::time::Instant;
 /// The median, min and max of repeated measurements of one figure.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spread {
+    /// The median sample.
     pub median: f64,
+    /// The smallest sample.
     pub min: f64,
+    /// The largest sample.
     pub max: f64,
 }
 

@@ -6,9 +6,13 @@ use std::fmt::Write;
 /// notes (how it was measured, what a target says, why a section was skipped).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Table {
+    /// The section's title.
     pub title: String,
+    /// The column headers.
     pub headers: Vec<String>,
+    /// The rows, one cell per header.
     pub rows: Vec<Vec<String>>,
+    /// Notes printed under the table (a skipped section says why here).
     pub notes: Vec<String>,
 }
 

@@ -81,23 +81,31 @@ pub struct ExportArgs {
 /// A connector of a component.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Connector {
+    /// The variable's name.
     pub name: String,
+    /// Input or output.
     pub kind: ConnectorKind,
+    /// Its FMI type.
     pub ty: ParamType,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which way a connector points.
 pub enum ConnectorKind {
+    /// Into the component.
     Input,
+    /// Out of the component.
     Output,
 }
 
 /// One FMU instance of the system.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Component {
+    /// The instance's name in the system.
     pub name: String,
     /// The FMU, relative to the `.ssd`.
     pub source: String,
+    /// The connectors the connections use.
     pub connectors: Vec<Connector>,
     /// Parameter bindings by variable name, in the order written.
     pub parameters: Vec<(String, ParamValue)>,
@@ -106,20 +114,28 @@ pub struct Component {
 /// `start` (element, connector) -> `end` (element, connector).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Connection {
+    /// The (element, connector) the value comes from.
     pub start: (String, String),
+    /// The (element, connector) it goes to.
     pub end: (String, String),
 }
 
 /// The system of one scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct System {
+    /// The system's name (the scenario's).
     pub name: String,
+    /// What it is, from the scenario.
     pub description: String,
+    /// The tool that wrote it.
     pub generation_tool: String,
     /// The macro step of every component: the control period, s.
     pub step_size: f64,
+    /// The default experiment's stop time: the scenario's duration, s.
     pub stop_time: f64,
+    /// The FMU instances.
     pub components: Vec<Component>,
+    /// The connections between them.
     pub connections: Vec<Connection>,
 }
 
@@ -138,8 +154,11 @@ impl std::error::Error for ExportError {}
 /// What an export wrote.
 #[derive(Clone, Debug)]
 pub struct ExportReport {
+    /// The written `.ssd`.
     pub ssd: PathBuf,
+    /// The written `.ssp` archive.
     pub ssp: PathBuf,
+    /// The system written.
     pub system: System,
 }
 

@@ -16,8 +16,11 @@ pub const STEADY: f64 = 0.02;
 /// is missing).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Check {
+    /// What must hold, in words (the thesis's claim).
     pub what: String,
+    /// What the run shows.
     pub observed: String,
+    /// Whether it holds.
     pub holds: Option<bool>,
 }
 
@@ -26,7 +29,9 @@ pub struct Check {
 pub struct Context {
     /// omega0 of the first vehicle, rad/s per (m/s).
     pub omega0: f64,
+    /// The plant is the submarine fleet (not the particles).
     pub submarine: bool,
+    /// The scenario has virtual vehicles.
     pub virtual_vehicles: bool,
 }
 

@@ -13,7 +13,9 @@ use crate::sweep::table::Row;
 /// The figures of one compared value at one setting, over its seeds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cell {
+    /// The compared value (its label in the table).
     pub value: String,
+    /// Runs at this setting and value.
     pub runs: usize,
     /// Runs whose |p_theta| settled above 0.99 and stayed there for at least the last
     /// quarter of the run ([`converged`]).
@@ -22,16 +24,20 @@ pub struct Cell {
     pub median_time_s: Option<f64>,
     /// Means over the runs of the last-half mean estimate errors (m/s, m).
     pub velocity_error: Option<f64>,
+    /// Means over the runs of the last-half mean position-estimate errors, m.
     pub position_error: Option<f64>,
     /// Runs whose turn rates keep oscillating (figure 4.4's criterion).
     pub oscillating: usize,
+    /// Runs that stopped with an error.
     pub failed: usize,
 }
 
 /// One setting of the other axes, with a cell per compared value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Group {
+    /// The other axes' `(name, value text)`.
     pub setting: Vec<(String, String)>,
+    /// One cell per compared value.
     pub cells: Vec<Cell>,
 }
 

@@ -70,18 +70,25 @@ pub struct ReportArgs {
 /// One scenario in the report.
 #[derive(Clone, Debug)]
 pub struct Entry {
+    /// The scenario file.
     pub file: PathBuf,
     /// The scenario's name (the file stem when it cannot be read).
     pub name: String,
+    /// The scenario's description.
     pub description: String,
+    /// The figure of the thesis the scenario reproduces, if any.
     pub thesis: Option<ThesisFigure>,
+    /// The run's `summary.json`, when it finished.
     pub summary: Option<Summary>,
+    /// The thesis's claims checked against the run.
     pub checks: Vec<checks::Check>,
     /// SVG files relative to the report directory.
     pub plots: Vec<String>,
     /// The run's `replay.html` relative to the report directory, when it wrote one.
     pub replay: Option<String>,
+    /// Why the scenario could not be flown or stopped early.
     pub error: Option<String>,
+    /// How long the run took, s.
     pub wall_time_s: Option<f64>,
 }
 

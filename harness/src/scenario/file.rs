@@ -57,8 +57,11 @@ pub struct ThesisSection {
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
+/// `plant.kind` of a scenario file.
 pub enum PlantKind {
+    /// The 6-DOF submarine fleet.
     Submarine,
+    /// The planar particles of chapter 2.
     Particle,
 }
 
@@ -163,9 +166,12 @@ pub struct ControllerSection {
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
+/// Which controller flies the vehicles.
 pub enum Backend {
     #[default]
+    /// The controller FMU, one instance per vehicle.
     Fmu,
+    /// The control crate linked in (the same numbers as the FMU).
     Native,
 }
 

@@ -31,17 +31,23 @@ pub const DEFAULT_FMU: &str = "fmu/FormationController.fmu";
 /// A checked scenario, ready to run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
+    /// The scenario's name: its output directory.
     pub name: String,
+    /// What it shows.
     pub description: String,
     /// The file it was read from.
     pub source: PathBuf,
+    /// Which plant flies the vehicles.
     pub plant: PlantConfig,
     /// Simulated time, s (a whole number of physics steps).
     pub duration: f64,
+    /// The seed of every random draw (initial conditions, sensor noise).
     pub seed: u64,
     /// One initial condition per controlled vehicle.
     pub initial: Vec<InitialCondition>,
+    /// The controllers and their parameters.
     pub controller: ControllerConfig,
+    /// The loop's rates.
     pub rates: Rates,
     /// What is logged besides `timeseries.csv` (`[log]`).
     pub log: LogSettings,
@@ -75,9 +81,19 @@ pub struct ThesisFigure {
 #[derive(Clone, Debug, PartialEq)]
 pub enum PlantConfig {
     /// The particle models of chapter 2 at constant `speed`, m/s.
-    Particle { order: ParticleOrder, speed: f64 },
+    Particle {
+        /// First-order (2.1) or second-order (2.5) particles.
+        order: ParticleOrder,
+        /// Their constant speed, m/s.
+        speed: f64,
+    },
     /// The rapier3d submarine of chapter 4 with parameters from `vehicle`.
-    Submarine { vehicle: PathBuf, tank: bool },
+    Submarine {
+        /// The vehicle file.
+        vehicle: PathBuf,
+        /// In the 50 ft tank (else open water).
+        tank: bool,
+    },
 }
 
 /// Steering order of the particle model.
@@ -92,7 +108,9 @@ pub enum ParticleOrder {
 /// Where one vehicle starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InitialCondition {
+    /// North, m.
     pub x: f64,
+    /// East, m.
     pub y: f64,
     /// Course (and yaw: no initial sideslip), rad.
     pub course: f64,
@@ -107,6 +125,7 @@ pub struct InitialCondition {
 /// The controller side of a scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerConfig {
+    /// FMU or native.
     pub backend: Backend,
     /// The controller FMU (used by the `fmu` backend).
     pub fmu: PathBuf,
@@ -122,10 +141,15 @@ pub struct ControllerConfig {
 /// every other rate divides it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Rates {
+    /// Physics steps per second: the base clock.
     pub physics_hz: u32,
+    /// The onboard autopilot's rate.
     pub autopilot_hz: u32,
+    /// The controllers' sample rate.
     pub control_hz: u32,
+    /// The motion capture's rate.
     pub mocap_hz: u32,
+    /// The rate of the logged rows.
     pub log_hz: u32,
 }
 
@@ -152,10 +176,15 @@ pub struct LogSettings {
 /// The motion-capture model: noise, tracking loss, and derived (differenced) velocities.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MocapSettings {
+    /// Position noise (standard deviation), m.
     pub position_noise_std: f64,
+    /// Attitude noise (standard deviation), rad.
     pub attitude_noise_std: f64,
+    /// Chance per sample that tracking of a vehicle is lost.
     pub dropout_probability: f64,
+    /// Mean length of a tracking loss, s.
     pub dropout_mean_duration: f64,
+    /// Speed, course and turn rate differenced from positions (else measured directly).
     pub derived: bool,
 }
 

@@ -11,12 +11,15 @@ use toml::de::{DeTable, DeValue};
 /// An error in a scenario file: which file, where, which key, what is wrong.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenarioError {
+    /// The scenario file.
     pub file: PathBuf,
     /// 1-based line and column of the offending key or value, when known.
     pub line: Option<usize>,
+    /// 1-based column, when known.
     pub column: Option<usize>,
     /// Dotted key path (`rates.control_hz`, `vehicles.initial[2].x`), when known.
     pub key: Option<String>,
+    /// What is wrong.
     pub message: String,
 }
 
@@ -66,6 +69,7 @@ impl SourceMap {
         DeTable::parse(&self.text).ok()
     }
 
+    /// The file the text came from.
     pub fn file(&self) -> &Path {
         &self.file
     }

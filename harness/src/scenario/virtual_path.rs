@@ -12,18 +12,27 @@ use super::source::{ScenarioError, SourceMap};
 pub enum VirtualSpec {
     /// From (x, y) along `course` at `speed`.
     Straight {
+        /// Start, north, m.
         x: f64,
+        /// Start, east, m.
         y: f64,
+        /// Course, rad.
         course: f64,
+        /// Speed, m/s.
         speed: f64,
     },
     /// Around `center` at `radius`, starting at polar angle `phase` about the centre,
     /// counter-clockwise (turning from x toward y) or not, at `speed`.
     Circle {
+        /// Centre (x, y), m.
         center: [f64; 2],
+        /// Radius, m.
         radius: f64,
+        /// Starting polar angle about the centre, rad.
         phase: f64,
+        /// Turning from x toward y.
         counter_clockwise: bool,
+        /// Speed along the circle, m/s.
         speed: f64,
     },
 }

@@ -50,17 +50,25 @@ struct DefinitionFile {
 /// A checked sweep definition.
 #[derive(Clone, Debug)]
 pub struct Definition {
+    /// The definition file.
     pub file: PathBuf,
+    /// The sweep's name: its table is `NAME.csv`.
     pub name: String,
+    /// The title the report gives it.
     pub title: String,
+    /// What it shows, for the report.
     pub description: String,
+    /// The base scenario (relative to the working directory).
     pub scenario: PathBuf,
+    /// The seeds of a default run.
     pub seeds: Vec<u64>,
+    /// The seeds of a `--full` run.
     pub full_seeds: Vec<u64>,
     /// The setting whose values the report compares side by side.
     pub compare: Option<String>,
     /// Display names of the compared values, by value text.
     pub labels: BTreeMap<String, String>,
+    /// The axes, the first varying slowest.
     pub axes: Vec<Axis>,
 }
 

@@ -24,8 +24,11 @@ pub struct FlyOptions {
 pub struct Flight {
     /// The scenario's duration, s (0 when it could not be built).
     pub duration_s: f64,
+    /// The run's metrics (those of `summary.json`).
     pub metrics: MetricsSummary,
+    /// Figures over the second half of the run.
     pub last_half: LastHalf,
+    /// Why the run stopped early, or could not start.
     pub error: Option<String>,
 }
 
@@ -37,6 +40,7 @@ pub struct LastHalf {
     /// min and max of |p_theta|: a settled run has both above 0.99; an oscillating one
     /// swings between them.
     pub order_min: Option<f64>,
+    /// The largest |p_theta| over the second half.
     pub order_max: Option<f64>,
     /// Mean over the observing pairs and the samples of the velocity-estimate error, m/s.
     pub velocity_error_mean: Option<f64>,

@@ -53,6 +53,7 @@ pub use error::SweepError;
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
     #[command(subcommand)]
+    /// `merge`, or none for a sweep.
     pub action: Option<SweepAction>,
     /// The base scenario (TOML); or give --definition.
     #[arg(required_unless_present = "definition", conflicts_with = "definition")]
@@ -192,10 +193,15 @@ fn jobs_arg(text: &str) -> Result<usize, SweepError> {
 /// How to run a plan.
 #[derive(Clone, Debug)]
 pub struct SweepOptions {
+    /// The backend and FMU the runs fly with.
     pub fly: FlyOptions,
+    /// Worker threads.
     pub jobs: usize,
+    /// The shard of the runs to fly.
     pub shard: Shard,
+    /// Write the CSV header (shard 1 only).
     pub header: bool,
+    /// Write each run's output into `DIR/run_NNNNN/` too.
     pub keep_runs: Option<PathBuf>,
     /// A progress bar on stderr when it is a terminal.
     pub progress: bool,
@@ -204,8 +210,11 @@ pub struct SweepOptions {
 /// What a sweep did.
 #[derive(Clone, Debug)]
 pub struct SweepResult {
+    /// One row per run flown, in run order.
     pub rows: Vec<Row>,
+    /// Runs that stopped with an error.
     pub failed: usize,
+    /// Wall time of the whole shard, s.
     pub wall_time_s: f64,
 }
 

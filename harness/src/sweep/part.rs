@@ -32,21 +32,27 @@ pub const FORMAT: &str = "harness-sweep-part/1";
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
+    /// The manifest's format tag.
     pub format: String,
     /// [`fingerprint`] of the sweep.
     pub sweep: String,
     /// 1-based shard index and the number of shards.
     pub shard: usize,
+    /// The number of shards.
     pub shards: usize,
     /// Runs of the whole sweep, and this shard's `[first_run, end_run)`.
     pub runs: usize,
+    /// This shard's first run.
     pub first_run: usize,
+    /// The run after this shard's last.
     pub end_run: usize,
     /// Whether the CSV starts with the header line (shard 1 unless `--no-header`).
     pub header: bool,
     /// Runs whose `error` column is filled.
     pub failed_runs: usize,
+    /// The CSV's size.
     pub bytes: u64,
+    /// The CSV's SHA-256, hex.
     pub sha256: String,
 }
 
@@ -298,10 +304,15 @@ pub fn forget(csv: &Path) -> Result<(), PartError> {
 
 /// What a shard knows when its CSV is complete.
 pub struct Finished<'a> {
+    /// The sweep's [`fingerprint`].
     pub sweep: &'a str,
+    /// Which shard.
     pub shard: Shard,
+    /// Runs of the whole sweep.
     pub runs: usize,
+    /// The CSV starts with the header line.
     pub header: bool,
+    /// Runs whose `error` column is filled.
     pub failed_runs: usize,
 }
 
@@ -348,7 +359,9 @@ pub fn write_manifest(csv: &Path, done: &Finished) -> Result<(), PartError> {
 /// A part whose CSV matches its manifest.
 #[derive(Clone, Debug)]
 pub struct Part {
+    /// The part's CSV.
     pub csv: PathBuf,
+    /// Its manifest.
     pub manifest: Manifest,
 }
 
@@ -409,8 +422,11 @@ pub fn read(csv: &Path) -> Result<Part, PartError> {
 /// What a merge wrote.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Merged {
+    /// Runs in the merged table.
     pub runs: usize,
+    /// Shards merged.
     pub shards: usize,
+    /// Runs whose `error` column is filled.
     pub failed_runs: usize,
 }
 

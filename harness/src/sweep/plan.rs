@@ -22,6 +22,7 @@ use crate::scenario::Scenario;
 /// the motion-capture noise and the Kalman filter's noise level), one value tuple per step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axis {
+    /// The names the axis sets, together.
     pub names: Vec<String>,
     targets: Vec<Target>,
     /// `steps[i][n]`: the value of `names[n]` at step i.
@@ -121,11 +122,14 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, SweepError> {
 /// `--shard I/M`: the I-th (1-based) of M contiguous blocks of runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
+    /// The shard, from 1.
     pub index: usize,
+    /// The number of shards.
     pub count: usize,
 }
 
 impl Shard {
+    /// `I/M`, as given to `--shard`.
     pub fn parse(text: &str) -> Result<Self, SweepError> {
         let parsed = text
             .split_once('/')
@@ -152,17 +156,23 @@ impl Shard {
 /// Run number `index`: its seed and the step of every axis.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RunSpec {
+    /// The run's number.
     pub index: usize,
+    /// Its seed.
     pub seed: u64,
+    /// The step of each axis.
     pub steps: Vec<usize>,
 }
 
 /// A checked sweep: the base scenario's document, its axes and seeds.
 #[derive(Clone, Debug)]
 pub struct Plan {
+    /// The base scenario.
     pub scenario_file: PathBuf,
     base: Table,
+    /// The axes, the first varying slowest.
     pub axes: Vec<Axis>,
+    /// The seeds, varying fastest.
     pub seeds: Vec<u64>,
 }
 
@@ -208,6 +218,7 @@ impl Plan {
         self.axes.iter().map(|a| a.steps.len()).product::<usize>() * self.seeds.len()
     }
 
+    /// No runs.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -30,7 +30,9 @@ pub const BOX_SIZE: &str = "box_size";
 /// One value of a setting: the text shown in the CSV, and the TOML value written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SetValue {
+    /// The value as given.
     pub text: String,
+    /// The value as TOML.
     pub value: Value,
 }
 

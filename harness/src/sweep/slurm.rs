@@ -39,8 +39,11 @@ pub fn default_shards(runs: usize) -> usize {
 pub struct SlurmJob {
     /// The merged table.
     pub out: PathBuf,
+    /// Where the parts, logs and job script go.
     pub work_dir: PathBuf,
+    /// Array tasks (shards).
     pub shards: usize,
+    /// Runs of the whole sweep.
     pub runs: usize,
     /// The sweep's [`part::fingerprint`].
     pub sweep: String,
@@ -48,8 +51,11 @@ pub struct SlurmJob {
     pub task_command: Vec<String>,
     /// `--jobs` was given (else each task uses its allocated CPUs).
     pub jobs_given: bool,
+    /// Extra `sbatch` options (`--slurm-arg`).
     pub sbatch_args: Vec<String>,
+    /// How often `squeue` is asked.
     pub poll: Duration,
+    /// Say nothing on stderr but errors.
     pub quiet: bool,
 }
 

@@ -19,13 +19,16 @@ use crate::metrics::MetricsSummary;
 /// A finished run as the report reads it: settings by name and the flight.
 #[derive(Clone, Debug)]
 pub struct Row {
+    /// The run.
     pub run: RunSpec,
     /// `(name, value text)` per setting.
     pub settings: Vec<(String, String)>,
+    /// How it flew.
     pub flight: Flight,
 }
 
 impl Row {
+    /// The row of `run` of `plan`.
     pub fn new(plan: &Plan, run: RunSpec, flight: Flight) -> Self {
         let settings = plan
             .setting_names()
@@ -104,6 +107,7 @@ impl<W: Write> TableWriter<W> {
         Ok(Self { csv })
     }
 
+    /// Write one row (the header first, if it is due).
     pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
         let mut fields: Vec<String> = vec![row.run.index.to_string(), row.run.seed.to_string()];
         fields.extend(row.settings.iter().map(|(_, v)| v.clone()));
@@ -127,6 +131,7 @@ impl<W: Write> TableWriter<W> {
         self.csv.flush()
     }
 
+    /// Flush and hand back the writer.
     pub fn into_inner(self) -> std::io::Result<W> {
         self.csv
             .into_inner()
