@@ -87,7 +87,7 @@ impl Plant for CirclePlant {
             .collect()
     }
     fn command(&mut self, _k: usize, _c: &ControlCommand) {}
-    fn step(&mut self) -> Result<(), String> {
+    fn step(&mut self) -> Result<(), harness::run::StepError> {
         if self.fail_at.is_some_and(|f| self.t >= f) {
             return Err("FMU error: fmi2DoStep returned fmi2Error".into());
         }
@@ -112,7 +112,7 @@ impl ControllerBank for ZeroBank {
         _h: f64,
         _inputs: &[Inputs],
         outputs: &mut [Outputs],
-    ) -> Result<(), String> {
+    ) -> Result<(), harness::run::StepError> {
         for out in outputs {
             *out = Outputs {
                 turn_rate_cmd: OMEGA,

@@ -77,7 +77,7 @@ impl Plant for MockPlant {
     fn autopilot(&mut self) {
         self.log.borrow_mut().push(Event::Autopilot);
     }
-    fn step(&mut self) -> Result<(), String> {
+    fn step(&mut self) -> Result<(), harness::run::StepError> {
         if Some(self.steps) == self.fail_at_step {
             return Err("plant fault: the hull left the water".into());
         }
@@ -105,7 +105,7 @@ impl ControllerBank for MockBank {
         h: f64,
         inputs: &[Inputs],
         outputs: &mut [Outputs],
-    ) -> Result<(), String> {
+    ) -> Result<(), harness::run::StepError> {
         self.log.borrow_mut().push(Event::Control(tick_of(t)));
         self.inputs.borrow_mut().push((t, h, inputs.to_vec()));
         assert_eq!(outputs.len(), inputs.len());
@@ -313,7 +313,13 @@ fn too_few_neighbour_slots_is_an_error_naming_the_fix() {
         fn capacity(&self) -> usize {
             2
         }
-        fn step(&mut self, _: f64, _: f64, _: &[Inputs], _: &mut [Outputs]) -> Result<(), String> {
+        fn step(
+            &mut self,
+            _: f64,
+            _: f64,
+            _: &[Inputs],
+            _: &mut [Outputs],
+        ) -> Result<(), harness::run::StepError> {
             unreachable!()
         }
     }

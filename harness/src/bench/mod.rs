@@ -192,7 +192,7 @@ fn require_fmu(
     } else if given.is_some() {
         Err(anyhow!("{}: no such FMU", path.display()))
     } else {
-        crate::run::setup::pack_missing(&path, package, bin).map_err(|e| anyhow!(e))?;
+        crate::run::setup::pack_missing(&path, package, bin)?;
         Ok(path)
     }
 }

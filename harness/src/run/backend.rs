@@ -8,6 +8,54 @@ use plant::submarine::ActuatorCommand;
 
 use super::record::{Measured, TrueState};
 
+/// Why the plant or a controller bank could not take a step, or the logger could not take a
+/// sample: any error, whose message names the vehicle, the FMU instance or the call. The
+/// crate's own plants and banks give a [`StepFault`]; a plant or bank from outside (a test's
+/// mock, a user's own) gives its own type.
+pub type StepError = Box<dyn std::error::Error + Send + Sync + 'static>;
+
+/// The failures of this crate's plants and controller banks.
+#[derive(Debug, thiserror::Error)]
+pub enum StepFault {
+    /// A call of a controller FMU instance failed.
+    #[error("controller FMU instance {instance}: {error}")]
+    Fmu {
+        /// The instance's name.
+        instance: String,
+        /// What the call returned.
+        error: crate::fmu::FmuError,
+    },
+    /// The scheduler handed a controller FMU instance fewer neighbours than it uses.
+    #[error(
+        "controller FMU instance {instance}: {given} neighbour inputs for {used} slots in use"
+    )]
+    NeighbourInputs {
+        /// The instance's name.
+        instance: String,
+        /// Neighbour inputs given.
+        given: usize,
+        /// Neighbour slots in use.
+        used: usize,
+    },
+    /// A particle's controller commanded a value that is not finite.
+    #[error("particle {vehicle}: the controller commanded {value}")]
+    Command {
+        /// The particle.
+        vehicle: usize,
+        /// The command.
+        value: f64,
+    },
+    /// A particle's state is no longer finite.
+    #[error("particle {vehicle}: the state is no longer finite")]
+    NotFinite {
+        /// The particle.
+        vehicle: usize,
+    },
+    /// The submarine test bed failed its step.
+    #[error("{0}")]
+    Testbed(plant::testbed::TestbedError),
+}
+
 /// The vehicles being flown.
 pub trait Plant {
     /// Number of controlled vehicles.
@@ -23,7 +71,7 @@ pub trait Plant {
     /// have none.
     fn autopilot(&mut self) {}
     /// Advance one physics step.
-    fn step(&mut self) -> Result<(), String>;
+    fn step(&mut self) -> Result<(), StepError>;
     /// What vehicle `k` reports now beyond its state (none by default).
     fn vehicle_extras(&self, _k: usize) -> VehicleExtras {
         VehicleExtras::default()
@@ -93,5 +141,5 @@ pub trait ControllerBank {
         h: f64,
         inputs: &[Inputs],
         outputs: &mut [Outputs],
-    ) -> Result<(), String>;
+    ) -> Result<(), StepError>;
 }

@@ -36,7 +36,7 @@ use std::collections::VecDeque;
 
 use controller_fmu::control::{Inputs, NeighbourInputs, Outputs, OwnInputs};
 
-use super::backend::{ControlCommand, ControllerBank, Plant};
+use super::backend::{ControlCommand, ControllerBank, Plant, StepError};
 use super::record::{Commands, Measured, NeighbourRow, Relative, Sample, TrueState, VehicleRow};
 use crate::metrics::relative_truth;
 use crate::scenario::{Rates, VirtualSpec};
@@ -78,7 +78,7 @@ pub fn fly(
     plant: &mut dyn Plant,
     controllers: &mut dyn ControllerBank,
     schedule: &Schedule,
-    on_sample: &mut dyn FnMut(&Sample) -> Result<(), String>,
+    on_sample: &mut dyn FnMut(&Sample) -> Result<(), StepError>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<(), LoopError> {
     let rates = schedule.rates;
@@ -114,10 +114,13 @@ pub fn fly(
 
     for tick in 0..=schedule.total_ticks {
         let t = rates.time(tick);
-        let fail = |message: String| LoopError { time: t, message };
+        let fail = |error: StepError| LoopError {
+            time: t,
+            message: error.to_string(),
+        };
         if crate::interrupt::requested() {
             // SIGINT or SIGTERM: stop here; every sample before t is already logged.
-            return Err(fail(crate::interrupt::message(t)));
+            return Err(fail(crate::interrupt::message(t).into()));
         }
         let last = tick == schedule.total_ticks;
         if tick % mocap_every == 0 {

@@ -147,7 +147,7 @@ pub fn run_with(
             }
             writer
                 .write(sample)
-                .map_err(|e| format!("cannot write into {}: {e}", out_dir.display()))
+                .map_err(|e| format!("cannot write into {}: {e}", out_dir.display()).into())
         },
         &mut |tick| bar.update(tick, scenario.rates.time(tick), started),
     );

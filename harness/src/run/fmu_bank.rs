@@ -8,7 +8,7 @@ use std::path::Path;
 use controller_fmu::control::{Inputs, NeighbourOutputs, Outputs};
 use controller_fmu::fmi2::variables::{NeighbourInput, NeighbourOutput, Output, OwnInput, Slot};
 
-use super::backend::ControllerBank;
+use super::backend::{ControllerBank, StepError, StepFault};
 use super::execute::RunError;
 use crate::fmu::model_description::{Causality, VariableType};
 use crate::fmu::{Fmu, Instance, ModelDescription};
@@ -207,9 +207,10 @@ impl ControllerBank for FmuBank {
         h: f64,
         inputs: &[Inputs],
         outputs: &mut [Outputs],
-    ) -> Result<(), String> {
-        let fail = |inst: &Instance, e: crate::fmu::FmuError| {
-            format!("controller FMU instance {}: {e}", inst.name())
+    ) -> Result<(), StepError> {
+        let fail = |inst: &Instance, error: crate::fmu::FmuError| StepFault::Fmu {
+            instance: inst.name().to_owned(),
+            error,
         };
         for ((inst, input), all) in self.instances.iter_mut().zip(inputs).zip(outputs) {
             let o = &input.own;
@@ -223,12 +224,12 @@ impl ControllerBank for FmuBank {
                 self.valid.push(n.valid);
             }
             if self.valid.len() != self.used {
-                return Err(format!(
-                    "controller FMU instance {}: {} neighbour inputs for {} slots in use",
-                    inst.name(),
-                    self.valid.len(),
-                    self.used
-                ));
+                return Err(StepFault::NeighbourInputs {
+                    instance: inst.name().to_owned(),
+                    given: self.valid.len(),
+                    used: self.used,
+                }
+                .into());
             }
             if self.used > 0 {
                 inst.set_real(&self.refs.neighbour_reals, &self.reals)

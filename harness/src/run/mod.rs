@@ -18,7 +18,9 @@ pub mod record;
 pub mod setup;
 mod submarine;
 
-pub use backend::{ControlCommand, ControllerBank, Plant, PlantExtras, VehicleExtras};
+pub use backend::{
+    ControlCommand, ControllerBank, Plant, PlantExtras, StepError, StepFault, VehicleExtras,
+};
 pub use closed_loop::{fly, LoopError, Schedule};
 pub use execute::{default_out_dir, run_with, vehicle_params, RunError, RunReport};
 pub use fmu_bank::FmuBank;

@@ -2,9 +2,19 @@
 //! vehicle. It flies exactly what the FMU flies: the same parameter conversion, the same
 //! inputs, the same `step(t)`.
 
-use controller_fmu::control::{Controller, Inputs, Outputs, Params};
+use controller_fmu::control::{Controller, Inputs, Outputs, ParamError, Params};
 
-use super::backend::ControllerBank;
+use super::backend::{ControllerBank, StepError};
+
+/// A vehicle's parameters that the controller refuses.
+#[derive(Debug, thiserror::Error)]
+#[error("vehicle {vehicle}: controller parameter `{}`: {}", error.name, error.message)]
+pub struct ParamRejected {
+    /// The vehicle.
+    pub vehicle: usize,
+    /// The controller's refusal.
+    pub error: ParamError,
+}
 
 /// One native controller per vehicle.
 pub struct NativeBank {
@@ -14,17 +24,12 @@ pub struct NativeBank {
 
 impl NativeBank {
     /// Controllers with `params[k]` for vehicle k, each with `capacity` neighbour slots.
-    pub fn new(params: Vec<Params>, capacity: usize) -> Result<Self, String> {
+    pub fn new(params: Vec<Params>, capacity: usize) -> Result<Self, ParamRejected> {
         let controllers = params
             .into_iter()
             .enumerate()
-            .map(|(k, p)| {
-                Controller::new(p, capacity).map_err(|e| {
-                    format!(
-                        "vehicle {k}: controller parameter `{}`: {}",
-                        e.name, e.message
-                    )
-                })
+            .map(|(vehicle, p)| {
+                Controller::new(p, capacity).map_err(|error| ParamRejected { vehicle, error })
             })
             .collect::<Result<_, _>>()?;
         Ok(Self {
@@ -47,7 +52,7 @@ impl ControllerBank for NativeBank {
         _h: f64,
         inputs: &[Inputs],
         outputs: &mut [Outputs],
-    ) -> Result<(), String> {
+    ) -> Result<(), StepError> {
         for ((c, i), out) in self.controllers.iter_mut().zip(inputs).zip(outputs) {
             *out = c.step(t, i);
         }

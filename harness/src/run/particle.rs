@@ -5,7 +5,7 @@
 use controller_fmu::control::Params;
 use plant::particle::{ParticleFleet, ParticleState, SteeringOrder};
 
-use super::backend::{ControlCommand, Plant};
+use super::backend::{ControlCommand, Plant, StepError, StepFault};
 use super::record::{Measured, TrueState};
 use crate::scenario::{ParticleOrder, Scenario};
 
@@ -87,12 +87,13 @@ impl Plant for ParticlePlant {
         };
     }
 
-    fn step(&mut self) -> Result<(), String> {
+    fn step(&mut self) -> Result<(), StepError> {
         if let Some(k) = self.control.iter().position(|u| !u.is_finite()) {
-            return Err(format!(
-                "particle {k}: the controller commanded {}",
-                self.control[k]
-            ));
+            return Err(StepFault::Command {
+                vehicle: k,
+                value: self.control[k],
+            }
+            .into());
         }
         self.fleet.step(self.dt, &self.control);
         match self.fleet.states.iter().position(|s| {
@@ -100,7 +101,7 @@ impl Plant for ParticlePlant {
                 .iter()
                 .all(|v| v.is_finite())
         }) {
-            Some(k) => Err(format!("particle {k}: the state is no longer finite")),
+            Some(k) => Err(StepFault::NotFinite { vehicle: k }.into()),
             None => Ok(()),
         }
     }

@@ -70,7 +70,8 @@ pub fn build_controllers(
 ) -> Result<Box<dyn ControllerBank>, RunError> {
     Ok(match backend {
         Backend::Native => Box::new(
-            NativeBank::new(params.to_vec(), neighbour_slots(scenario)).map_err(RunError::setup)?,
+            NativeBank::new(params.to_vec(), neighbour_slots(scenario))
+                .map_err(|e| RunError::setup(e.to_string()))?,
         ),
         Backend::Fmu => Box::new(super::fmu_bank::FmuBank::new(fmu, scenario)?),
     })
@@ -119,10 +120,35 @@ pub fn ensure_packed(
         .map_err(|e| RunError::setup(format!("{what}: {e}; or pass {option} PATH")))
 }
 
+/// Why a missing FMU could not be packed on demand.
+#[derive(Debug, thiserror::Error)]
+pub enum PackMissingError {
+    /// The pack command did not start.
+    #[error("{} is missing and `{how}` could not start ({error}); run it in the project, or pass the FMU's path", fmu.display())]
+    Start {
+        /// The FMU asked for.
+        fmu: std::path::PathBuf,
+        /// The command.
+        how: String,
+        /// Why it did not start.
+        error: std::io::Error,
+    },
+    /// The pack command failed or wrote no FMU.
+    #[error("{} is missing and `{how}` did not make it ({status}); run that in the project, or pass the FMU's path", fmu.display())]
+    Failed {
+        /// The FMU asked for.
+        fmu: std::path::PathBuf,
+        /// The command.
+        how: String,
+        /// How it ended.
+        status: std::process::ExitStatus,
+    },
+}
+
 /// Pack the FMU of `package` with its pack binary `bin` into `path` (which is missing):
 /// `$CARGO run --release -p PACKAGE --bin BIN -- --out PATH`, run from the project root,
 /// saying so on stderr. The error says what to run by hand.
-pub fn pack_missing(path: &Path, package: &str, bin: &str) -> Result<(), String> {
+pub fn pack_missing(path: &Path, package: &str, bin: &str) -> Result<(), PackMissingError> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let root = crate::scenario::project_root();
     let how = format!("cargo run --release -p {package} --bin {bin}");
@@ -133,15 +159,29 @@ pub fn pack_missing(path: &Path, package: &str, bin: &str) -> Result<(), String>
     );
     let status = Command::new(&cargo)
         .current_dir(&root)
-        .args(["run", "--release", "-p", package, "--bin", bin, "--", "--out"])
+        .args([
+            "run",
+            "--release",
+            "-p",
+            package,
+            "--bin",
+            bin,
+            "--",
+            "--out",
+        ])
         .arg(path)
         .status()
-        .map_err(|e| format!("{} is missing and `{how}` could not start ({e}); run it in the project, or pass the FMU's path", path.display()))?;
+        .map_err(|error| PackMissingError::Start {
+            fmu: path.to_owned(),
+            how: how.clone(),
+            error,
+        })?;
     if !status.success() || !path.exists() {
-        return Err(format!(
-            "{} is missing and `{how}` did not make it ({status}); run that in the project, or pass the FMU's path",
-            path.display()
-        ));
+        return Err(PackMissingError::Failed {
+            fmu: path.to_owned(),
+            how,
+            status,
+        });
     }
     Ok(())
 }

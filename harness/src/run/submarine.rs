@@ -17,7 +17,7 @@ use plant::submarine::InitialState;
 use plant::testbed::{BoatCommand, Testbed, TestbedConfig, TickRates};
 use plant::vehicle::VehicleParams;
 
-use super::backend::{ControlCommand, Plant, PlantExtras, VehicleExtras};
+use super::backend::{ControlCommand, Plant, PlantExtras, StepError, StepFault, VehicleExtras};
 use super::execute::RunError;
 use super::radio::RadioLink;
 use super::record::{Measured, TrueState};
@@ -160,8 +160,8 @@ impl Plant for SubmarinePlant {
         self.testbed.autopilot();
     }
 
-    fn step(&mut self) -> Result<(), String> {
-        self.testbed.step().map_err(|e| e.to_string())
+    fn step(&mut self) -> Result<(), StepError> {
+        Ok(self.testbed.step().map_err(StepFault::Testbed)?)
     }
 
     fn vehicle_extras(&self, k: usize) -> VehicleExtras {
