@@ -61,11 +61,37 @@ impl Version {
     }
 }
 
+/// What a get or set needs of one variable, in a dense array indexed by value reference
+/// minus the first one (built once per instance from the table).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Access<S> {
+    slot: S,
+    ty: VarType,
+    causality: Causality,
+    /// A fixed parameter: settable only before initialization ends.
+    fixed: bool,
+}
+
+impl<S: Copy> Access<S> {
+    fn of(v: &Variable<S>) -> Self {
+        Self {
+            slot: v.slot,
+            ty: v.ty(),
+            causality: v.causality(),
+            fixed: v.variability() == Variability::Fixed,
+        }
+    }
+}
+
 pub struct Instance<M: Model> {
     pub(crate) version: Version,
     pub(crate) log: Logger,
     pub(crate) config: M::Config,
     pub(crate) table: VariableTable<M::Slot>,
+    /// The table's value reference of `access[0]`.
+    first_vr: u32,
+    /// Every variable of the table, by value reference minus `first_vr`.
+    access: Box<[Access<M::Slot>]>,
     pub(crate) state: MachineState,
     /// fmi2SetupExperiment's start time (0 until it is called).
     pub(crate) start_time: f64,
@@ -86,11 +112,15 @@ impl<M: Model> Instance<M> {
         table: VariableTable<M::Slot>,
     ) -> Self {
         let model = M::new(&config, &table);
+        let first_vr = table.vr_range().0;
+        let access = table.variables().iter().map(Access::of).collect();
         Self {
             version,
             log,
             config,
             table,
+            first_vr,
+            access,
             state: MachineState::Instantiated,
             start_time: 0.0,
             time: 0.0,
@@ -123,23 +153,31 @@ impl<M: Model> Instance<M> {
     fn typed_variable(&self, vr: u32, ty: VarType) -> Result<&Variable<M::Slot>, String> {
         match self.table.get(vr) {
             Some(v) if v.ty() == ty => Ok(v),
-            _ => {
-                let v = self.variable(vr)?;
-                let (a, is) = self.version.type_with_article(v.ty());
-                let (b, not) = self.version.type_with_article(ty);
-                let p = self.version.prefix();
-                let none = if self.table.variables().iter().any(|v| v.ty() == ty) {
-                    String::new()
-                } else {
-                    format!("this FMU has no {not} variables; ")
-                };
-                Err(format!(
-                    "{none}value reference {vr} is {}, {a} {is} variable, not {b} {not}; use \
-                     {p}Get{is}/{p}Set{is}",
-                    v.name
-                ))
-            }
+            _ => Err(self.type_refusal(vr, ty)),
         }
+    }
+
+    /// Why `vr` is not a variable of type `ty`: unknown, or of another type.
+    #[cold]
+    #[inline(never)]
+    fn type_refusal(&self, vr: u32, ty: VarType) -> String {
+        let v = match self.variable(vr) {
+            Ok(v) => v,
+            Err(e) => return e,
+        };
+        let (a, is) = self.version.type_with_article(v.ty());
+        let (b, not) = self.version.type_with_article(ty);
+        let p = self.version.prefix();
+        let none = if self.table.variables().iter().any(|v| v.ty() == ty) {
+            String::new()
+        } else {
+            format!("this FMU has no {not} variables; ")
+        };
+        format!(
+            "{none}value reference {vr} is {}, {a} {is} variable, not {b} {not}; use \
+             {p}Get{is}/{p}Set{is}",
+            v.name
+        )
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
@@ -199,9 +237,17 @@ impl<M: Model> Instance<M> {
         Ok(fmi2Status::OK)
     }
 
+    /// The entry of `vr` if it is a variable of type `ty`: one index into the dense table.
+    #[inline(always)]
+    fn access(&self, vr: u32, ty: VarType) -> Option<&Access<M::Slot>> {
+        self.access
+            .get(vr.wrapping_sub(self.first_vr) as usize)
+            .filter(|a| a.ty == ty)
+    }
+
     /// Write the values of `vrs`, all of type `ty`, to `out` (checked in full first).
     /// `time_vr`: the value reference that reads the current communication point (FMI 3.0's
-    /// independent variable `time`, a Float64), if any. Allocates nothing.
+    /// independent variable `time`, a Float64, outside the table), if any. Allocates nothing.
     #[inline]
     pub fn get_values<T>(
         &self,
@@ -211,18 +257,17 @@ impl<M: Model> Instance<M> {
         time_vr: Option<u32>,
         convert: impl Fn(Value) -> T,
     ) -> CallResult {
-        let is_time = |vr: u32| ty == VarType::Float64 && Some(vr) == time_vr;
+        let time_vr = time_vr.filter(|_| ty == VarType::Float64);
         for &vr in vrs {
-            if !is_time(vr) {
-                self.typed_variable(vr, ty)?;
+            if self.access(vr, ty).is_none() && Some(vr) != time_vr {
+                return Err(self.type_refusal(vr, ty).into());
             }
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            if is_time(vr) {
-                *slot = convert(Value::Float64(self.time));
-            } else if let Some(v) = self.table.get(vr) {
-                *slot = convert(self.model.get(v.slot));
-            }
+            *slot = match self.access(vr, ty) {
+                Some(a) => convert(self.model.get(a.slot)),
+                None => convert(Value::Float64(self.time)),
+            };
         }
         Ok(fmi2Status::OK)
     }
@@ -275,11 +320,7 @@ impl<M: Model> Instance<M> {
             Causality::Output => Err(format!("{} is an output and cannot be set", v.name)),
             Causality::Input => Ok(()),
             Causality::Parameter => {
-                if !matches!(
-                    self.state,
-                    MachineState::Instantiated | MachineState::InitializationMode
-                ) && v.variability() == Variability::Fixed
-                {
+                if !self.fixed_settable() && v.variability() == Variability::Fixed {
                     Err(format!(
                         "{} is a fixed parameter: set it before fmi2ExitInitializationMode \
                          (or after fmi2Reset)",
@@ -292,46 +333,106 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Whether fixed parameters may be set now (before initialization ends).
+    #[inline(always)]
+    fn fixed_settable(&self) -> bool {
+        matches!(
+            self.state,
+            MachineState::Instantiated | MachineState::InitializationMode
+        )
+    }
+
     /// Set `value(i)` to variable `vrs[i]`, all or nothing: every value is checked (known
-    /// reference, type, settable now, finite, accepted by the model) before any is written.
+    /// reference, type, settable now, finite, accepted by the model) in one pass before any
+    /// is written. `time_vr`: FMI 3.0's independent variable, which is refused first.
     #[inline]
     pub fn set_values(
         &mut self,
         vrs: &[u32],
         ty: VarType,
-        value: &dyn Fn(usize) -> Value,
+        time_vr: Option<u32>,
+        value: impl Fn(usize) -> Value,
     ) -> CallResult {
+        let fixed_settable = self.fixed_settable();
         let mut parameters = false;
         for (i, &vr) in vrs.iter().enumerate() {
-            let v = self.typed_variable(vr, ty)?;
-            self.check_settable(v)?;
-            let x = value(i);
-            if let Value::Float64(x) = x {
-                if !x.is_finite() {
-                    return Err(format!("{} = {x} refused: not a finite number", v.name).into());
+            let Some(a) = self.access(vr, ty) else {
+                return Err(self.set_refusal(vrs, i, ty, time_vr, &value));
+            };
+            match a.causality {
+                Causality::Input => {}
+                Causality::Output => return Err(self.set_refusal(vrs, i, ty, time_vr, &value)),
+                Causality::Parameter => {
+                    if a.fixed && !fixed_settable {
+                        return Err(self.set_refusal(vrs, i, ty, time_vr, &value));
+                    }
+                    parameters = true;
                 }
             }
-            self.model
-                .check(v.slot, x)
-                .map_err(|e| format!("{} refused: {e}", v.name))?;
-            parameters |= v.causality() == Causality::Parameter;
+            let x = value(i);
+            let finite = match x {
+                Value::Float64(x) => x.is_finite(),
+                _ => true,
+            };
+            if !finite || self.model.check(a.slot, x).is_err() {
+                return Err(self.set_refusal(vrs, i, ty, time_vr, &value));
+            }
         }
         if parameters {
             let batch = SetBatch {
                 table: &self.table,
                 vrs,
-                values: value,
+                values: &value,
             };
             self.model.check_parameters(&batch)?;
         }
         for (i, &vr) in vrs.iter().enumerate() {
-            if let Some(v) = self.table.get(vr) {
-                self.model.set(v.slot, value(i));
+            if let Some(&Access { slot, .. }) = self.access(vr, ty) {
+                self.model.set(slot, value(i));
             }
         }
         self.model
             .values_set(self.state == MachineState::InitializationMode);
         Ok(fmi2Status::OK)
+    }
+
+    /// Why `vrs[i]` was refused, in the words the checks always used: `time` first (FMI 3.0),
+    /// then the reference and its type, settable now, finite, the model's own check. Only a
+    /// refusal comes here, so the fast path formats nothing.
+    #[cold]
+    #[inline(never)]
+    fn set_refusal(
+        &self,
+        vrs: &[u32],
+        i: usize,
+        ty: VarType,
+        time_vr: Option<u32>,
+        value: &dyn Fn(usize) -> Value,
+    ) -> Failure {
+        if let Some(vr) = time_vr.filter(|t| vrs.contains(t)) {
+            return format!(
+                "value reference {vr} is time, the independent variable, and cannot be set"
+            )
+            .into();
+        }
+        let vr = vrs[i];
+        let v = match self.typed_variable(vr, ty) {
+            Ok(v) => v,
+            Err(e) => return e.into(),
+        };
+        if let Err(e) = self.check_settable(v) {
+            return e.into();
+        }
+        let x = value(i);
+        if let Value::Float64(x) = x {
+            if !x.is_finite() {
+                return format!("{} = {x} refused: not a finite number", v.name).into();
+            }
+        }
+        match self.model.check(v.slot, x) {
+            Err(e) => format!("{} refused: {e}", v.name).into(),
+            Ok(()) => format!("{} refused (internal error: no reason found)", v.name).into(),
+        }
     }
 
     /// One communication step: the frame's checks of the times, then the model's step.

@@ -110,13 +110,14 @@ impl Model for ControllerModel {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn get(&self, slot: Slot) -> Value {
         self.values.get(slot)
     }
 
     /// Integer codes that name nothing are refused here; the ranges of the reals, which
     /// depend on each other, in [`Model::check_parameters`].
+    #[inline(always)]
     fn check(&self, slot: Slot, value: Value) -> Result<(), String> {
         match slot {
             Slot::Param(p) => p.set(&mut self.values.params.clone(), value),
@@ -134,10 +135,10 @@ impl Model for ControllerModel {
         Self::param_check(&params)
     }
 
-    #[inline]
+    #[inline(always)]
     fn set(&mut self, slot: Slot, value: Value) {
         // Checked by `check` and the frame: the type matches and the codes name something.
-        let _ = self.values.set(slot, value);
+        let _ = self.values.store(slot, value);
     }
 
     /// Make the controller from the parameters set so far; log the doubtful ones
@@ -237,7 +238,7 @@ impl Model for ControllerModel {
         let mut values = Values::start(m);
         for slot in slots(m).filter(|s| s.causality() != Causality::Output) {
             let value = r.value(slot.ty(), &slot.name())?;
-            values.set(slot, value)?;
+            values.set(slot, value).map_err(|e| e.to_string())?;
         }
         values
             .params
@@ -246,7 +247,7 @@ impl Model for ControllerModel {
         if r.flag("outputs")? {
             for slot in slots(m).filter(|s| s.causality() == Causality::Output) {
                 let value = r.value(slot.ty(), &slot.name())?;
-                values.set(slot, value)?;
+                values.set(slot, value).map_err(|e| e.to_string())?;
             }
         }
         let controller = if r.flag("controller")? {

@@ -39,6 +39,7 @@ impl Values {
         }
     }
 
+    #[inline(always)]
     pub fn get(&self, slot: Slot) -> Value {
         match slot {
             Slot::Param(p) => p.get(&self.params),
@@ -53,15 +54,14 @@ impl Values {
                     OwnInput::Depth => own.depth,
                 })
             }
-            Slot::NeighbourIn(j, f) => {
-                let n = self.inputs.neighbours.get(j).copied().unwrap_or_default();
-                match f {
-                    NeighbourInput::X => Value::Float64(n.x),
-                    NeighbourInput::Y => Value::Float64(n.y),
-                    NeighbourInput::Course => Value::Float64(n.course),
-                    NeighbourInput::Valid => Value::Boolean(n.valid),
-                }
-            }
+            Slot::NeighbourIn(j, f) => match (self.inputs.neighbours.get(j), f) {
+                (Some(n), NeighbourInput::X) => Value::Float64(n.x),
+                (Some(n), NeighbourInput::Y) => Value::Float64(n.y),
+                (Some(n), NeighbourInput::Course) => Value::Float64(n.course),
+                (Some(n), NeighbourInput::Valid) => Value::Boolean(n.valid),
+                (None, NeighbourInput::Valid) => Value::Boolean(false),
+                (None, _) => Value::Float64(0.0),
+            },
             Slot::Out(o) => Value::Float64(match &self.outputs {
                 None => match o {
                     Output::ThrustCmd => self.params.thrust,
@@ -76,37 +76,41 @@ impl Values {
                     Output::KEffective => out.k_effective,
                 },
             }),
-            Slot::NeighbourOut(j, f) => {
-                let n = self
-                    .outputs
-                    .as_ref()
-                    .and_then(|out| out.neighbours.get(j).copied())
-                    .unwrap_or_default();
-                Value::Float64(match f {
-                    NeighbourOutput::RelCourse => n.rel_course,
-                    NeighbourOutput::EstX => n.est_x,
-                    NeighbourOutput::EstY => n.est_y,
-                    NeighbourOutput::EstS => n.est_s,
-                    NeighbourOutput::EstV => n.est_v,
-                })
-            }
+            Slot::NeighbourOut(j, f) => Value::Float64(
+                match self.outputs.as_ref().and_then(|out| out.neighbours.get(j)) {
+                    None => 0.0,
+                    Some(n) => match f {
+                        NeighbourOutput::RelCourse => n.rel_course,
+                        NeighbourOutput::EstX => n.est_x,
+                        NeighbourOutput::EstY => n.est_y,
+                        NeighbourOutput::EstS => n.est_s,
+                        NeighbourOutput::EstV => n.est_v,
+                    },
+                },
+            ),
         }
     }
 
     /// Store `value` in `slot`. Refuses a value of the wrong type and integer codes that name
     /// nothing; permission (causality, variability, state) is the instance's business.
     /// Setting an output materialises the outputs (used when restoring a state).
-    pub fn set(&mut self, slot: Slot, value: Value) -> Result<(), String> {
+    pub fn set(&mut self, slot: Slot, value: Value) -> Result<(), ValueError> {
         if value.ty() != slot.ty() {
-            return Err(format!(
-                "{} is {}, not {}",
-                slot.name(),
-                slot.ty().fmi2_name(),
-                value.ty().fmi2_name()
-            ));
+            return Err(ValueError::WrongType {
+                name: slot.name(),
+                slot: slot.ty().fmi2_name(),
+                value: value.ty().fmi2_name(),
+            });
         }
+        self.store(slot, value)
+    }
+
+    /// Store `value`, whose type is the slot's (the frame and [`Values::set`] check it): the
+    /// fast path of a set call, which formats nothing unless it refuses.
+    #[inline(always)]
+    pub fn store(&mut self, slot: Slot, value: Value) -> Result<(), ValueError> {
         match (slot, value) {
-            (Slot::Param(p), v) => p.set(&mut self.params, v)?,
+            (Slot::Param(p), v) => p.set(&mut self.params, v).map_err(ValueError::Param)?,
             (Slot::Own(o), Value::Float64(x)) => {
                 let own = &mut self.inputs.own;
                 *match o {
@@ -119,17 +123,15 @@ impl Values {
                 } = x;
             }
             (Slot::NeighbourIn(j, f), v) => {
-                let n = self
-                    .inputs
-                    .neighbours
-                    .get_mut(j)
-                    .ok_or_else(|| format!("{} has no slot", slot.name()))?;
+                let Some(n) = self.inputs.neighbours.get_mut(j) else {
+                    return Err(ValueError::NoSlot(slot.name()));
+                };
                 match (f, v) {
                     (NeighbourInput::X, Value::Float64(x)) => n.x = x,
                     (NeighbourInput::Y, Value::Float64(y)) => n.y = y,
                     (NeighbourInput::Course, Value::Float64(c)) => n.course = c,
                     (NeighbourInput::Valid, Value::Boolean(b)) => n.valid = b,
-                    _ => return Err(format!("{}: type mismatch", slot.name())),
+                    _ => return Err(ValueError::Mismatch(slot.name())),
                 }
             }
             (Slot::Out(o), Value::Float64(x)) => {
@@ -147,10 +149,9 @@ impl Values {
             (Slot::NeighbourOut(j, f), Value::Float64(x)) => {
                 let m = self.inputs.neighbours.len();
                 let out = self.outputs.get_or_insert_with(|| Self::zero_outputs(m));
-                let n = out
-                    .neighbours
-                    .get_mut(j)
-                    .ok_or_else(|| format!("{} has no slot", slot.name()))?;
+                let Some(n) = out.neighbours.get_mut(j) else {
+                    return Err(ValueError::NoSlot(slot.name()));
+                };
                 *match f {
                     NeighbourOutput::RelCourse => &mut n.rel_course,
                     NeighbourOutput::EstX => &mut n.est_x,
@@ -159,8 +160,32 @@ impl Values {
                     NeighbourOutput::EstV => &mut n.est_v,
                 } = x;
             }
-            _ => return Err(format!("{}: type mismatch", slot.name())),
+            _ => return Err(ValueError::Mismatch(slot.name())),
         }
         Ok(())
     }
+}
+
+/// Why [`Values::set`] refused a value.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ValueError {
+    /// The value is not of the slot's type.
+    #[error("{name} is {slot}, not {value}")]
+    WrongType {
+        /// The variable's name.
+        name: String,
+        /// Its type (FMI 2.0 name).
+        slot: &'static str,
+        /// The value's type.
+        value: &'static str,
+    },
+    /// A neighbour index beyond the instance's slots.
+    #[error("{0} has no slot")]
+    NoSlot(String),
+    /// The slot's field and the value's type do not go together.
+    #[error("{0}: type mismatch")]
+    Mismatch(String),
+    /// A parameter's integer code that names nothing (the parameter's own message).
+    #[error("{0}")]
+    Param(String),
 }

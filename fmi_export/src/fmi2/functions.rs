@@ -196,7 +196,7 @@ pub unsafe fn set<M: Model, T: Copy>(
     run::<M>(c, call, |inst| {
         // SAFETY: both arrays hold nvr elements.
         let (vrs, vals) = unsafe { (in_slice(vr, nvr, "vr[]")?, in_slice(value, nvr, "value[]")?) };
-        inst.set_values(vrs, ty, &|i| convert(vals[i]))
+        inst.set_values(vrs, ty, None, |i| convert(vals[i]))
     })
 }
 

@@ -281,8 +281,7 @@ pub unsafe fn set<M: Model, T: Copy>(
                 in_slice(values, nValues, "values[]")?,
             )
         };
-        not_time(inst, vrs)?;
-        inst.set_values(vrs, ty, &|i| convert(vals[i]))
+        inst.set_values(vrs, ty, Some(time_vr(&inst.table)), |i| convert(vals[i]))
     })
 }
 

@@ -1,7 +1,8 @@
 //! FMU: the cost of one `fmi2DoStep` of the controller FMU through [`crate::fmu`] (the real
-//! dlopen'd library), with 4 and 15 neighbours, observer on and off, both observer
-//! integrators; and of the whole exchange of one control period (set the inputs, step, get
-//! every output), which is what the closed loop pays per vehicle and period.
+//! dlopen'd library), with 4 and 15 neighbours (the default 16-vehicle FMU) and 63 (the
+//! 64-vehicle FMU), observer on and off, both observer integrators; and of the whole exchange
+//! of one control period (set the inputs, step, get every output), which is what the closed
+//! loop pays per vehicle and period.
 
 use std::path::Path;
 use std::time::Instant;
@@ -11,6 +12,9 @@ use crate::fmu::{Fmu, Instance, Value};
 use super::stats::{samples, seconds_since, Spread};
 use super::table::Table;
 use super::Sizes;
+
+/// The neighbours of the largest case, measured on an FMU with that many slots.
+pub const LARGE_NEIGHBOURS: usize = 63;
 
 /// The control period of the testbed (20 Hz).
 const CONTROL_DT: f64 = 0.05;
@@ -180,9 +184,11 @@ fn measure(fmu: &Fmu, case: Case, steps: usize) -> Result<(f64, f64), String> {
     Ok((in_step / steps as f64, period / steps as f64))
 }
 
-/// The FMU section, on the controller FMU at `fmu_path` (at least 15 neighbour slots).
-pub fn section(fmu_path: &Path, sizes: &Sizes) -> Result<Table, String> {
+/// The FMU section, on the controller FMU at `fmu_path` (at least 15 neighbour slots) and
+/// the one at `large_path` (at least [`LARGE_NEIGHBOURS`] slots).
+pub fn section(fmu_path: &Path, large_path: &Path, sizes: &Sizes) -> Result<Table, String> {
     let fmu = Fmu::open(fmu_path).map_err(|e| format!("FMU bench: {e}"))?;
+    let large = Fmu::open(large_path).map_err(|e| format!("FMU bench: {e}"))?;
     let steps = sizes.fmu_steps;
     let mut table = Table::new(
         "FMU: one fmi2DoStep of the controller, through the importer",
@@ -193,7 +199,7 @@ pub fn section(fmu_path: &Path, sizes: &Sizes) -> Result<Table, String> {
             "us per period (set, step, get)",
         ],
     );
-    for neighbours in [4, 15] {
+    for (fmu, neighbours) in [(&fmu, 4), (&fmu, 15), (&large, LARGE_NEIGHBOURS)] {
         for observer in [None, Some(Integrator::Euler), Some(Integrator::Exact)] {
             let case = Case {
                 neighbours,
@@ -201,7 +207,7 @@ pub fn section(fmu_path: &Path, sizes: &Sizes) -> Result<Table, String> {
             };
             let mut periods = Vec::new();
             let steps_only = samples(sizes.repeat, || {
-                let (step, period) = measure(&fmu, case, steps)?;
+                let (step, period) = measure(fmu, case, steps)?;
                 periods.push(period);
                 Ok::<f64, String>(step)
             })?;
@@ -216,11 +222,13 @@ pub fn section(fmu_path: &Path, sizes: &Sizes) -> Result<Table, String> {
         }
     }
     table.note(format!(
-        "{} ({} neighbour slots); {steps} control periods of {CONTROL_DT} s per sample, median [min, max] over {} samples",
+        "4 and 15 neighbours: {} ({} neighbour slots); {LARGE_NEIGHBOURS}: {} ({} slots); {steps} control periods of {CONTROL_DT} s per sample, median [min, max] over {} samples",
         fmu_path.display(),
         neighbour_slots(fmu.model_description()),
+        large_path.display(),
+        neighbour_slots(large.model_description()),
         sizes.repeat
     ));
-    table.note("a period sets the own Real inputs and those of the neighbour slots in use with their valid flags, steps, and gets the scalar outputs and those of the slots in use, as the closed loop's FMU bank does (the unused slots are set invalid once, at initialisation)");
+    table.note("a period sets the own Real inputs and those of the neighbour slots in use with their valid flags, steps, and gets the scalar outputs and those of the slots in use, as the closed loop's FMU bank does (the unused slots are set invalid once, at initialisation); targets: under 1.5 us per period with 4 neighbours, under 10 us with 63");
     Ok(table)
 }

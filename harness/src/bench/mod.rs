@@ -82,7 +82,8 @@ pub struct BenchArgs {
     /// [default: <target dir>/fmu/FormationController.fmu].
     #[arg(long, value_name = "FMU")]
     pub fmu: Option<PathBuf>,
-    /// The controller FMU for the scaling's largest group, 63 neighbour slots or more
+    /// The controller FMU for the scaling's largest group and the FMU section's 63
+    /// neighbours, 63 neighbour slots or more
     /// [default: <target dir>/fmu/FormationController64.fmu, packed with
     /// `pack --max-vehicles 64` when missing or older than --fmu].
     #[arg(long = "fmu-64", value_name = "FMU")]
@@ -340,7 +341,15 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 })
             }
             Section::Plant => plant::section(&sizes),
-            Section::Fmu => fmu_step::section(controller.as_deref().expect("checked"), &sizes),
+            Section::Fmu => {
+                let default_fmu = controller.as_deref().expect("checked");
+                large_controller(
+                    default_fmu,
+                    args.fmu_64.as_deref(),
+                    fmu_step::LARGE_NEIGHBOURS + 1,
+                )
+                .and_then(|large| fmu_step::section(default_fmu, &large, &sizes))
+            }
             Section::Fmpy => {
                 let python = fmpy::find_python(args.python.as_deref());
                 fmpy::section(
