@@ -21,7 +21,9 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 /// A call as the guard sees it: its name and the state machine's verdict on it, in the
 /// words of its FMI version.
 pub trait Gate: Copy {
+    /// The function's name (`fmi2DoStep`).
     fn name(self) -> &'static str;
+    /// Whether the state machine allows the call in `state`.
     fn is_allowed_in(self, state: MachineState) -> bool;
     /// The names of the states in which the call is legal (for the log of an illegal call).
     fn allowed_state_names(self) -> Vec<&'static str>;
@@ -124,11 +126,14 @@ pub fn run<M: Model, G: Gate>(
 ///
 /// # Safety
 /// A non-null `p` points to `n` readable elements.
-pub unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+pub unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> crate::Result<&'a [T]> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
-        Err(format!("{what} is NULL with {n} elements"))
+        Err(crate::Error::NullArray {
+            what: what.to_string(),
+            n,
+        })
     } else {
         // SAFETY: non-null, n elements by the caller's contract.
         Ok(unsafe { std::slice::from_raw_parts(p, n) })
@@ -137,11 +142,14 @@ pub unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [
 
 /// # Safety
 /// A non-null `p` points to `n` writable elements.
-pub unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+pub unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> crate::Result<&'a mut [T]> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
-        Err(format!("{what} is NULL with {n} elements"))
+        Err(crate::Error::NullArray {
+            what: what.to_string(),
+            n,
+        })
     } else {
         // SAFETY: non-null, n elements by the caller's contract.
         Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
@@ -164,12 +172,15 @@ pub unsafe fn c_string(p: *const c_char) -> Option<String> {
 ///
 /// # Safety
 /// A non-null `p` is a NUL-terminated string that outlives `'a`.
-pub unsafe fn c_str<'a>(p: *const c_char, what: &dyn Fn() -> String) -> Result<&'a str, String> {
+pub unsafe fn c_str<'a>(p: *const c_char, what: &dyn Fn() -> String) -> crate::Result<&'a str> {
     if p.is_null() {
-        return Err(format!("{} is NULL", what()));
+        return Err(crate::Error::Null(what()));
     }
     // SAFETY: non-null and NUL-terminated by the caller's contract.
     unsafe { CStr::from_ptr(p) }
         .to_str()
-        .map_err(|e| format!("{} is not UTF-8 ({e})", what()))
+        .map_err(|error| crate::Error::ArgumentNotUtf8 {
+            what: what(),
+            error,
+        })
 }

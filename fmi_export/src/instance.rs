@@ -2,6 +2,7 @@
 //! it handed out. Safe Rust: the exports turn C arguments into slices and call these
 //! methods; every refusal is an `Err` with a message naming the variable or argument, which
 //! the export logs with the call's name.
+use crate::error::Error;
 use crate::logger::Logger;
 use crate::machine::MachineState;
 use crate::model::{Failure, Model, SetBatch, Status, Value, VarType};
@@ -19,6 +20,7 @@ pub type CallResult<T = fmi2Status> = Result<T, Failure>;
 /// `start + (n + 1) * interval`, refuses a skipped or repeated step.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+/// The FMI status of a model's success.
 pub fn status(s: Status) -> fmi2Status {
     match s {
         Status::Ok => fmi2Status::OK,
@@ -30,22 +32,14 @@ pub fn status(s: Status) -> fmi2Status {
 /// calls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Version {
+    /// FMI 2.0.
     Fmi2,
+    /// FMI 3.0.
     Fmi3,
 }
 
 impl Version {
-    /// The type's name in this version, with its article (`a Real`, `an Int32`).
-    fn type_with_article(self, ty: VarType) -> (&'static str, &'static str) {
-        let name = self.type_name(ty);
-        let article = if name.starts_with(['A', 'E', 'I', 'O', 'U']) {
-            "an"
-        } else {
-            "a"
-        };
-        (article, name)
-    }
-
+    /// The type's name in this version (`Real` or `Float64`).
     pub fn type_name(self, ty: VarType) -> &'static str {
         match self {
             Self::Fmi2 => ty.fmi2_name(),
@@ -53,6 +47,7 @@ impl Version {
         }
     }
 
+    /// The prefix of this version's functions (`fmi2`, `fmi3`).
     pub fn prefix(self) -> &'static str {
         match self {
             Self::Fmi2 => "fmi2",
@@ -83,6 +78,7 @@ impl<S: Copy> Access<S> {
     }
 }
 
+/// One FMU instance of model `M`, either version's: what every exported call works on.
 pub struct Instance<M: Model> {
     pub(crate) version: Version,
     pub(crate) log: Logger,
@@ -105,6 +101,7 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
+    /// A new instance in state instantiated, its model at the start values.
     pub fn new(
         version: Version,
         log: Logger,
@@ -130,27 +127,30 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The state machine's current state.
     pub fn state(&self) -> MachineState {
         self.state
     }
 
+    /// The variable table.
     pub fn table(&self) -> &VariableTable<M::Slot> {
         &self.table
     }
 
+    /// The model.
     pub fn model(&self) -> &M {
         &self.model
     }
 
-    fn variable(&self, vr: u32) -> Result<&Variable<M::Slot>, String> {
+    fn variable(&self, vr: u32) -> Result<&Variable<M::Slot>, Error> {
         self.table.get(vr).ok_or_else(|| {
             let (lo, hi) = self.table.vr_range();
-            format!("unknown value reference {vr} (this FMU has value references {lo} to {hi})")
+            Error::UnknownReference { vr, lo, hi }
         })
     }
 
     #[inline]
-    fn typed_variable(&self, vr: u32, ty: VarType) -> Result<&Variable<M::Slot>, String> {
+    fn typed_variable(&self, vr: u32, ty: VarType) -> Result<&Variable<M::Slot>, Error> {
         match self.table.get(vr) {
             Some(v) if v.ty() == ty => Ok(v),
             _ => Err(self.type_refusal(vr, ty)),
@@ -160,26 +160,22 @@ impl<M: Model> Instance<M> {
     /// Why `vr` is not a variable of type `ty`: unknown, or of another type.
     #[cold]
     #[inline(never)]
-    fn type_refusal(&self, vr: u32, ty: VarType) -> String {
+    fn type_refusal(&self, vr: u32, ty: VarType) -> Error {
         let v = match self.variable(vr) {
             Ok(v) => v,
             Err(e) => return e,
         };
-        let (a, is) = self.version.type_with_article(v.ty());
-        let (b, not) = self.version.type_with_article(ty);
-        let p = self.version.prefix();
-        let none = if self.table.variables().iter().any(|v| v.ty() == ty) {
-            String::new()
-        } else {
-            format!("this FMU has no {not} variables; ")
-        };
-        format!(
-            "{none}value reference {vr} is {}, {a} {is} variable, not {b} {not}; use \
-             {p}Get{is}/{p}Set{is}",
-            v.name
-        )
+        Error::WrongType {
+            none: !self.table.variables().iter().any(|v| v.ty() == ty),
+            vr,
+            name: v.name.clone(),
+            is: self.version.type_name(v.ty()),
+            not: self.version.type_name(ty),
+            prefix: self.version.prefix(),
+        }
     }
 
+    /// fmi2SetupExperiment (FMI 3.0: the times of fmi3EnterInitializationMode).
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
         if !start.is_finite() {
             return Err(format!("startTime = {start} is not a finite number").into());
@@ -203,6 +199,7 @@ impl<M: Model> Instance<M> {
         Ok(fmi2Status::OK)
     }
 
+    /// Enter initialization mode: the model's own preparation, then the state.
     pub fn enter_initialization_mode(&mut self) -> CallResult {
         let s = self
             .model
@@ -211,6 +208,7 @@ impl<M: Model> Instance<M> {
         Ok(status(s))
     }
 
+    /// Leave initialization mode: the model's own check, then stepComplete at the start time.
     pub fn exit_initialization_mode(&mut self) -> CallResult {
         let s = self.model.exit_initialization(self.start_time, &self.log)?;
         self.state = MachineState::StepComplete;
@@ -218,6 +216,7 @@ impl<M: Model> Instance<M> {
         Ok(status(s))
     }
 
+    /// Terminate: no more steps.
     pub fn terminate(&mut self) -> CallResult {
         self.state = MachineState::Terminated;
         Ok(fmi2Status::OK)
@@ -292,7 +291,7 @@ impl<M: Model> Instance<M> {
     pub fn set_strings<'t>(
         &mut self,
         vrs: &[u32],
-        text: &dyn Fn(usize) -> Result<&'t str, String>,
+        text: &dyn Fn(usize) -> Result<&'t str, Error>,
     ) -> CallResult {
         for (i, &vr) in vrs.iter().enumerate() {
             let v = self.typed_variable(vr, VarType::String)?;
@@ -300,7 +299,10 @@ impl<M: Model> Instance<M> {
             let value = text(i)?;
             self.model
                 .check_string(v.slot, value)
-                .map_err(|e| format!("{} refused: {e}", v.name))?;
+                .map_err(|e| Error::Refused {
+                    name: v.name.clone(),
+                    reason: e.to_string(),
+                })?;
         }
         for (i, &vr) in vrs.iter().enumerate() {
             if let (Some(v), Ok(value)) = (self.table.get(vr), text(i)) {
@@ -315,17 +317,13 @@ impl<M: Model> Instance<M> {
     /// Whether the variable may be set in the current state (FMI 2.0, 4.2.4): inputs and
     /// parameters before the first step; afterwards inputs and tunable parameters; outputs
     /// never.
-    fn check_settable(&self, v: &Variable<M::Slot>) -> Result<(), String> {
+    fn check_settable(&self, v: &Variable<M::Slot>) -> Result<(), Error> {
         match v.causality() {
-            Causality::Output => Err(format!("{} is an output and cannot be set", v.name)),
+            Causality::Output => Err(Error::OutputSet(v.name.clone())),
             Causality::Input => Ok(()),
             Causality::Parameter => {
                 if !self.fixed_settable() && v.variability() == Variability::Fixed {
-                    Err(format!(
-                        "{} is a fixed parameter: set it before fmi2ExitInitializationMode \
-                         (or after fmi2Reset)",
-                        v.name
-                    ))
+                    Err(Error::FixedParameter(v.name.clone()))
                 } else {
                     Ok(())
                 }
@@ -384,7 +382,9 @@ impl<M: Model> Instance<M> {
                 vrs,
                 values: &value,
             };
-            self.model.check_parameters(&batch)?;
+            self.model
+                .check_parameters(&batch)
+                .map_err(|e| Failure::Refused(e.to_string()))?;
         }
         for (i, &vr) in vrs.iter().enumerate() {
             if let Some(&Access { slot, .. }) = self.access(vr, ty) {
@@ -430,7 +430,11 @@ impl<M: Model> Instance<M> {
             }
         }
         match self.model.check(v.slot, x) {
-            Err(e) => format!("{} refused: {e}", v.name).into(),
+            Err(e) => Error::Refused {
+                name: v.name.clone(),
+                reason: e.to_string(),
+            }
+            .into(),
             Ok(()) => format!("{} refused (internal error: no reason found)", v.name).into(),
         }
     }
@@ -467,6 +471,7 @@ impl<M: Model> Instance<M> {
         Ok(status(s))
     }
 
+    /// fmi2GetRealStatus: only fmi2LastSuccessfulTime is defined.
     pub fn real_status(&self, kind: fmi2StatusKind) -> CallResult<f64> {
         if kind == fmi2StatusKind::LastSuccessfulTime {
             Ok(self.time)
@@ -479,6 +484,7 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// fmi2GetBooleanStatus: only fmi2Terminated is defined.
     pub fn boolean_status(&self, kind: fmi2StatusKind) -> CallResult<bool> {
         if kind == fmi2StatusKind::Terminated {
             Ok(self.terminated)
@@ -502,19 +508,19 @@ pub type Configured<M> = (<M as Model>::Config, VariableTable<<M as Model>::Slot
 pub fn configured<M: Model>(
     log: &Logger,
     call: &str,
-    what: &str,
+    what: &'static str,
     guid: &str,
     resources: Option<&std::path::Path>,
-) -> Result<Configured<M>, String> {
-    let config = M::configure(resources)?;
-    let table = M::table(&config)?;
+) -> Result<Configured<M>, Error> {
+    let config = M::configure(resources).map_err(|e| Error::Model(e.to_string()))?;
+    let table = M::table(&config).map_err(|e| Error::Model(e.to_string()))?;
     if guid != table.guid() {
-        return Err(format!(
-            "{what} {guid} does not match {} of this binary {}; the modelDescription.xml and \
-             the binary or its resources do not belong together",
-            table.guid(),
-            M::describe(&config)
-        ));
+        return Err(Error::GuidMismatch {
+            what,
+            given: guid.to_string(),
+            ours: table.guid().to_string(),
+            describe: M::describe(&config),
+        });
     }
     if log.events_enabled() {
         log.event(&format!("{call}: {}", M::describe(&config)));

@@ -29,7 +29,9 @@
 //!   to stepFailed (FMI 2.0, section 4.2.4).
 //! - Getting and setting values allocates nothing (only a refusal, which formats its
 //!   message, and String sets, which the model copies).
+#![warn(missing_docs)]
 pub mod bytes;
+pub mod error;
 pub mod fmi2;
 pub mod fmi3;
 pub mod guard;
@@ -43,6 +45,7 @@ pub mod state;
 pub mod variables;
 
 pub use bytes::Reader;
+pub use error::{Error, Result};
 pub use model::{Failure, Log, Model, SetBatch, Status, Value, VarType};
 pub use variables::{Causality, Guid, TableBuilder, Variability, Variable, VariableTable};
 

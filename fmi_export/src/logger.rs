@@ -21,8 +21,10 @@ pub enum Category {
 }
 
 impl Category {
+    /// Every category, in the order of the model description.
     pub const ALL: [Category; 3] = [Self::Events, Self::Warning, Self::Error];
 
+    /// The category's name in the model description and the log.
     pub fn name(self) -> &'static str {
         match self {
             Self::Events => "logEvents",
@@ -31,6 +33,7 @@ impl Category {
         }
     }
 
+    /// What the category reports, for the model description.
     pub fn description(self) -> &'static str {
         match self {
             Self::Events => "what each call did (debug logging)",
@@ -39,6 +42,7 @@ impl Category {
         }
     }
 
+    /// The category called `name`, if any.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|c| c.name() == name)
     }
@@ -67,6 +71,7 @@ fn c_text(text: &str) -> CString {
 }
 
 impl Logger {
+    /// The FMI 2.0 logger of an instance (`logger` from fmi2CallbackFunctions).
     pub fn new(
         callbacks: &fmi2CallbackFunctions,
         instance_name: &str,
@@ -96,12 +101,13 @@ impl Logger {
         }
     }
 
+    /// The instance's name, as the importer gave it.
     pub fn instance_name(&self) -> &str {
         self.instance_name.to_str().unwrap_or("")
     }
 
     /// fmi2SetDebugLogging (fmi3SetDebugLogging): `categories` empty means all categories.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> crate::Result<()> {
         let mut events = categories.is_empty();
         for name in categories {
             match Category::from_name(name) {
@@ -109,10 +115,10 @@ impl Logger {
                 Some(_) => {}
                 None => {
                     let known: Vec<_> = Category::ALL.iter().map(|c| c.name()).collect();
-                    return Err(format!(
-                        "unknown log category \"{name}\" (known: {})",
-                        known.join(", ")
-                    ));
+                    return Err(crate::Error::UnknownCategory {
+                        name: name.clone(),
+                        known: known.join(", "),
+                    });
                 }
             }
         }
@@ -121,10 +127,12 @@ impl Logger {
         Ok(())
     }
 
+    /// An error, always reported.
     pub fn error(&self, message: &str) {
         self.emit(fmi2Status::Error, Category::Error, message);
     }
 
+    /// A warning, always reported.
     pub fn warning(&self, message: &str) {
         self.emit(fmi2Status::Warning, Category::Warning, message);
     }
@@ -144,6 +152,7 @@ impl Logger {
         self.debug_logging && self.events_enabled
     }
 
+    /// An event of the Events category, shown only when debug logging is on for it.
     pub fn event(&self, message: &str) {
         if self.events_enabled() {
             self.emit(fmi2Status::OK, Category::Events, message);

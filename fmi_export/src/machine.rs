@@ -9,7 +9,9 @@
 //! fmi2Reset and fmi2FreeInstance lead on; a fatal one to `Fatal`, from which only
 //! fmi2FreeInstance does; a discarded step to `StepFailed`.
 
-/// The states an instance can be in.
+/// The states an instance can be in: FMI 2.0's co-simulation states by their names
+/// (section 4.2.4), which FMI 3.0's map onto.
+#[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MachineState {
     Instantiated,
@@ -22,6 +24,7 @@ pub enum MachineState {
 }
 
 impl MachineState {
+    /// Every state.
     pub const ALL: [MachineState; 7] = [
         Self::Instantiated,
         Self::InitializationMode,
@@ -63,12 +66,14 @@ impl MachineState {
         self.bit()
     }
 
+    /// The state of a code written by [`MachineState::code`], if any.
     pub fn from_code(code: u8) -> Option<Self> {
         Self::ALL.into_iter().find(|s| s.code() == code)
     }
 }
 
-/// Every exported call that takes an instance.
+/// Every exported call that takes an instance: each variant is the function `fmi2<Variant>`.
+#[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
     SetDebugLogging,
@@ -145,6 +150,7 @@ impl Call {
         }
     }
 
+    /// Whether the state machine allows the call in `state`.
     pub fn is_allowed_in(self, state: MachineState) -> bool {
         self.allowed() & state.bit() != 0
     }

@@ -13,9 +13,13 @@ use std::path::Path;
 /// [`Model::get_string`] and takes new text by [`Model::set_string`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum VarType {
+    /// A double (FMI 2.0 Real, FMI 3.0 Float64).
     Float64,
+    /// A 32-bit integer (FMI 2.0 Integer, FMI 3.0 Int32).
     Int32,
+    /// A Boolean.
     Boolean,
+    /// Text.
     String,
 }
 
@@ -46,12 +50,16 @@ impl VarType {
 /// A value of one of the numeric [`VarType`]s (and Boolean).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value {
+    /// A double.
     Float64(f64),
+    /// A 32-bit integer.
     Int32(i32),
+    /// A Boolean.
     Boolean(bool),
 }
 
 impl Value {
+    /// The value's type.
     pub fn ty(self) -> VarType {
         match self {
             Self::Float64(_) => VarType::Float64,
@@ -78,6 +86,7 @@ impl Value {
         }
     }
 
+    /// The integer (0 for another type).
     pub fn as_i32(self) -> i32 {
         match self {
             Self::Int32(i) => i,
@@ -85,6 +94,7 @@ impl Value {
         }
     }
 
+    /// The Boolean (false for another type).
     pub fn as_bool(self) -> bool {
         matches!(self, Self::Boolean(true))
     }
@@ -93,6 +103,7 @@ impl Value {
 /// What a successful call reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {
+    /// The call did what was asked.
     Ok,
     /// The call succeeded; the model logged why it doubts the result.
     Warning,
@@ -105,7 +116,12 @@ pub enum Failure {
     Refused(String),
     /// The step was not done and cannot be (FMI: fmi2Discard, state stepFailed);
     /// `terminate` asks the master to stop (fmi2Terminated status true).
-    Discard { message: String, terminate: bool },
+    Discard {
+        /// Why.
+        message: String,
+        /// Whether the master should stop (fmi2Terminated).
+        terminate: bool,
+    },
     /// The instance cannot go on (FMI: fmi2Error, state error).
     Error(String),
     /// Nothing can go on (FMI: fmi2Fatal, state fatal).
@@ -146,26 +162,26 @@ pub struct SetBatch<'a, S> {
 }
 
 impl<S: Copy> SetBatch<'_, S> {
+    /// The number of values.
     pub fn len(&self) -> usize {
         self.vrs.len()
     }
 
+    /// Whether the batch holds no value.
     pub fn is_empty(&self) -> bool {
         self.vrs.is_empty()
     }
 
-    /// The slot and the value of entry `i`.
-    pub fn get(&self, i: usize) -> (S, Value) {
-        // Every value reference of a batch was resolved before the batch was made.
-        let v = self
-            .table
-            .get(self.vrs[i])
-            .expect("value references of a batch are checked");
-        (v.slot, (self.values)(i))
+    /// The slot and the value of entry `i` (`None` past the end; every value reference of a
+    /// batch was resolved before the batch was made).
+    pub fn get(&self, i: usize) -> Option<(S, Value)> {
+        let v = self.table.get(*self.vrs.get(i)?)?;
+        Some((v.slot, (self.values)(i)))
     }
 
+    /// Every entry's slot and value, in the caller's order.
     pub fn iter(&self) -> impl Iterator<Item = (S, Value)> + '_ {
-        (0..self.len()).map(|i| self.get(i))
+        (0..self.len()).filter_map(|i| self.get(i))
     }
 }
 
@@ -177,6 +193,9 @@ pub trait Model: Sized + 'static {
     type Slot: Copy + std::fmt::Debug + 'static;
     /// What the FMU's resources configure (a group size, a parameter file, injected faults).
     type Config: 'static;
+    /// Why the model refused a configuration, a value or a saved state; the frame logs its
+    /// text (after the variable's name for a refused value).
+    type Error: std::fmt::Display;
 
     /// The model identifier: the name of the shared library and of the `.fmu`.
     const IDENTIFIER: &'static str;
@@ -185,11 +204,11 @@ pub trait Model: Sized + 'static {
 
     /// The configuration from the FMU's `resources/` directory (`None`: no resource location
     /// was given). An error refuses the instantiation with the message.
-    fn configure(resources: Option<&Path>) -> Result<Self::Config, String>;
+    fn configure(resources: Option<&Path>) -> Result<Self::Config, Self::Error>;
     /// The configuration in words, for the log and for a GUID mismatch.
     fn describe(config: &Self::Config) -> String;
     /// The variable table for this configuration.
-    fn table(config: &Self::Config) -> Result<VariableTable<Self::Slot>, String>;
+    fn table(config: &Self::Config) -> Result<VariableTable<Self::Slot>, Self::Error>;
     /// A model with every variable at its start value.
     fn new(config: &Self::Config, table: &VariableTable<Self::Slot>) -> Self;
 
@@ -197,12 +216,12 @@ pub trait Model: Sized + 'static {
     fn get(&self, slot: Self::Slot) -> Value;
     /// Whether `value` (of the slot's type, finite when a float) may go into `slot`; nothing
     /// changes. Called for every value of a set before any is written.
-    fn check(&self, _slot: Self::Slot, _value: Value) -> Result<(), String> {
+    fn check(&self, _slot: Self::Slot, _value: Value) -> Result<(), Self::Error> {
         Ok(())
     }
     /// Whether the values of one set call may go in together (parameter combinations); called
     /// after [`Model::check`] accepted each, only when the batch sets a parameter.
-    fn check_parameters(&self, _batch: &SetBatch<'_, Self::Slot>) -> Result<(), String> {
+    fn check_parameters(&self, _batch: &SetBatch<'_, Self::Slot>) -> Result<(), Self::Error> {
         Ok(())
     }
     /// Store a value that [`Model::check`] and [`Model::check_parameters`] accepted.
@@ -217,7 +236,7 @@ pub trait Model: Sized + 'static {
     }
     /// Whether `value` may go into the String slot `slot`; nothing changes. Called for every
     /// value of a set before any is written.
-    fn check_string(&self, _slot: Self::Slot, _value: &str) -> Result<(), String> {
+    fn check_string(&self, _slot: Self::Slot, _value: &str) -> Result<(), Self::Error> {
         Ok(())
     }
     /// Store text that [`Model::check_string`] accepted (copied: the importer's string is
@@ -247,5 +266,5 @@ pub trait Model: Sized + 'static {
     /// The model from bytes written by [`Model::save`] of a model with the same table, into
     /// `self` (a model fresh from [`Model::new`]). `stepping`: the state was saved between
     /// steps (after initialization, before termination). Garbage is refused with a message.
-    fn restore(&mut self, bytes: &[u8], stepping: bool) -> Result<(), String>;
+    fn restore(&mut self, bytes: &[u8], stepping: bool) -> Result<(), Self::Error>;
 }

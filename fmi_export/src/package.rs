@@ -3,6 +3,7 @@
 //! Cargo does not build a package's cdylib for `cargo run --bin`, so a pack binary calls
 //! [`build_library`] (`$CARGO build --release -p PACKAGE --lib`, into the target directory it
 //! was itself built in) and then [`write_fmu`].
+use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -23,7 +24,7 @@ pub fn write_fmu(
     model_description: &str,
     library: &[u8],
     resources: &[(String, Vec<u8>)],
-) -> Result<(), String> {
+) -> Result<()> {
     write_archive(
         out,
         model_description,
@@ -41,11 +42,15 @@ pub fn write_archive(
     library_path: &str,
     library: &[u8],
     resources: &[(String, Vec<u8>)],
-) -> Result<(), String> {
+) -> Result<()> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| Error::Io { path, source }
+    };
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
-    let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let file = std::fs::File::create(out).map_err(io(out))?;
     let mut zip = ZipWriter::new(file);
     let options = SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)
@@ -64,10 +69,16 @@ pub fn write_archive(
     for (name, bytes, mode) in entries {
         zip.start_file(name.as_str(), options.unix_permissions(mode))
             .and_then(|()| zip.write_all(bytes).map_err(Into::into))
-            .map_err(|e| format!("{}: {name}: {e}", out.display()))?;
+            .map_err(|source| Error::ZipEntry {
+                path: out.to_path_buf(),
+                entry: name.clone(),
+                source,
+            })?;
     }
-    zip.finish()
-        .map_err(|e| format!("{}: {e}", out.display()))?;
+    zip.finish().map_err(|source| Error::Zip {
+        path: out.to_path_buf(),
+        source,
+    })?;
     Ok(())
 }
 
@@ -75,21 +86,30 @@ pub fn write_archive(
 /// place, so a reader (or a second pack running at the same time, as parallel tests do) sees
 /// either the old archive or the finished new one, never one being written. The temporary
 /// file is removed when `make` fails.
-pub fn publish(out: &Path, make: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+///
+/// `make`'s error type is the caller's: anything the frame's [`Error`] converts into (its
+/// own, or a `String`).
+pub fn publish<E: From<Error>>(
+    out: &Path,
+    make: impl FnOnce(&Path) -> std::result::Result<(), E>,
+) -> std::result::Result<(), E> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| E::from(Error::Io { path, source })
+    };
     let dir = out
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
     let name = out
         .file_name()
-        .ok_or_else(|| format!("{}: not a file name", out.display()))?;
+        .ok_or_else(|| Error::NotAFileName(out.to_path_buf()))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".{}.tmp", std::process::id()));
     let tmp = dir.join(tmp_name);
-    let made = make(&tmp)
-        .and_then(|()| std::fs::rename(&tmp, out).map_err(|e| format!("{}: {e}", out.display())));
+    let made = make(&tmp).and_then(|()| std::fs::rename(&tmp, out).map_err(io(out)));
     if made.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -124,22 +144,26 @@ pub fn build_library(
     target: &Path,
     package: &str,
     lib_name: &str,
-) -> Result<PathBuf, String> {
+) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(&cargo)
         .current_dir(workspace)
         .args(["build", "--release", "-p", package, "--lib", "--target-dir"])
         .arg(target)
         .status()
-        .map_err(|e| format!("cannot run {}: {e}", cargo.to_string_lossy()))?;
+        .map_err(|source| Error::CannotRun {
+            program: cargo.to_string_lossy().into_owned(),
+            source,
+        })?;
     if !status.success() {
-        return Err(format!(
-            "cargo build of the {package} library failed ({status})"
-        ));
+        return Err(Error::BuildFailed {
+            package: package.to_string(),
+            status,
+        });
     }
     let library = target.join("release").join(format!("lib{lib_name}.so"));
     if !library.is_file() {
-        return Err(format!("{} was not built", library.display()));
+        return Err(Error::NotBuilt(library));
     }
     Ok(library)
 }
@@ -148,7 +172,7 @@ pub fn build_library(
 /// files of every crate compiled into `package`'s library, and an index page) to the packed
 /// `fmu`: `$CARGO run --release -p fmu_docs --bin document_fmu -- FMU PACKAGE` from
 /// `workspace`, so that the licence tooling stays out of the FMU packages' dependencies.
-pub fn add_documentation(workspace: &Path, fmu: &Path, package: &str) -> Result<(), String> {
+pub fn add_documentation(workspace: &Path, fmu: &Path, package: &str) -> Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(&cargo)
         .current_dir(workspace)
@@ -165,13 +189,16 @@ pub fn add_documentation(workspace: &Path, fmu: &Path, package: &str) -> Result<
         .arg(fmu)
         .arg(package)
         .status()
-        .map_err(|e| format!("cannot run {}: {e}", cargo.to_string_lossy()))?;
+        .map_err(|source| Error::CannotRun {
+            program: cargo.to_string_lossy().into_owned(),
+            source,
+        })?;
     if status.success() {
         Ok(())
     } else {
-        Err(format!(
-            "{}: adding the licence documentation failed ({status})",
-            fmu.display()
-        ))
+        Err(Error::Documentation {
+            fmu: fmu.to_path_buf(),
+            status,
+        })
     }
 }

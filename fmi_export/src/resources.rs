@@ -1,30 +1,32 @@
 //! The FMU's `resources/` directory as the importer names it (`fmuResourceLocation`), and the
 //! small `key = value` files a model keeps there (`resources/config.txt`).
+use crate::error::{Error, Result};
 use std::path::PathBuf;
 
 /// The directory named by a `fmuResourceLocation` URI: `file:///abs/dir`, `file:/abs/dir`
 /// or `file://localhost/abs/dir`, with or without a trailing slash, percent-encoded.
-pub fn resource_dir(uri: &str) -> Result<PathBuf, String> {
+pub fn resource_dir(uri: &str) -> Result<PathBuf> {
     let rest = if let Some(rest) = uri.strip_prefix("file://localhost/") {
         format!("/{rest}")
     } else if let Some(rest) = uri.strip_prefix("file:///") {
         format!("/{rest}")
     } else if let Some(rest) = uri.strip_prefix("file:/") {
         if rest.starts_with('/') {
-            return Err(format!(
-                "resource location {uri}: a host other than localhost is not supported"
-            ));
+            return Err(Error::ForeignHost(uri.to_string()));
         }
         format!("/{rest}")
     } else {
-        return Err(format!("resource location {uri} is not a file: URI"));
+        return Err(Error::NotFileUri(uri.to_string()));
     };
-    Ok(PathBuf::from(
-        percent_decode(&rest).map_err(|e| format!("resource location {uri}: {e}"))?,
-    ))
+    Ok(PathBuf::from(percent_decode(&rest).map_err(|e| {
+        Error::ResourceLocation {
+            uri: uri.to_string(),
+            reason: Box::new(e),
+        }
+    })?))
 }
 
-fn percent_decode(text: &str) -> Result<String, String> {
+fn percent_decode(text: &str) -> Result<String> {
     let bytes = text.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -33,7 +35,7 @@ fn percent_decode(text: &str) -> Result<String, String> {
             let hex = text
                 .get(i + 1..i + 3)
                 .and_then(|h| u8::from_str_radix(h, 16).ok())
-                .ok_or_else(|| format!("bad percent escape at byte {i}"))?;
+                .ok_or(Error::PercentEscape(i))?;
             out.push(hex);
             i += 3;
         } else {
@@ -41,16 +43,13 @@ fn percent_decode(text: &str) -> Result<String, String> {
             i += 1;
         }
     }
-    String::from_utf8(out).map_err(|_| "the decoded path is not UTF-8".to_string())
+    String::from_utf8(out).map_err(|_| Error::DecodedNotUtf8)
 }
 
 /// The `key = value` lines of `text` (`#` starts a comment, blank lines are skipped), with
 /// their 1-based line numbers; `origin` names the text in the error for a line that is not
 /// `key = value`.
-pub fn key_values<'a>(
-    text: &'a str,
-    origin: &str,
-) -> Result<Vec<(usize, &'a str, &'a str)>, String> {
+pub fn key_values<'a>(text: &'a str, origin: &str) -> Result<Vec<(usize, &'a str, &'a str)>> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line_no = i + 1;
@@ -59,9 +58,11 @@ pub fn key_values<'a>(
             continue;
         }
         let Some((key, value)) = line.split_once('=') else {
-            return Err(format!(
-                "{origin}:{line_no}: expected `key = value`, got `{line}`"
-            ));
+            return Err(Error::KeyValueLine {
+                origin: origin.to_string(),
+                line: line_no,
+                text: line.to_string(),
+            });
         };
         out.push((line_no, key.trim(), value.trim()));
     }
@@ -94,6 +95,7 @@ mod tests {
         let kv = key_values("# c\n\na = 1 # one\nb=two\n", "f").unwrap();
         assert_eq!(kv, vec![(3, "a", "1"), (4, "b", "two")]);
         let e = key_values("oops\n", "f").unwrap_err();
+        let e = e.to_string();
         assert!(e.contains("f:1") && e.contains("oops"), "{e}");
     }
 }

@@ -12,6 +12,7 @@
 //! refused), the machine state code and the times, and has the model read its part into a
 //! fresh model, so garbage is refused with a message instead of being restored.
 use crate::bytes::Reader;
+use crate::error::Error;
 use crate::guard::{in_slice, out_slice};
 use crate::instance::{CallResult, Instance, Version};
 use crate::machine::MachineState;
@@ -26,6 +27,7 @@ const FORMAT_VERSION: u32 = 1;
 /// What an `fmi2FMUstate` points to.
 #[derive(Clone, Debug, Default)]
 pub struct FmuState {
+    /// The state's serialized form.
     pub bytes: Vec<u8>,
 }
 
@@ -52,62 +54,58 @@ pub fn save<M: Model>(inst: &Instance<M>, out: &mut Vec<u8>) {
 
 /// What [`read`] found besides the model.
 pub struct Header {
+    /// The machine state the state was taken in.
     pub state: MachineState,
+    /// The start time.
     pub start_time: f64,
+    /// The communication point.
     pub time: f64,
+    /// Whether a discarded step had asked to terminate.
     pub terminated: bool,
 }
 
 /// Read `bytes` (written by [`save`] of an instance with this table) into a fresh model.
-pub fn read<M: Model>(inst: &Instance<M>, bytes: &[u8]) -> Result<(Header, M), String> {
+pub fn read<M: Model>(inst: &Instance<M>, bytes: &[u8]) -> Result<(Header, M), Error> {
     if bytes.len() < M::STATE_MAGIC.len() + 32 {
-        return Err(format!(
-            "{} bytes are too short for an FMU state",
-            bytes.len()
-        ));
+        return Err(Error::StateTooShort(bytes.len()));
     }
     let (body, digest) = bytes.split_at(bytes.len() - 32);
     if Sha256::digest(body).as_slice() != digest {
-        return Err("checksum mismatch: not an FMU state of this FMU, or damaged".into());
+        return Err(Error::Checksum);
     }
     let mut r = Reader { bytes: body, at: 0 };
     if r.take(8)? != M::STATE_MAGIC {
-        return Err(format!(
-            "not a serialized FMU state of {} (bad magic)",
-            M::IDENTIFIER
-        ));
+        return Err(Error::BadMagic(M::IDENTIFIER));
     }
     let version = r.u32()?;
     if version != FORMAT_VERSION {
-        return Err(format!(
-            "format version {version}, this binary reads version {FORMAT_VERSION}"
-        ));
+        return Err(Error::FormatVersion {
+            found: version,
+            supported: FORMAT_VERSION,
+        });
     }
     let guid_len = r.u32()? as usize;
     let guid = String::from_utf8_lossy(r.take(guid_len)?).into_owned();
     if guid != inst.table.guid() {
-        return Err(format!(
-            "the state belongs to an FMU with GUID {guid}, this instance has {}",
-            inst.table.guid()
-        ));
+        return Err(Error::ForeignState {
+            state: guid,
+            instance: inst.table.guid().to_string(),
+        });
     }
     let code = r.u8()?;
-    let state = MachineState::from_code(code)
-        .ok_or_else(|| format!("machine state code {code} is unknown"))?;
+    let state = MachineState::from_code(code).ok_or(Error::MachineStateCode(code))?;
     let start_time = r.finite("start time")?;
     let time = r.finite("communication point")?;
-    let terminated = match r.u8()? {
-        0 => false,
-        1 => true,
-        b => return Err(format!("terminated flag = {b}, not 0 or 1")),
-    };
+    let terminated = r.flag("terminated")?;
     let len = r.u64()? as usize;
     let model_bytes = r.take(len)?;
     if r.at != body.len() {
-        return Err(format!("{} trailing bytes", body.len() - r.at));
+        return Err(Error::TrailingBytes(body.len() - r.at));
     }
     let mut model = M::new(&inst.config, &inst.table);
-    model.restore(model_bytes, state == MachineState::StepComplete)?;
+    model
+        .restore(model_bytes, state == MachineState::StepComplete)
+        .map_err(|e| Error::Model(e.to_string()))?;
     Ok((
         Header {
             state,

@@ -9,13 +9,18 @@ use crate::model::{Value, VarType};
 use sha2::{Digest, Sha256};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// A variable's causality (FMI 2.0, 2.2.7).
 pub enum Causality {
+    /// A parameter: set before or during initialization, tunable ones between steps too.
     Parameter,
+    /// An input, set by the master.
     Input,
+    /// An output, computed by the model.
     Output,
 }
 
 impl Causality {
+    /// The attribute's value in the model description.
     pub fn name(self) -> &'static str {
         match self {
             Self::Parameter => "parameter",
@@ -26,14 +31,20 @@ impl Causality {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// A variable's variability (FMI 2.0, 2.2.7).
 pub enum Variability {
+    /// Fixed after initialization.
     Fixed,
+    /// Changed between steps only when the master sets it.
     Tunable,
+    /// Changes only at discrete times.
     Discrete,
+    /// May change at any time.
     Continuous,
 }
 
 impl Variability {
+    /// The attribute's value in the model description.
     pub fn name(self) -> &'static str {
         match self {
             Self::Fixed => "fixed",
@@ -47,8 +58,11 @@ impl Variability {
 /// One row of the table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable<S> {
+    /// The variable's name, as the model description writes it.
     pub name: String,
+    /// Its value reference.
     pub value_reference: u32,
+    /// Where its value lives in the model.
     pub slot: S,
     ty: VarType,
     causality: Causality,
@@ -58,16 +72,20 @@ pub struct Variable<S> {
     pub start: Option<Value>,
     string_start: Option<String>,
     unit: Option<&'static str>,
+    /// Its description attribute.
     pub description: String,
 }
 
 impl<S> Variable<S> {
+    /// Its type.
     pub fn ty(&self) -> VarType {
         self.ty
     }
+    /// Its causality.
     pub fn causality(&self) -> Causality {
         self.causality
     }
+    /// Its variability.
     pub fn variability(&self) -> Variability {
         self.variability
     }
@@ -79,6 +97,7 @@ impl<S> Variable<S> {
             Causality::Output => Some("calculated"),
         }
     }
+    /// Its unit, if any (Reals only).
     pub fn unit(&self) -> Option<&'static str> {
         self.unit
     }
@@ -182,44 +201,41 @@ impl<S: Copy> TableBuilder<S> {
 
     /// Check the rows (unique names, start values present where required and of the right
     /// type, no continuous Integer or Boolean) and compute the GUID.
-    pub fn build(self, guid: Guid) -> Result<VariableTable<S>, String> {
+    pub fn build(self, guid: Guid) -> crate::Result<VariableTable<S>> {
+        use crate::Error;
         let mut names = std::collections::HashSet::new();
         for v in &self.variables {
             if !names.insert(v.name.as_str()) {
-                return Err(format!("variable name {} appears twice", v.name));
+                return Err(Error::DuplicateName(v.name.clone()));
             }
             let has_start = v.start.is_some() || v.string_start.is_some();
             if v.ty == VarType::String && v.start.is_some() {
-                return Err(format!("{} is a String: its start is a text", v.name));
+                return Err(Error::StringStart(v.name.clone()));
             }
             match (v.causality, has_start) {
-                (Causality::Output, true) => {
-                    return Err(format!("output {} must not have a start value", v.name))
-                }
+                (Causality::Output, true) => return Err(Error::OutputStart(v.name.clone())),
                 (Causality::Parameter | Causality::Input, false) => {
-                    return Err(format!("{} needs a start value", v.name))
+                    return Err(Error::MissingStart(v.name.clone()))
                 }
                 _ => {}
             }
             if let Some(s) = v.start.filter(|s| s.ty() != v.ty) {
-                return Err(format!(
-                    "start value {s:?} of {} is not of its type",
-                    v.name
-                ));
+                return Err(Error::StartType {
+                    name: v.name.clone(),
+                    start: s,
+                });
             }
             if v.ty != VarType::Float64 && v.unit.is_some() {
-                return Err(format!(
-                    "{} is {}: only Real variables carry a unit",
-                    v.name,
-                    v.ty.fmi2_name()
-                ));
+                return Err(Error::UnitOfNonReal {
+                    name: v.name.clone(),
+                    ty: v.ty.fmi2_name(),
+                });
             }
             if v.ty != VarType::Float64 && v.variability == Variability::Continuous {
-                return Err(format!(
-                    "{} is {} and cannot be continuous",
-                    v.name,
-                    v.ty.fmi2_name()
-                ));
+                return Err(Error::ContinuousNonReal {
+                    name: v.name.clone(),
+                    ty: v.ty.fmi2_name(),
+                });
             }
         }
         let first_vr = self.variables.first().map_or(0, |v| v.value_reference);
@@ -251,6 +267,7 @@ impl<S> VariableTable<S> {
         self.identifier
     }
 
+    /// Every variable, in value-reference order.
     pub fn variables(&self) -> &[Variable<S>] {
         &self.variables
     }

@@ -4,7 +4,7 @@
 //! called in-process. Checked: the XML of both versions, get and set (refusals named), the
 //! text in FMU states and their serialized bytes, and that getting values allocates nothing
 //! (a counting global allocator).
-#![allow(non_snake_case)]
+#![allow(non_snake_case, clippy::unwrap_used, clippy::expect_used)]
 
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::Path;
@@ -103,6 +103,7 @@ fn text(s: &str) -> CString {
 impl Model for Greeter {
     type Slot = Slot;
     type Config = ();
+    type Error = String;
     const IDENTIFIER: &'static str = "Greeter";
     const STATE_MAGIC: [u8; 8] = *b"GREETER1";
 
@@ -181,7 +182,7 @@ impl Model for Greeter {
         self.greeting = text(r.str("greeting")?);
         self.name = text(r.str("name")?);
         self.message = text(r.str("message")?);
-        r.finished()
+        Ok(r.finished()?)
     }
 }
 

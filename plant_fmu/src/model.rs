@@ -203,6 +203,7 @@ impl FleetModel {
 impl Model for FleetModel {
     type Slot = Slot;
     type Config = FleetConfig;
+    type Error = String;
 
     const IDENTIFIER: &'static str = crate::variables::MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"SFFMUST1";
@@ -481,6 +482,6 @@ impl Model for FleetModel {
         } else if stepping {
             return Err("machine state stepComplete without a fleet".into());
         }
-        r.finished()
+        Ok(r.finished()?)
     }
 }

@@ -28,7 +28,7 @@ pub fn description(config: &FleetConfig) -> Description {
 /// `modelDescription.xml` for `config`.
 pub fn model_description(config: &FleetConfig) -> Result<String, String> {
     let table = fleet_table(config.max_vehicles, &config.vehicle)?;
-    model_description_xml(&description(config), &table)
+    Ok(model_description_xml(&description(config), &table)?)
 }
 
 /// Write the FMU for `config` with `vehicle_text` (the text of its vehicle file) and `library`
@@ -40,7 +40,7 @@ pub fn write_fmu(
     vehicle_text: &str,
 ) -> Result<(), String> {
     let xml = model_description(config)?;
-    fmi_export::package::write_fmu(
+    Ok(fmi_export::package::write_fmu(
         out,
         MODEL_IDENTIFIER,
         &xml,
@@ -52,5 +52,5 @@ pub fn write_fmu(
             ),
             (VEHICLE_FILE.to_string(), vehicle_text.as_bytes().to_vec()),
         ],
-    )
+    )?)
 }

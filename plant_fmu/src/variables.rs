@@ -496,7 +496,7 @@ pub fn fleet_table(
             );
         }
     }
-    t.build(Guid::Hash)
+    Ok(t.build(Guid::Hash)?)
 }
 
 #[cfg(test)]

@@ -56,7 +56,7 @@ fn run(args: Args) -> Result<PathBuf, String> {
         } else {
             write_fmu(tmp, &bytes, args.max_vehicles)?;
         }
-        add_documentation(&root, tmp, "controller_fmu")
+        add_documentation(&root, tmp, "controller_fmu").map_err(String::from)
     })?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }

@@ -12,9 +12,9 @@
 //! parameters set between steps reach the controller only at the next step.
 use super::config::{max_vehicles_for, ConfigSource};
 use super::params::ParamSlot;
-use super::values::Values;
+use super::values::{ValueError, Values};
 use super::variables::{
-    slots, NeighbourOutput, Output, Slot, Value, VariableTable, MODEL_IDENTIFIER,
+    slots, NeighbourOutput, Output, Slot, TableError, Value, VariableTable, MODEL_IDENTIFIER,
 };
 use crate::control::{Controller, Outputs, Params};
 use fmi_export::bytes::put_value;
@@ -63,23 +63,80 @@ fn first_non_finite(outputs: &Outputs) -> Option<(Slot, f64)> {
     None
 }
 
+/// Why the controller's model refused a configuration, a value or a saved state.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// `resources/config.txt` does not give a usable group size.
+    #[error("{0}")]
+    Config(String),
+    /// No variable table for the configured group size.
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// A value that cannot go into its slot.
+    #[error(transparent)]
+    Value(#[from] ValueError),
+    /// A parameter combination [`Params::validate`] refuses, in a set call.
+    #[error("parameter {name} refused: {message}")]
+    ParamRefused {
+        /// The parameter's FMU name.
+        name: &'static str,
+        /// Why.
+        message: String,
+    },
+    /// The parameters of a saved state that [`Params::validate`] refuses.
+    #[error("parameter {name}: {message}")]
+    StateParam {
+        /// The parameter's FMU name.
+        name: &'static str,
+        /// Why.
+        message: String,
+    },
+    /// The saved controller's parameters that [`Controller::new`] refuses.
+    #[error("controller parameter {name}: {message}")]
+    ControllerParam {
+        /// The parameter's FMU name.
+        name: &'static str,
+        /// Why.
+        message: String,
+    },
+    /// The saved controller state does not read back.
+    #[error("controller state: {0}")]
+    ControllerState(String),
+    /// The saved controller state is longer than what the controller reads.
+    #[error("controller state: {read} of {len} bytes read; the rest is unexplained")]
+    ControllerStateLength {
+        /// Bytes read.
+        read: usize,
+        /// Bytes saved.
+        len: usize,
+    },
+    /// A saved state in stepComplete without the controller fmi2DoStep needs.
+    #[error("machine state stepComplete without a controller")]
+    NoController,
+    /// The bytes of a saved state do not read back.
+    #[error(transparent)]
+    Bytes(#[from] fmi_export::Error),
+}
+
 impl ControllerModel {
-    fn param_check(params: &Params) -> Result<(), String> {
-        params
-            .validate()
-            .map_err(|e| format!("parameter {} refused: {}", e.name, e.message))
+    fn param_check(params: &Params) -> Result<(), ModelError> {
+        params.validate().map_err(|e| ModelError::ParamRefused {
+            name: e.name,
+            message: e.message,
+        })
     }
 }
 
 impl Model for ControllerModel {
     type Slot = Slot;
     type Config = GroupConfig;
+    type Error = ModelError;
 
     const IDENTIFIER: &'static str = MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"FCFMUST1";
 
-    fn configure(resources: Option<&Path>) -> Result<GroupConfig, String> {
-        let (max_vehicles, source) = max_vehicles_for(resources)?;
+    fn configure(resources: Option<&Path>) -> Result<GroupConfig, ModelError> {
+        let (max_vehicles, source) = max_vehicles_for(resources).map_err(ModelError::Config)?;
         Ok(GroupConfig {
             max_vehicles,
             source,
@@ -98,7 +155,7 @@ impl Model for ControllerModel {
         )
     }
 
-    fn table(config: &GroupConfig) -> Result<fmi_export::VariableTable<Slot>, String> {
+    fn table(config: &GroupConfig) -> Result<fmi_export::VariableTable<Slot>, ModelError> {
         Ok(VariableTable::new(config.max_vehicles)?.table().clone())
     }
 
@@ -118,18 +175,20 @@ impl Model for ControllerModel {
     /// Integer codes that name nothing are refused here; the ranges of the reals, which
     /// depend on each other, in [`Model::check_parameters`].
     #[inline(always)]
-    fn check(&self, slot: Slot, value: Value) -> Result<(), String> {
+    fn check(&self, slot: Slot, value: Value) -> Result<(), ModelError> {
         match slot {
-            Slot::Param(p) => p.set(&mut self.values.params.clone(), value),
+            Slot::Param(p) => p
+                .set(&mut self.values.params.clone(), value)
+                .map_err(|e| ValueError::Param(e).into()),
             _ => Ok(()),
         }
     }
 
-    fn check_parameters(&self, batch: &SetBatch<'_, Slot>) -> Result<(), String> {
+    fn check_parameters(&self, batch: &SetBatch<'_, Slot>) -> Result<(), ModelError> {
         let mut params = self.values.params.clone();
         for (slot, value) in batch.iter() {
             if let Slot::Param(p) = slot {
-                p.set(&mut params, value)?;
+                p.set(&mut params, value).map_err(ValueError::Param)?;
             }
         }
         Self::param_check(&params)
@@ -232,41 +291,45 @@ impl Model for ControllerModel {
     }
 
     /// Every code and value checked, and that a stepComplete state has a controller.
-    fn restore(&mut self, bytes: &[u8], stepping: bool) -> Result<(), String> {
+    fn restore(&mut self, bytes: &[u8], stepping: bool) -> Result<(), ModelError> {
         let m = self.neighbours;
         let mut r = Reader::new(bytes);
         let mut values = Values::start(m);
         for slot in slots(m).filter(|s| s.causality() != Causality::Output) {
             let value = r.value(slot.ty(), &slot.name())?;
-            values.set(slot, value).map_err(|e| e.to_string())?;
+            values.set(slot, value)?;
         }
         values
             .params
             .validate()
-            .map_err(|e| format!("parameter {}: {}", e.name, e.message))?;
+            .map_err(|e| ModelError::StateParam {
+                name: e.name,
+                message: e.message,
+            })?;
         if r.flag("outputs")? {
             for slot in slots(m).filter(|s| s.causality() == Causality::Output) {
                 let value = r.value(slot.ty(), &slot.name())?;
-                values.set(slot, value).map_err(|e| e.to_string())?;
+                values.set(slot, value)?;
             }
         }
         let controller = if r.flag("controller")? {
             let mut params = Params::default();
             for p in ParamSlot::ALL {
                 let value = r.value(p.ty(), p.name())?;
-                p.set(&mut params, value)?;
+                p.set(&mut params, value).map_err(ValueError::Param)?;
             }
-            let mut controller = Controller::new(params, m)
-                .map_err(|e| format!("controller parameter {}: {}", e.name, e.message))?;
+            let mut controller =
+                Controller::new(params, m).map_err(|e| ModelError::ControllerParam {
+                    name: e.name,
+                    message: e.message,
+                })?;
             let len = r.u64()? as usize;
             let state_bytes = r.take(len)?;
             let read = controller
                 .restore_state(state_bytes)
-                .map_err(|e| format!("controller state: {}", e.0))?;
+                .map_err(|e| ModelError::ControllerState(e.0))?;
             if read != len {
-                return Err(format!(
-                    "controller state: {read} of {len} bytes read; the rest is unexplained"
-                ));
+                return Err(ModelError::ControllerStateLength { read, len });
             }
             Some(controller)
         } else {
@@ -275,7 +338,7 @@ impl Model for ControllerModel {
         r.finished()?;
         // fmi2DoStep needs the controller: a state cannot be stepComplete without one.
         if stepping && controller.is_none() {
-            return Err("machine state stepComplete without a controller".into());
+            return Err(ModelError::NoController);
         }
         self.values = values;
         self.controller = controller;

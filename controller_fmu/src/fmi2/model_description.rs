@@ -28,5 +28,8 @@ pub fn description(table: &VariableTable) -> Description {
 
 /// The complete `modelDescription.xml` for `table`.
 pub fn model_description_xml(table: &VariableTable) -> Result<String, String> {
-    fmi_export::fmi2::model_description_xml(&description(table), table.table())
+    Ok(fmi_export::fmi2::model_description_xml(
+        &description(table),
+        table.table(),
+    )?)
 }

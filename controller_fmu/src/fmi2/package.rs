@@ -15,13 +15,13 @@ pub fn library_path_in_fmu() -> String {
 pub fn write_fmu(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(), String> {
     let table = VariableTable::new(max_vehicles)?;
     let xml = model_description_xml(&table)?;
-    fmi_export::package::write_fmu(
+    Ok(fmi_export::package::write_fmu(
         out,
         MODEL_IDENTIFIER,
         &xml,
         library,
         &resources(max_vehicles),
-    )
+    )?)
 }
 
 /// `resources/config.txt` with the group size: the same in both versions' archives.

@@ -286,6 +286,24 @@ pub fn slots(m: usize) -> impl Iterator<Item = Slot> {
         }))
 }
 
+/// Why [`VariableTable::new`] made no table.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    /// A group size the FMU cannot be made for.
+    #[error("max_vehicles = {0} is out of range 1..={MAX_MAX_VEHICLES}")]
+    GroupSize(usize),
+    /// The frame refused the table.
+    #[error(transparent)]
+    Frame(#[from] fmi_export::Error),
+}
+
+/// The message, for the pack tools, which keep messages as text.
+impl From<TableError> for String {
+    fn from(e: TableError) -> String {
+        e.to_string()
+    }
+}
+
 /// The variables of an FMU for groups of up to `max_vehicles` vehicles.
 #[derive(Clone, Debug)]
 pub struct VariableTable {
@@ -296,11 +314,9 @@ pub struct VariableTable {
 impl VariableTable {
     /// The table for groups of up to `max_vehicles` (M = max_vehicles - 1 neighbours).
     /// Parameter start values are [`Params::default`].
-    pub fn new(max_vehicles: usize) -> Result<Self, String> {
+    pub fn new(max_vehicles: usize) -> Result<Self, TableError> {
         if !(1..=MAX_MAX_VEHICLES).contains(&max_vehicles) {
-            return Err(format!(
-                "max_vehicles = {max_vehicles} is out of range 1..={MAX_MAX_VEHICLES}"
-            ));
+            return Err(TableError::GroupSize(max_vehicles));
         }
         let defaults = Params::default();
         let mut builder = TableBuilder::new(MODEL_IDENTIFIER, 0);

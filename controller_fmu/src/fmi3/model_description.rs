@@ -5,5 +5,8 @@ use crate::fmi2::variables::VariableTable;
 
 /// The complete FMI 3.0 `modelDescription.xml` for `table`.
 pub fn model_description_xml3(table: &VariableTable) -> Result<String, String> {
-    fmi_export::fmi3::model_description_xml3(&description(table), table.table())
+    Ok(fmi_export::fmi3::model_description_xml3(
+        &description(table),
+        table.table(),
+    )?)
 }

@@ -16,11 +16,11 @@ pub fn library_path_in_fmu3() -> String {
 pub fn write_fmu3(out: &Path, library: &[u8], max_vehicles: usize) -> Result<(), String> {
     let table = VariableTable::new(max_vehicles)?;
     let xml = model_description_xml3(&table)?;
-    fmi_export::package::write_archive(
+    Ok(fmi_export::package::write_archive(
         out,
         &xml,
         &library_path_in_fmu3(),
         library,
         &resources(max_vehicles),
-    )
+    )?)
 }

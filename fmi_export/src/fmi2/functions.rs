@@ -12,6 +12,10 @@
 //! of at least the given length, NUL-terminated strings, and FMU states of this instance. The
 //! functions are not reentrant for one instance (the standard does not allow concurrent calls
 //! on one instance); different instances are independent.
+//!
+//! Each public function is the body of the export of its name (`get_real` of
+//! `fmi2GetReal`), documented by the standard; only the helpers say more.
+#![allow(missing_docs)]
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 use crate::guard::{c_str, c_string, in_slice, out_slice};
 use crate::instance::{configured, CallResult, Configured, Instance, Version};
@@ -71,21 +75,18 @@ fn configure<M: Model>(
     fmu_type: fmi2Type,
     guid: Option<String>,
     location: Option<&str>,
-) -> Result<Configured<M>, String> {
+) -> crate::Result<Configured<M>> {
     if name.is_none() {
-        return Err("instanceName is NULL".into());
+        return Err(crate::Error::Null("instanceName".into()));
     }
     if fmu_type != fmi2Type::CoSimulation {
-        return Err(format!(
-            "fmuType = {} refused: this FMU implements co-simulation only (fmi2CoSimulation = 1)",
-            fmu_type.0
-        ));
+        return Err(crate::Error::FmuType(fmu_type.0));
     }
     let resources = match location.filter(|u| !u.is_empty()) {
         None => None,
         Some(uri) => Some(resource_dir(uri)?),
     };
-    let guid = guid.ok_or("fmuGUID is NULL")?;
+    let guid = guid.ok_or_else(|| crate::Error::Null("fmuGUID".into()))?;
     configured::<M>(log, "fmi2Instantiate", "GUID", &guid, resources.as_deref())
 }
 

@@ -13,7 +13,9 @@ use std::fmt::Write;
 /// What the model description says besides the variables.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Description {
+    /// The model identifier (the library's name).
     pub model_identifier: &'static str,
+    /// The model's description attribute.
     pub description: String,
     /// The crate version, written as `version` and in `generationTool`.
     pub version: &'static str,
@@ -23,7 +25,9 @@ pub struct Description {
     pub structured_names: bool,
     /// DefaultExperiment start time, stop time and step size.
     pub start_time: f64,
+    /// The default experiment's stop time, s.
     pub stop_time: f64,
+    /// The default experiment's step size, s.
     pub step_size: f64,
     /// `canHandleVariableCommunicationStepSize`.
     pub variable_step_size: bool,
@@ -77,15 +81,15 @@ pub(crate) fn escape(text: &str) -> String {
 
 /// The units the table uses, in first-use order; an error for one without a base-unit
 /// definition. Shared with the FMI 3.0 description.
-pub(crate) fn declared_units<S>(table: &VariableTable<S>) -> Result<Vec<&'static str>, String> {
+pub(crate) fn declared_units<S>(table: &VariableTable<S>) -> crate::Result<Vec<&'static str>> {
     let mut units: Vec<&'static str> = Vec::new();
     for v in table.variables() {
         if let Some(u) = v.unit() {
             if base_unit(u).is_none() {
-                return Err(format!(
-                    "unit {u} of {} has no base-unit definition",
-                    v.name
-                ));
+                return Err(crate::Error::UnknownUnit {
+                    unit: u,
+                    name: v.name.clone(),
+                });
             }
             if !units.contains(&u) {
                 units.push(u);
@@ -131,7 +135,7 @@ pub(crate) fn write_log_categories(x: &mut String) -> std::fmt::Result {
 pub fn model_description_xml<S>(
     info: &Description,
     table: &VariableTable<S>,
-) -> Result<String, String> {
+) -> crate::Result<String> {
     generate(info, table, write_xml)
 }
 
@@ -141,7 +145,7 @@ pub(crate) fn generate<S>(
     info: &Description,
     table: &VariableTable<S>,
     write: fn(&mut String, &Description, &VariableTable<S>, &[&str]) -> std::fmt::Result,
-) -> Result<String, String> {
+) -> crate::Result<String> {
     let units = declared_units(table)?;
     let mut x = String::new();
     // Writing to a String cannot fail.

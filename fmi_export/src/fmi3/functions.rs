@@ -8,6 +8,10 @@
 //! refused), arrays of at least the given length, NUL-terminated strings, and FMU states of
 //! this instance. Calls on one instance must not overlap; different instances are
 //! independent.
+//!
+//! Each public function is the body of the export of its name (`get_real` of
+//! `fmi3GetReal`), documented by the standard; only the helpers say more.
+#![allow(missing_docs)]
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 use super::machine::Call3;
 use crate::guard::{c_str, c_string, in_slice, out_slice};
@@ -109,27 +113,26 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         );
         let made = (|| {
             if name.is_none() {
-                return Err("instanceName is NULL".to_string());
+                return Err(crate::Error::Null("instanceName".into()));
             }
             if eventModeUsed != fmi3False {
-                return Err("eventModeUsed = true refused: this FMU has no event mode \
-                            (hasEventMode=\"false\")"
-                    .into());
-            }
-            if earlyReturnAllowed != fmi3False {
-                return Err(
-                    "earlyReturnAllowed = true refused: this FMU never returns early \
-                            (mightReturnEarlyFromDoStep=\"false\")"
-                        .into(),
-                );
-            }
-            if nRequiredIntermediateVariables != 0 {
-                return Err(format!(
-                    "{nRequiredIntermediateVariables} required intermediate variables refused: \
-                     this FMU provides no intermediate update"
+                return Err(crate::Error::Unsupported(
+                    "eventModeUsed = true refused: this FMU has no event mode \
+                     (hasEventMode=\"false\")",
                 ));
             }
-            let token = token.ok_or("instantiationToken is NULL")?;
+            if earlyReturnAllowed != fmi3False {
+                return Err(crate::Error::Unsupported(
+                    "earlyReturnAllowed = true refused: this FMU never returns early \
+                     (mightReturnEarlyFromDoStep=\"false\")",
+                ));
+            }
+            if nRequiredIntermediateVariables != 0 {
+                return Err(crate::Error::IntermediateVariables(
+                    nRequiredIntermediateVariables,
+                ));
+            }
+            let token = token.ok_or_else(|| crate::Error::Null("instantiationToken".into()))?;
             let resources = path.as_deref().filter(|p| !p.is_empty()).map(Path::new);
             configured::<M>(
                 &log,

@@ -31,6 +31,9 @@ pub fn state_name(state: MachineState) -> &'static str {
 /// Every exported fmi3 call that takes an instance. The typed getters and setters of the
 /// types the frame has no variables of are one call each ([`Call3::GetOther`] and
 /// [`Call3::SetOther`], named by the caller).
+///
+/// Each other variant is the function `fmi3<Variant>`.
+#[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call3 {
     SetDebugLogging,
@@ -115,6 +118,7 @@ impl Call3 {
         }
     }
 
+    /// Whether the FMI 3.0 state machine allows the call in `state`.
     pub fn is_allowed_in(self, state: MachineState) -> bool {
         self.allowed() & state.bit() != 0
     }

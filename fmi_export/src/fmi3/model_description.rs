@@ -21,7 +21,7 @@ use std::fmt::Write;
 pub fn model_description_xml3<S>(
     info: &Description,
     table: &VariableTable<S>,
-) -> Result<String, String> {
+) -> crate::Result<String> {
     generate(info, table, write_xml)
 }
 

@@ -37,12 +37,38 @@ pub enum Pick {
 
 /// fmpy's `Input.interpolate`, returning which rows rather than the values.
 pub fn locate(t: &[f64], time: f64, discrete: bool, after_event: bool) -> Pick {
+    // np.searchsorted(t, time): the first index with t[i] >= time.
+    locate_from(
+        t,
+        time,
+        discrete,
+        after_event,
+        t.partition_point(|&ti| ti < time),
+    )
+}
+
+/// np.searchsorted(t, time) on the non-decreasing `t`, from the answer of the previous call
+/// (`cursor`, updated): a simulation asks for times that only grow, so this steps forward a
+/// row or two instead of searching; a time before the cursor's searches afresh.
+fn searchsorted(t: &[f64], time: f64, cursor: &mut usize) -> usize {
+    let mut i = (*cursor).min(t.len());
+    if i > 0 && t[i - 1] >= time {
+        i = t.partition_point(|&ti| ti < time);
+    } else {
+        while i < t.len() && t[i] < time {
+            i += 1;
+        }
+    }
+    *cursor = i;
+    i
+}
+
+/// [`locate`] with np.searchsorted(t, time) given as `i0`.
+fn locate_from(t: &[f64], time: f64, discrete: bool, after_event: bool, mut i0: usize) -> Pick {
     let n = t.len();
     if n < 2 {
         return Pick::Row(0); // only one sample
     }
-    // np.searchsorted(t, time): the first index with t[i] >= time.
-    let mut i0 = t.partition_point(|&ti| ti < time);
     if i0 == 0 {
         return Pick::Row(0); // hold the first value
     }
@@ -84,7 +110,7 @@ fn value(column: &[f64], pick: Pick) -> f64 {
     }
 }
 
-/// The variables of one type set with one call, and their columns.
+/// The variables of one type in fmpy's grouping (continuous or discrete), and their columns.
 struct Group {
     ty: VariableType,
     vrs: Vec<u32>,
@@ -93,12 +119,24 @@ struct Group {
     columns: Vec<Vec<f64>>,
 }
 
+/// The variables of one type set with one call: the continuous group's (Reals only) then
+/// the discrete group's of that type, each column marked discrete or not.
+struct SetCall {
+    ty: VariableType,
+    vrs: Vec<u32>,
+    columns: Vec<(bool, Vec<f64>)>,
+}
+
 /// The input of one simulation: fmpy's `Input`.
 pub struct Input {
     time: Vec<f64>,
     events: Vec<f64>,
-    continuous: Vec<Group>,
-    discrete: Vec<Group>,
+    /// One call per type, in the order the types first appear (continuous first).
+    calls: Vec<SetCall>,
+    /// The names of the variables set, continuous ones first (fmpy's order).
+    names: Vec<String>,
+    /// np.searchsorted's answer at the last applied time.
+    cursor: usize,
     /// Reused by [`Input::apply`]: nothing is allocated per step.
     reals: Vec<f64>,
     ints: Vec<i32>,
@@ -165,14 +203,43 @@ impl Input {
                 eprintln!("Warning: the input column \"{name}\" is not an input or tunable variable of the model; it sets nothing");
             }
         }
+        let names = continuous
+            .iter()
+            .chain(&discrete)
+            .flat_map(|g| g.names.iter().cloned())
+            .collect();
+        let mut calls: Vec<SetCall> = Vec::new();
+        let marked = continuous
+            .into_iter()
+            .map(|g| (false, g))
+            .chain(discrete.into_iter().map(|g| (true, g)));
+        for (is_discrete, g) in marked {
+            let call = match calls.iter().position(|c| c.ty == g.ty) {
+                Some(i) => &mut calls[i],
+                None => {
+                    calls.push(SetCall {
+                        ty: g.ty,
+                        vrs: Vec::new(),
+                        columns: Vec::new(),
+                    });
+                    let last = calls.len() - 1;
+                    &mut calls[last]
+                }
+            };
+            call.vrs.extend(g.vrs);
+            call.columns
+                .extend(g.columns.into_iter().map(|c| (is_discrete, c)));
+        }
+        let most = calls.iter().map(|c| c.vrs.len()).max().unwrap_or(0);
         Ok(Input {
             time: table.time.clone(),
             events: find_events(md, table),
-            continuous,
-            discrete,
-            reals: Vec::new(),
-            ints: Vec::new(),
-            bools: Vec::new(),
+            calls,
+            names,
+            cursor: 0,
+            reals: Vec::with_capacity(most),
+            ints: Vec::with_capacity(most),
+            bools: Vec::with_capacity(most),
         })
     }
 
@@ -188,39 +255,41 @@ impl Input {
         next_event_in(&self.events, time)
     }
 
-    /// fmpy's `Input.apply(time, after_event=...)`: continuous groups first, then the others.
+    /// fmpy's `Input.apply(time, after_event=...)`: the values fmpy sets, one call per type
+    /// (fmpy makes one per type for the continuous variables and another for the discrete
+    /// ones; the values are the same). Allocates nothing.
     pub fn apply(
         &mut self,
         instance: &mut Instance,
         time: f64,
         after_event: bool,
     ) -> Result<(), FmuError> {
-        for (groups, discrete) in [(&self.continuous, false), (&self.discrete, true)] {
-            let pick = locate(&self.time, time, discrete, after_event);
-            for g in groups {
-                let values = &mut self.reals;
-                values.clear();
-                values.extend(g.columns.iter().map(|c| value(c, pick)));
-                match g.ty {
-                    VariableType::Real => instance.set_real(&g.vrs, values)?,
-                    // The columns were checked to hold integers (see `convert`).
-                    VariableType::Integer => {
-                        self.ints.clear();
-                        self.ints.extend(values.iter().map(|&x| x as i32));
-                        instance.set_integer(&g.vrs, &self.ints)?
-                    }
-                    VariableType::Boolean => {
-                        self.bools.clear();
-                        self.bools.extend(values.iter().map(|&x| x != 0.0));
-                        instance.set_boolean(&g.vrs, &self.bools)?
-                    }
-                    VariableType::String
-                    | VariableType::Enumeration
-                    | VariableType::Unsupported => {
-                        unreachable!(
-                            "no String or Unsupported groups (refused in new), Enumeration grouped as Integer"
-                        )
-                    }
+        let i0 = searchsorted(&self.time, time, &mut self.cursor);
+        let continuous = locate_from(&self.time, time, false, after_event, i0);
+        let discrete = locate_from(&self.time, time, true, after_event, i0);
+        for call in &self.calls {
+            let values = &mut self.reals;
+            values.clear();
+            values.extend(call.columns.iter().map(|(is_discrete, c)| {
+                value(c, if *is_discrete { discrete } else { continuous })
+            }));
+            match call.ty {
+                VariableType::Real => instance.set_real(&call.vrs, values)?,
+                // The columns were checked to hold integers (see `convert`).
+                VariableType::Integer => {
+                    self.ints.clear();
+                    self.ints.extend(values.iter().map(|&x| x as i32));
+                    instance.set_integer(&call.vrs, &self.ints)?
+                }
+                VariableType::Boolean => {
+                    self.bools.clear();
+                    self.bools.extend(values.iter().map(|&x| x != 0.0));
+                    instance.set_boolean(&call.vrs, &self.bools)?
+                }
+                VariableType::String | VariableType::Enumeration | VariableType::Unsupported => {
+                    unreachable!(
+                        "no String or Unsupported groups (refused in new), Enumeration grouped as Integer"
+                    )
                 }
             }
         }
@@ -229,11 +298,7 @@ impl Input {
 
     /// Names of the variables the input sets, continuous ones first.
     pub fn variable_names(&self) -> Vec<&str> {
-        self.continuous
-            .iter()
-            .chain(&self.discrete)
-            .flat_map(|g| g.names.iter().map(String::as_str))
-            .collect()
+        self.names.iter().map(String::as_str).collect()
     }
 }
 
@@ -406,6 +471,19 @@ mod tests {
             assert_eq!(next_event_in(&events, time), scan(&events, time), "{time}");
         }
         assert_eq!(next_event_in(&[f64::INFINITY], 5.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_cursor_finds_what_a_search_finds() {
+        let t = [0.0, 0.5, 1.0, 1.0, 1.0, 2.0, 2.5, 7.0];
+        let times = [
+            -1.0, 0.0, 0.0, 0.25, 0.5, 1.0, 1.0, 0.75, 1.5, 2.0, 7.0, 8.0, 0.0, 3.0, 1.0,
+        ];
+        let mut cursor = 0;
+        for time in times {
+            let search = t.partition_point(|&ti| ti < time);
+            assert_eq!(searchsorted(&t, time, &mut cursor), search, "{time}");
+        }
     }
 
     #[test]

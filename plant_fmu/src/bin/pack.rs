@@ -54,7 +54,7 @@ fn run(args: Args) -> Result<PathBuf, String> {
         .unwrap_or_else(|| target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")));
     publish(&out, |tmp| {
         plant_fmu::package::write_fmu(tmp, &bytes, &config, &text)?;
-        add_documentation(&root, tmp, "plant_fmu")
+        add_documentation(&root, tmp, "plant_fmu").map_err(String::from)
     })?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }

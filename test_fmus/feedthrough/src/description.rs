@@ -197,7 +197,7 @@ pub fn variable_table(guid: &str) -> Result<VariableTable<u32>, String> {
             );
         }
     }
-    t.build(Guid::Fixed(guid.to_string()))
+    Ok(t.build(Guid::Fixed(guid.to_string()))?)
 }
 
 /// The `modelDescription.xml` of the FMU, declaring `guid` (see [`variable_table`]),

@@ -38,6 +38,7 @@ fn main() -> ExitCode {
             pack(&library, tmp, &options).map_err(|e| format!("{}: {e}", out.display()))?;
             let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
             fmi_export::package::add_documentation(&workspace, tmp, "feedthrough_fmu")
+                .map_err(String::from)
         })
         .map_err(std::io::Error::other)
     });

@@ -24,6 +24,7 @@ impl Model for FeedthroughModel {
     /// The value reference.
     type Slot = u32;
     type Config = Faults;
+    type Error = String;
 
     const IDENTIFIER: &'static str = crate::description::MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"FTFMUST1";
