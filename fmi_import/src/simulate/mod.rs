@@ -28,7 +28,8 @@ use fmi::{fmi2Status, fmi2StatusKind};
 
 pub use input::{isclose, locate, Input, Pick};
 pub use recorder::{
-    default_output_variables, Column, CsvRows, Recorder, RowSink, SimulationResult, Values,
+    default_output_variables, Column, CsvRows, Recorder, RowFormatter, RowSink, SimulationResult,
+    Values,
 };
 pub use signals::{parse_signals, push_python_repr, python_repr, read_signals, SignalTable};
 

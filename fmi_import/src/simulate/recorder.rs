@@ -52,8 +52,9 @@ impl SimulationResult {
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
         self.write_csv_header(out)?;
         let mut line = Vec::with_capacity(1 << 16);
+        let mut format = RowFormatter::default();
         for row in 0..self.time.len() {
-            self.push_csv_row(&mut line, row);
+            self.push_csv_row_with(&mut line, row, &mut format);
             if line.len() >= 1 << 16 {
                 out.write_all(&line)?;
                 line.clear();
@@ -89,11 +90,21 @@ impl SimulationResult {
 
     /// Row `i` (0-based) of [`Self::write_csv`], appended to `line` (formatted in place).
     pub fn push_csv_row(&self, line: &mut Vec<u8>, i: usize) {
+        self.push_csv_row_with(line, i, &mut RowFormatter::default());
+    }
+
+    /// [`Self::push_csv_row`] with `format` remembering the text of each Real column's last
+    /// value, so that a value held from row to row is formatted once (the rows of one
+    /// result, in any order, with one formatter).
+    pub fn push_csv_row_with(&self, line: &mut Vec<u8>, i: usize, format: &mut RowFormatter) {
         push_python_repr(line, self.time[i]);
-        for c in &self.columns {
+        if format.memos.len() < self.columns.len() {
+            format.memos.resize(self.columns.len(), ReprMemo::default());
+        }
+        for (c, memo) in self.columns.iter().zip(&mut format.memos) {
             line.push(b',');
             match &c.values {
-                Values::Real(v) => push_python_repr(line, v[i]),
+                Values::Real(v) => memo.push(line, v[i]),
                 Values::Integer(v) => push_i32(line, v[i]),
                 Values::Boolean(v) => line.extend_from_slice(if v[i] { b"True" } else { b"False" }),
             }
@@ -110,6 +121,44 @@ impl SimulationResult {
                 Values::Integer(v) => v.reserve(rows),
                 Values::Boolean(v) => v.reserve(rows),
             }
+        }
+    }
+}
+
+/// The text of the last value written in each Real column of a result (see
+/// [`SimulationResult::push_csv_row_with`]).
+#[derive(Clone, Debug, Default)]
+pub struct RowFormatter {
+    memos: Vec<ReprMemo>,
+}
+
+/// A float and its Python repr.
+#[derive(Clone, Copy, Debug, Default)]
+struct ReprMemo {
+    /// The bits of the value `text` shows, if any.
+    bits: Option<u64>,
+    len: usize,
+    /// Python's longest repr of a float (`-2.2250738585072014e-308`) has 24 characters.
+    text: [u8; 32],
+}
+
+impl ReprMemo {
+    /// `push_python_repr(line, x)`, from the memo when `x` is the value it holds.
+    #[inline]
+    fn push(&mut self, line: &mut Vec<u8>, x: f64) {
+        if self.bits == Some(x.to_bits()) {
+            line.extend_from_slice(&self.text[..self.len]);
+            return;
+        }
+        let start = line.len();
+        push_python_repr(line, x);
+        let text = &line[start..];
+        if let Some(slot) = self.text.get_mut(..text.len()) {
+            slot.copy_from_slice(text);
+            self.len = text.len();
+            self.bits = Some(x.to_bits());
+        } else {
+            self.bits = None;
         }
     }
 }
@@ -158,6 +207,7 @@ pub struct CsvRows<W: Write + AsRawFd> {
     open: Option<Box<dyn FnOnce() -> std::io::Result<W>>>,
     pending: Option<PendingOutput>,
     line: Vec<u8>,
+    format: RowFormatter,
     header_written: bool,
     rows_written: usize,
     error: Option<std::io::Error>,
@@ -174,6 +224,7 @@ impl<W: Write + AsRawFd> CsvRows<W> {
             open: None,
             pending: None,
             line: Vec::new(),
+            format: RowFormatter::default(),
             header_written: false,
             rows_written: 0,
             error: None,
@@ -187,6 +238,7 @@ impl<W: Write + AsRawFd> CsvRows<W> {
             open: Some(Box::new(open)),
             pending: None,
             line: Vec::new(),
+            format: RowFormatter::default(),
             header_written: false,
             rows_written: 0,
             error: None,
@@ -273,7 +325,7 @@ impl<W: Write + AsRawFd> CsvRows<W> {
             self.header_written = true;
         }
         for row in self.rows_written..result.time.len() {
-            result.push_csv_row(&mut self.line, row);
+            result.push_csv_row_with(&mut self.line, row, &mut self.format);
             self.keep_line();
         }
         self.rows_written = result.time.len();
@@ -458,5 +510,45 @@ impl Recorder {
     /// Everything recorded, taken out of the recorder.
     pub fn into_result(self) -> SimulationResult {
         self.result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn remembered_texts_are_the_texts() {
+        let reals = vec![
+            0.0,
+            0.0,
+            -0.0,
+            0.1,
+            0.1,
+            1e-5,
+            1e-5,
+            0.1,
+            f64::NAN,
+            f64::NAN,
+            0.0,
+        ];
+        let result = SimulationResult {
+            time: (0..reals.len()).map(|i| i as f64 * 0.01).collect(),
+            columns: vec![Column {
+                name: "x".into(),
+                values: Values::Real(reals.clone()),
+            }],
+        };
+        let mut format = RowFormatter::default();
+        let mut with = Vec::new();
+        let mut without = Vec::new();
+        for i in 0..reals.len() {
+            result.push_csv_row_with(&mut with, i, &mut format);
+            push_python_repr(&mut without, result.time[i]);
+            without.push(b',');
+            push_python_repr(&mut without, reals[i]);
+            without.push(b'\n');
+        }
+        assert_eq!(String::from_utf8(with), String::from_utf8(without));
     }
 }
