@@ -542,11 +542,11 @@ mod tests {
         let mut format = RowFormatter::default();
         let mut with = Vec::new();
         let mut without = Vec::new();
-        for i in 0..reals.len() {
+        for (i, &x) in reals.iter().enumerate() {
             result.push_csv_row_with(&mut with, i, &mut format);
             push_python_repr(&mut without, result.time[i]);
             without.push(b',');
-            push_python_repr(&mut without, reals[i]);
+            push_python_repr(&mut without, x);
             without.push(b'\n');
         }
         assert_eq!(String::from_utf8(with), String::from_utf8(without));
