@@ -97,6 +97,7 @@ fn quick_bench_prints_every_section_and_writes_markdown() {
         .count();
     assert_eq!(floor_rows, 4, "{stdout}");
     assert_eq!(rows(titles[4], &["4", "15"]), 6, "{stdout}");
+    assert_eq!(rows(titles[4], &["63"]), 3, "{stdout}");
     // fmpy either ran (both FMUs, CSVs identical byte for byte) or the section says why not;
     // under CI=true it must have run (scripts/test.sh makes the venv before cargo test).
     let fmpy_ran = stdout.matches("identical CSV").count() == 2;

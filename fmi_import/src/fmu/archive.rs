@@ -59,7 +59,18 @@ fn size(n: u64) -> String {
     }
 }
 
-/// Unpack `path` into a new temporary directory (removed when the returned value drops).
+/// Whether an entry is one no importer reads: the FMU's `documentation/` and `sources/`
+/// (FMI 2.0, 2.4; FMI 3.0, 2.5). They are checked like every entry, but not written.
+fn left_packed(relative: &Path) -> bool {
+    matches!(
+        relative.components().next(),
+        Some(Component::Normal(top)) if top == "documentation" || top == "sources"
+    )
+}
+
+/// Unpack `path` into a new temporary directory (removed when the returned value drops),
+/// except `documentation/` and `sources/`, which no importer reads (a packed FMU's licence
+/// files are most of its entries).
 ///
 /// Every entry name is checked before anything is written: absolute paths, `..` that leaves
 /// the directory (zip-slip), backslashes, drive letters and symbolic links are refused.
@@ -119,6 +130,9 @@ pub fn unpack(path: &Path) -> Result<TempDir, FmuError> {
         .map_err(|e| fail(format!("cannot make a temporary directory: {e}")))?;
     let mut remaining = limit;
     for (i, relative, is_dir) in entries {
+        if left_packed(&relative) {
+            continue;
+        }
         let target = dir.path().join(&relative);
         let write = |e: io::Error| fail(format!("cannot unpack {}: {e}", relative.display()));
         if is_dir {
@@ -307,6 +321,21 @@ mod tests {
             Ok(PathBuf::from("resources/y.txt"))
         );
         assert_eq!(checked_name("resources/"), Ok(PathBuf::from("resources")));
+    }
+
+    #[test]
+    fn documentation_and_sources_stay_packed() {
+        for name in ["documentation/index.html", "documentation", "sources/a.c"] {
+            assert!(left_packed(&checked_name(name).unwrap()), "{name}");
+        }
+        for name in [
+            "modelDescription.xml",
+            "binaries/linux64/A.so",
+            "resources/documentation/x",
+            "documentation.txt",
+        ] {
+            assert!(!left_packed(&checked_name(name).unwrap()), "{name}");
+        }
     }
 
     #[test]
