@@ -222,7 +222,7 @@ pub fn section(fmu_path: &Path, large_path: &Path, sizes: &Sizes) -> Result<Tabl
         }
     }
     table.note(format!(
-        "4 and 15 neighbours: {} ({} neighbour slots); {LARGE_NEIGHBOURS}: {} ({} slots); {steps} control periods of {CONTROL_DT} s per sample, median [min, max] over {} samples",
+        "FMUs: {} ({} neighbour slots) for 4 and 15 neighbours, {} ({} slots) for {LARGE_NEIGHBOURS}; {steps} control periods of {CONTROL_DT} s per sample, median [min, max] over {} samples",
         fmu_path.display(),
         neighbour_slots(fmu.model_description()),
         large_path.display(),
