@@ -3,6 +3,7 @@
 //! `docs/depth_control.md`), then the closed loop on the 6-DOF plant at every thrust of the
 //! envelope: level flight and 1 m setpoint steps with the default parameters.
 //! Release mode: `cargo test --release -p harness --test depth_envelope -- --nocapture`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 
@@ -433,7 +434,7 @@ fn a_one_metre_step_settles_within_5_cm_in_20_s_with_under_20_percent_overshoot(
             "u_t {thrust}: overshoot {:.1} %, within 5 cm after {settled:.2} s",
             100.0 * overshoot
         );
-        // The figures at 0.1 and 0.4; the others are printed for the note.
+        // Held to the bounds at 0.1 and 0.4 (docs/depth_control.md); the others are printed.
         if [0.1, 0.4].contains(&thrust) && (overshoot >= 0.2 || settled >= 20.0) {
             failures.push((thrust, overshoot, settled));
         }

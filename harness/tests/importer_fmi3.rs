@@ -2,6 +2,7 @@
 //! aliases, String starts, unsupported types, value-reference links), and a clear error
 //! naming the line, element and field for each malformed one (and the file, through
 //! `Fmu::read_model_description`).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use std::io::Write;
 
@@ -217,22 +218,88 @@ fn malformed_descriptions_are_refused_naming_line_and_field() {
     );
 }
 
-#[test]
-fn the_error_names_the_fmu_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("broken3.fmu");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+/// An FMU at `path` holding only `xml` as its model description.
+fn archive(path: &std::path::Path, xml: &str) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
     zip.start_file(
         "modelDescription.xml",
         zip::write::SimpleFileOptions::default(),
     )
     .unwrap();
-    let xml = VALID.replacen(r#"start="2.5""#, r#"start="fast""#, 1);
     zip.write_all(xml.as_bytes()).unwrap();
     zip.finish().unwrap();
+}
+
+#[test]
+fn the_error_names_the_fmu_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("broken3.fmu");
+    archive(
+        &path,
+        &VALID.replacen(r#"start="2.5""#, r#"start="fast""#, 1),
+    );
     let e = Fmu::read_model_description(&path).unwrap_err().to_string();
     assert!(
         e.contains("broken3.fmu: modelDescription.xml: line 14: <Float64>: variable \"k\": start \"fast\" is not a number"),
         "{e}"
     );
+}
+
+#[test]
+fn a_model_exchange_only_fmu_is_described_and_refused_for_simulation() {
+    let xml = VALID.replacen(
+        r#"<CoSimulation modelIdentifier="M" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="0.1" canGetAndSetFMUState="true"/>"#,
+        r#"<ModelExchange modelIdentifier="M_me"/>"#,
+        1,
+    );
+    let md = harness::fmu::model_description::parse_any(&xml).unwrap();
+    assert!(!md.has_co_simulation);
+    assert_eq!(md.model_exchange.as_deref(), Some("M_me"));
+    assert_eq!(md.variables.len(), 10);
+    let e = parse(&xml).unwrap_err().to_string();
+    assert!(e.contains("Model Exchange only"), "{e}");
+    // Neither element: not an FMU this importer can describe.
+    let neither = xml.replacen(r#"<ModelExchange modelIdentifier="M_me"/>"#, "", 1);
+    let e = harness::fmu::model_description::parse_any(&neither)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no <CoSimulation> element (nor <ModelExchange>)"),
+        "{e}"
+    );
+
+    // Through the command line, as `fmpy info` ("FMI Type  Model Exchange").
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("me3.fmu");
+    archive(&path, &xml);
+    let harness = |command: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+            .arg(command)
+            .arg(&path)
+            .output()
+            .unwrap()
+    };
+    let out = harness("info");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("FMI version               3.0\n"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("FMI type                  Model Exchange\n"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("Model identifier          M_me\n"),
+        "{stdout}"
+    );
+    let out = harness("simulate");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("Model Exchange only"), "{stderr}");
 }

@@ -1,5 +1,6 @@
 //! The `[thesis]` table of a scenario: every shipped `fig*` scenario names its figure (the
 //! number in its file name), the claim and its notes; mistakes in the table name their key.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 mod support;
 
@@ -64,10 +65,10 @@ fn mistakes_in_the_table_name_their_key() {
             Some("thesis.figure"),
             "",
         ),
-        // A missing field is reported by the TOML reader at the table, by name.
+        // A missing field is reported by the TOML reader at the table that lacks it.
         (
             "[thesis]\nfigure = \"4.2\"\n",
-            None,
+            Some("thesis"),
             "missing field `claim`",
         ),
     ] {

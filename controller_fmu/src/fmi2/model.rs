@@ -10,13 +10,13 @@
 //! ```
 //! The controller's own parameters are stored apart from the instance's because tunable
 //! parameters set between steps reach the controller only at the next step.
-use super::config::{max_vehicles_for, ConfigSource};
+use super::config::{max_vehicles_for, ConfigError, ConfigSource};
 use super::params::ParamSlot;
 use super::values::{ValueError, Values};
 use super::variables::{
     slots, NeighbourOutput, Output, Slot, TableError, Value, VariableTable, MODEL_IDENTIFIER,
 };
-use crate::control::{Controller, Outputs, Params};
+use crate::control::{Controller, Outputs, Params, StateFault};
 use fmi_export::bytes::put_value;
 use fmi_export::{Causality, Failure, Log, Model, Reader, SetBatch, Status};
 use std::path::Path;
@@ -68,7 +68,7 @@ fn first_non_finite(outputs: &Outputs) -> Option<(Slot, f64)> {
 pub enum ModelError {
     /// `resources/config.txt` does not give a usable group size.
     #[error("{0}")]
-    Config(String),
+    Config(ConfigError),
     /// No variable table for the configured group size.
     #[error(transparent)]
     Table(#[from] TableError),
@@ -101,7 +101,7 @@ pub enum ModelError {
     },
     /// The saved controller state does not read back.
     #[error("controller state: {0}")]
-    ControllerState(String),
+    ControllerState(StateFault),
     /// The saved controller state is longer than what the controller reads.
     #[error("controller state: {read} of {len} bytes read; the rest is unexplained")]
     ControllerStateLength {
