@@ -28,7 +28,7 @@ pub fn config_text(max_vehicles: usize) -> String {
 pub enum ConfigError {
     /// A line that is not `key = value` (the export frame's message).
     #[error("{0}")]
-    Syntax(String),
+    Syntax(fmi_export::Error),
     /// `max_vehicles` is not a whole number.
     #[error("{origin}:{line}: max_vehicles = `{value}` is not a whole number")]
     NotWhole {

@@ -53,11 +53,10 @@ fn run(args: Args) -> anyhow::Result<PathBuf> {
     let out = args
         .out
         .unwrap_or_else(|| target.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")));
-    publish(&out, |tmp| {
+    publish(&out, |tmp| -> anyhow::Result<()> {
         plant_fmu::package::write_fmu(tmp, &bytes, &config, &text)?;
-        add_documentation(&root, tmp, "plant_fmu")
-    })
-    .map_err(|e| anyhow!(e))?;
+        Ok(add_documentation(&root, tmp, "plant_fmu")?)
+    })?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }
 

@@ -24,7 +24,7 @@ fn main() -> ExitCode {
         let out = dir.join(format!("{}.fmu", model.id));
         let packed = publish(&out, |tmp| {
             pack(model, &library, tmp, None).map_err(|e| format!("{}: {e}", out.display()))?;
-            add_documentation(&workspace(), tmp, "fmi3_test_fmus")
+            add_documentation(&workspace(), tmp, "fmi3_test_fmus").map_err(String::from)
         });
         if let Err(e) = packed {
             eprintln!("pack_fmi3_test_fmus: {e}");
