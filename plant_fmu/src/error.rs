@@ -1,6 +1,6 @@
 //! Why the fleet FMU cannot be configured, described, packed or flown: one enum for the
 //! crate. The messages name the file and line, the parameter or the step; the export frame's
-//! `Model` methods hand them on as text. A message holds those of the errors inside it, so
+//! `Model` methods return them as they are (the frame shows their text). A message holds those of the errors inside it, so
 //! none is reported as a `source` (a chain printed by anyhow says everything once), except
 //! where the variant is the plant's error itself (`transparent`).
 
@@ -95,11 +95,33 @@ pub enum FleetFmuError {
     /// The export frame could not describe or pack the FMU (its message).
     #[error("{0}")]
     Export(fmi_export::Error),
-}
-
-/// The export frame's `Model` methods report errors as text.
-impl From<FleetFmuError> for String {
-    fn from(e: FleetFmuError) -> String {
-        e.to_string()
-    }
+    /// A `vehicles` value set outside 1..=max_vehicles of this FMU.
+    #[error("{vehicles} boats: this FMU flies 1 to {max} (repack with --max-vehicles)")]
+    Vehicles {
+        /// The value set.
+        vehicles: i32,
+        /// The FMU's `max_vehicles`.
+        max: usize,
+    },
+    /// A rate (`physics_hz`, `autopilot_hz`, `mocap_hz`) set to zero or less, in Hz.
+    #[error("{0} Hz: a rate must be positive")]
+    Rate(i32),
+    /// A negative `seed` set.
+    #[error("{0}: the seed must be 0 or more")]
+    Seed(i32),
+    /// The bytes of a saved state do not read back (the frame's reader).
+    #[error(transparent)]
+    StateBytes(#[from] fmi_export::Error),
+    /// A saved state's `vehicles` outside 1..=max_vehicles of this FMU.
+    #[error("vehicles = {0} is out of range")]
+    StateVehicles(i32),
+    /// Replaying the steps of a saved state stopped.
+    #[error("replaying the logged steps: {0}")]
+    Replay(Box<FleetFmuError>),
+    /// A saved state with logged steps but no fleet.
+    #[error("steps logged without a fleet")]
+    StepsWithoutFleet,
+    /// A saved state in stepComplete with no fleet to step.
+    #[error("machine state stepComplete without a fleet")]
+    StepCompleteWithoutFleet,
 }

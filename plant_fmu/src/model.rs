@@ -205,13 +205,13 @@ impl FleetModel {
 impl Model for FleetModel {
     type Slot = Slot;
     type Config = FleetConfig;
-    type Error = String;
+    type Error = FleetFmuError;
 
     const IDENTIFIER: &'static str = crate::variables::MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"SFFMUST1";
 
-    fn configure(resources: Option<&Path>) -> Result<FleetConfig, String> {
-        Ok(crate::config::load(resources)?)
+    fn configure(resources: Option<&Path>) -> Result<FleetConfig, FleetFmuError> {
+        crate::config::load(resources)
     }
 
     fn describe(config: &FleetConfig) -> String {
@@ -222,8 +222,8 @@ impl Model for FleetModel {
         )
     }
 
-    fn table(config: &FleetConfig) -> Result<VariableTable<Slot>, String> {
-        Ok(fleet_table(config.max_vehicles, &config.vehicle)?)
+    fn table(config: &FleetConfig) -> Result<VariableTable<Slot>, FleetFmuError> {
+        fleet_table(config.max_vehicles, &config.vehicle)
     }
 
     fn new(config: &FleetConfig, table: &VariableTable<Slot>) -> Self {
@@ -320,22 +320,20 @@ impl Model for FleetModel {
         }
     }
 
-    fn check(&self, slot: Slot, value: Value) -> Result<(), String> {
+    fn check(&self, slot: Slot, value: Value) -> Result<(), FleetFmuError> {
         let max = self.config.max_vehicles;
         match (slot, value) {
             (Slot::Fleet(FleetParam::Vehicles), Value::Int32(n))
                 if !(1..=max as i64).contains(&i64::from(n)) =>
             {
-                Err(format!(
-                    "{n} boats: this FMU flies 1 to {max} (repack with --max-vehicles)"
-                ))
+                Err(FleetFmuError::Vehicles { vehicles: n, max })
             }
             (
                 Slot::Fleet(FleetParam::PhysicsHz | FleetParam::AutopilotHz | FleetParam::MocapHz),
                 Value::Int32(hz),
-            ) if hz <= 0 => Err(format!("{hz} Hz: a rate must be positive")),
+            ) if hz <= 0 => Err(FleetFmuError::Rate(hz)),
             (Slot::Fleet(FleetParam::Seed), Value::Int32(s)) if s < 0 => {
-                Err(format!("{s}: the seed must be 0 or more"))
+                Err(FleetFmuError::Seed(s))
             }
             _ => Ok(()),
         }
@@ -433,7 +431,7 @@ impl Model for FleetModel {
         }
     }
 
-    fn restore(&mut self, bytes: &[u8], stepping: bool) -> Result<(), String> {
+    fn restore(&mut self, bytes: &[u8], stepping: bool) -> Result<(), FleetFmuError> {
         let mut r = Reader::new(bytes);
         let p = &mut self.params;
         p.vehicles = r.i32()?;
@@ -455,10 +453,7 @@ impl Model for FleetModel {
             *x = r.finite("an input")?;
         }
         if !(1..=self.config.max_vehicles as i64).contains(&i64::from(self.params.vehicles)) {
-            return Err(format!(
-                "vehicles = {} is out of range",
-                self.params.vehicles
-            ));
+            return Err(FleetFmuError::StateVehicles(self.params.vehicles));
         }
         let built = r.flag("fleet")?;
         let steps = r.u64()? as usize;
@@ -477,12 +472,12 @@ impl Model for FleetModel {
                     }
                 }
                 self.advance(ticks, &commands)
-                    .map_err(|e| format!("replaying the logged steps: {e}"))?;
+                    .map_err(|e| FleetFmuError::Replay(Box::new(e)))?;
             }
         } else if steps > 0 {
-            return Err("steps logged without a fleet".into());
+            return Err(FleetFmuError::StepsWithoutFleet);
         } else if stepping {
-            return Err("machine state stepComplete without a fleet".into());
+            return Err(FleetFmuError::StepCompleteWithoutFleet);
         }
         Ok(r.finished()?)
     }

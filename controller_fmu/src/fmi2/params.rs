@@ -200,7 +200,7 @@ impl ParamSlot {
     /// Store `value` in `params`. The caller has checked the type; this refuses integer codes
     /// that name no formation, integrator or observer kind. Range checks of the reals are
     /// [`Params::validate`]'s.
-    pub fn set(self, params: &mut Params, value: Value) -> Result<(), String> {
+    pub fn set(self, params: &mut Params, value: Value) -> Result<(), ParamSlotError> {
         let name = self.name();
         match (self, value) {
             (Self::Formation, Value::Int32(code)) => {
@@ -239,12 +239,11 @@ impl ParamSlot {
                 }
             }
             (slot, value) => {
-                return Err(format!(
-                    "{} is {}, not {}",
-                    slot.name(),
-                    slot.ty().fmi2_name(),
-                    value.ty().fmi2_name()
-                ))
+                return Err(ParamSlotError::WrongType {
+                    name: slot.name(),
+                    slot: slot.ty().fmi2_name(),
+                    value: value.ty().fmi2_name(),
+                })
             }
         }
         Ok(())
@@ -276,6 +275,35 @@ impl ParamSlot {
     }
 }
 
-fn bad_code(name: &str, code: i32, allowed: &str) -> String {
-    format!("{name} = {code} is not allowed; use {allowed}")
+fn bad_code(name: &'static str, code: i32, allowed: &'static str) -> ParamSlotError {
+    ParamSlotError::BadCode {
+        name,
+        code,
+        allowed,
+    }
+}
+
+/// Why [`ParamSlot::set`] refused a value.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ParamSlotError {
+    /// An integer code that names no formation, integrator or observer kind.
+    #[error("{name} = {code} is not allowed; use {allowed}")]
+    BadCode {
+        /// The parameter's FMU name.
+        name: &'static str,
+        /// The code given.
+        code: i32,
+        /// The codes that name something, with their meaning.
+        allowed: &'static str,
+    },
+    /// A value not of the parameter's type.
+    #[error("{name} is {slot}, not {value}")]
+    WrongType {
+        /// The parameter's FMU name.
+        name: &'static str,
+        /// Its type (FMI 2.0 name).
+        slot: &'static str,
+        /// The value's type (FMI 2.0 name).
+        value: &'static str,
+    },
 }

@@ -1,4 +1,5 @@
 //! The current value of every variable of an instance, addressed by [`Slot`].
+use super::params::ParamSlotError;
 use super::variables::{own_start, NeighbourInput, NeighbourOutput, Output, OwnInput, Slot, Value};
 use crate::control::{Inputs, NeighbourInputs, NeighbourOutputs, Outputs, Params};
 
@@ -185,7 +186,7 @@ pub enum ValueError {
     /// The slot's field and the value's type do not go together.
     #[error("{0}: type mismatch")]
     Mismatch(String),
-    /// A parameter's integer code that names nothing (the parameter's own message).
-    #[error("{0}")]
-    Param(String),
+    /// A parameter's integer code that names nothing, or a value of another type.
+    #[error(transparent)]
+    Param(#[from] ParamSlotError),
 }

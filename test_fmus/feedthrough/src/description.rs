@@ -2,6 +2,7 @@
 //! `modelDescription.xml`. One source of truth: the frame's table is built from
 //! [`VARIABLES`], and the instance and the XML read it.
 
+use crate::error::Error;
 use crate::model::vr;
 use fmi_export::{Causality, Guid, TableBuilder, Value, VarType, Variability, VariableTable};
 
@@ -169,11 +170,11 @@ pub const VARIABLES: [Variable; 12] = [
 
 /// The variable table of the frame, declaring `guid` (normally [`GUID`]; a different one
 /// makes an FMU whose instantiation fails, for tests of importers).
-pub fn variable_table(guid: &str) -> Result<VariableTable<u32>, String> {
+pub fn variable_table(guid: &str) -> Result<VariableTable<u32>, Error> {
     let mut t = TableBuilder::new(MODEL_IDENTIFIER, VARIABLES[0].value_reference);
     for (i, v) in VARIABLES.iter().enumerate() {
         if v.value_reference != VARIABLES[0].value_reference + i as u32 {
-            return Err(format!("{}: value references must be consecutive", v.name));
+            return Err(Error::NotConsecutive(v.name));
         }
         if v.ty == VarType::String {
             t.add_string(

@@ -13,6 +13,8 @@
 
 use std::path::Path;
 
+use crate::error::Error;
+
 /// The name of the file inside `resources/`.
 pub const FILE_NAME: &str = "faults.txt";
 
@@ -28,15 +30,16 @@ pub struct Faults {
 
 impl Faults {
     /// Parse the text of a faults file; the error names the line and the problem.
-    pub fn parse(text: &str) -> Result<Faults, String> {
+    pub fn parse(text: &str) -> Result<Faults, Error> {
         let mut faults = Faults::default();
         for (number, line) in text.lines().enumerate() {
             let line = line.split('#').next().unwrap_or("").trim();
             if line.is_empty() {
                 continue;
             }
-            let (key, value) = line.split_once('=').ok_or_else(|| {
-                format!("line {}: expected `key = value`, got {line:?}", number + 1)
+            let (key, value) = line.split_once('=').ok_or_else(|| Error::FaultSyntax {
+                line: number + 1,
+                text: line.to_string(),
             })?;
             let (key, value) = (key.trim(), value.trim());
             let time = || {
@@ -44,38 +47,48 @@ impl Faults {
                     .parse::<f64>()
                     .ok()
                     .filter(|t| t.is_finite())
-                    .ok_or_else(|| {
-                        format!(
-                            "line {}: {key} needs a finite time, got {value:?}",
-                            number + 1
-                        )
+                    .ok_or_else(|| Error::FaultTime {
+                        line: number + 1,
+                        key: key.to_string(),
+                        value: value.to_string(),
                     })
             };
             match key {
                 "instantiate" if value == "fail" => faults.fail_instantiate = true,
                 "instantiate" => {
-                    return Err(format!(
-                        "line {}: instantiate can only be `fail`, got {value:?}",
-                        number + 1
-                    ))
+                    return Err(Error::FaultInstantiate {
+                        line: number + 1,
+                        value: value.to_string(),
+                    })
                 }
                 "do_step_error_at" => faults.do_step_error_at = Some(time()?),
                 "do_step_discard_at" => faults.do_step_discard_at = Some(time()?),
                 "do_step_abort_at" => faults.do_step_abort_at = Some(time()?),
                 "do_step_segfault_at" => faults.do_step_segfault_at = Some(time()?),
-                _ => return Err(format!("line {}: unknown key {key:?}", number + 1)),
+                _ => {
+                    return Err(Error::FaultKey {
+                        line: number + 1,
+                        key: key.to_string(),
+                    })
+                }
             }
         }
         Ok(faults)
     }
 
     /// Read `resources/faults.txt` under the resource directory, if there is one.
-    pub fn load(resources: &Path) -> Result<Faults, String> {
+    pub fn load(resources: &Path) -> Result<Faults, Error> {
         let path = resources.join(FILE_NAME);
         match std::fs::read_to_string(&path) {
-            Ok(text) => Faults::parse(&text).map_err(|e| format!("{}: {e}", path.display())),
+            Ok(text) => Faults::parse(&text).map_err(|e| Error::FaultsFile {
+                path,
+                error: Box::new(e),
+            }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Faults::default()),
-            Err(e) => Err(format!("{}: {e}", path.display())),
+            Err(e) => Err(Error::FaultsFile {
+                path,
+                error: Box::new(e),
+            }),
         }
     }
 }
@@ -101,7 +114,9 @@ mod tests {
         assert_eq!(f.do_step_abort_at, Some(2.0));
         assert_eq!(f.do_step_segfault_at, Some(3.0));
         assert_eq!(Faults::parse("").unwrap(), Faults::default());
-        let e = Faults::parse("\ndo_step_eror_at = 1").unwrap_err();
+        let e = Faults::parse("\ndo_step_eror_at = 1")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 2") && e.contains("do_step_eror_at"), "{e}");
         assert!(Faults::parse("do_step_error_at = soon").is_err());
         assert!(Faults::parse("do_step_error_at = nan").is_err());

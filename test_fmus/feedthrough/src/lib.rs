@@ -10,11 +10,13 @@
 //! - [`description`]: the variable table and the generated `modelDescription.xml`;
 //! - [`fmi2`]: the model on the export frame `fmi_export` and the 34 exported symbols;
 //! - [`faults`]: faults injected through `resources/faults.txt`, for robustness tests;
+//! - [`error`]: why the faults file, the table or a saved state is refused;
 //! - [`pack`]: writing `Feedthrough.fmu` (and broken variants).
 //!
 //! `cargo run --release -p feedthrough_fmu --bin pack_feedthrough` writes
 //! `target/fmu/Feedthrough.fmu` (`$CARGO_TARGET_DIR/fmu/` when that is set).
 pub mod description;
+pub mod error;
 pub mod faults;
 pub mod fmi2;
 pub mod model;

@@ -22,28 +22,14 @@ pub mod vr {
 pub const STRING_OUTPUT_VALUE: &std::ffi::CStr = c"Feedthrough";
 
 /// Why a get or set of one value reference was refused.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum AccessError {
     /// No variable of this type has the value reference.
+    #[error("no {ty} variable has value reference {vr}")]
     Unknown { vr: u32, ty: &'static str },
     /// The variable exists but is an output or a calculated value, never set from outside.
+    #[error("the variable with value reference {vr} is an output and cannot be set")]
     NotSettable { vr: u32 },
-}
-
-impl std::fmt::Display for AccessError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            AccessError::Unknown { vr, ty } => {
-                write!(f, "no {ty} variable has value reference {vr}")
-            }
-            AccessError::NotSettable { vr } => {
-                write!(
-                    f,
-                    "the variable with value reference {vr} is an output and cannot be set"
-                )
-            }
-        }
-    }
 }
 
 /// All values of the model. Start values are those of the model description.

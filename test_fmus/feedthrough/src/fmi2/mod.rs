@@ -11,6 +11,7 @@ use std::path::Path;
 use fmi_export::{Failure, Log, Model, Status, Value, VarType, VariableTable};
 
 use crate::description::{variable_table, GUID};
+use crate::error::Error;
 use crate::faults::{step_contains, Faults};
 use crate::model::Feedthrough;
 
@@ -24,18 +25,18 @@ impl Model for FeedthroughModel {
     /// The value reference.
     type Slot = u32;
     type Config = Faults;
-    type Error = String;
+    type Error = Error;
 
     const IDENTIFIER: &'static str = crate::description::MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"FTFMUST1";
 
-    fn configure(resources: Option<&Path>) -> Result<Faults, String> {
+    fn configure(resources: Option<&Path>) -> Result<Faults, Error> {
         let faults = match resources {
             None => Faults::default(),
             Some(dir) => Faults::load(dir)?,
         };
         if faults.fail_instantiate {
-            return Err("failing on purpose (instantiate = fail in resources/faults.txt)".into());
+            return Err(Error::InstantiateOnPurpose);
         }
         Ok(faults)
     }
@@ -48,7 +49,7 @@ impl Model for FeedthroughModel {
         }
     }
 
-    fn table(_faults: &Faults) -> Result<VariableTable<u32>, String> {
+    fn table(_faults: &Faults) -> Result<VariableTable<u32>, Error> {
         variable_table(GUID)
     }
 
@@ -148,8 +149,8 @@ impl Model for FeedthroughModel {
         out.extend_from_slice(&self.values.to_bytes());
     }
 
-    fn restore(&mut self, bytes: &[u8], _stepping: bool) -> Result<(), String> {
-        self.values = Feedthrough::from_bytes(bytes).ok_or("invalid model values")?;
+    fn restore(&mut self, bytes: &[u8], _stepping: bool) -> Result<(), Error> {
+        self.values = Feedthrough::from_bytes(bytes).ok_or(Error::State)?;
         Ok(())
     }
 }
