@@ -17,7 +17,8 @@ use crate::output::{plots, replay, OutputDir, RunFailure, Summary, TimeseriesWri
 use crate::scenario::{params, ParticleOrder, PlantConfig, Scenario};
 
 /// Why a run did not finish. `out_dir` is set when partial output was written there.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", self.describe())]
 pub struct RunError {
     pub message: String,
     /// Simulated time of a failure inside the loop, s.
@@ -25,25 +26,23 @@ pub struct RunError {
     pub out_dir: Option<PathBuf>,
 }
 
-impl std::fmt::Display for RunError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.time {
-            // An interrupt's message says when already.
-            Some(t) if !self.message.starts_with("interrupted at t = ") => {
-                write!(f, "run stopped at simulated t = {t} s: {}", self.message)?
-            }
-            _ => write!(f, "{}", self.message)?,
-        }
-        if let Some(dir) = &self.out_dir {
-            write!(f, " (output so far in {})", dir.display())?;
-        }
-        Ok(())
-    }
-}
-
-impl std::error::Error for RunError {}
-
 impl RunError {
+    /// The message, after "run stopped at simulated t = .. s: " when the loop failed (an
+    /// interrupt's message says when already) and before " (output so far in ..)" when
+    /// partial output was written.
+    fn describe(&self) -> String {
+        let mut text = match self.time {
+            Some(t) if !self.message.starts_with("interrupted at t = ") => {
+                format!("run stopped at simulated t = {t} s: {}", self.message)
+            }
+            _ => self.message.clone(),
+        };
+        if let Some(dir) = &self.out_dir {
+            text.push_str(&format!(" (output so far in {})", dir.display()));
+        }
+        text
+    }
+
     pub(crate) fn setup(message: impl Into<String>) -> Self {
         Self {
             message: message.into(),

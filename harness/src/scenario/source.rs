@@ -1,15 +1,21 @@
 //! Where a key sits in a scenario file: byte spans to dotted key paths and line numbers, and
 //! back. Every scenario error names the file, the line and the key through this map.
 
-use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use serde_spanned::Spanned;
 use toml::de::{DeTable, DeValue};
 
-/// An error in a scenario file: which file, where, which key, what is wrong.
-#[derive(Clone, Debug, PartialEq)]
+/// An error in a scenario file: which file, where, which key, what is wrong. Shown as
+/// `file:line:column: key `path`: message`, the parts not known left out.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "{}{}: {}{message}",
+    .file.display(),
+    place(*.line, *.column),
+    key_prefix(.key.as_deref())
+)]
 pub struct ScenarioError {
     /// The scenario file.
     pub file: PathBuf,
@@ -23,24 +29,19 @@ pub struct ScenarioError {
     pub message: String,
 }
 
-impl fmt::Display for ScenarioError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
-        if let Some(line) = self.line {
-            write!(f, ":{line}")?;
-            if let Some(column) = self.column {
-                write!(f, ":{column}")?;
-            }
-        }
-        write!(f, ": ")?;
-        if let Some(key) = &self.key {
-            write!(f, "key `{key}`: ")?;
-        }
-        write!(f, "{}", self.message)
+/// `:line` or `:line:column` after the file name, when known.
+fn place(line: Option<usize>, column: Option<usize>) -> String {
+    match (line, column) {
+        (Some(line), Some(column)) => format!(":{line}:{column}"),
+        (Some(line), None) => format!(":{line}"),
+        (None, _) => String::new(),
     }
 }
 
-impl std::error::Error for ScenarioError {}
+/// `key `path`: ` before the message, when the key is known.
+fn key_prefix(key: Option<&str>) -> String {
+    key.map(|key| format!("key `{key}`: ")).unwrap_or_default()
+}
 
 /// A scenario file's text, parsed again for spans when an error needs its line and key.
 pub struct SourceMap {
