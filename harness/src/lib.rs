@@ -3,7 +3,7 @@
 //! - [`fmu`]: the importer (unpack, modelDescription.xml, dlopen, the safe instance API),
 //!   re-exported from [`fmi_import`];
 //! - [`simulate`]: `harness simulate`, one FMU the way fmpy's `simulate_fmu` does it (the
-//!   command line; the simulation is [`fmi_import::simulate`]);
+//!   command line; the simulation is [`fmi_import::simulate`](fn@fmi_import::simulate));
 //! - [`info`]: `harness info`, what an FMU declares;
 //! - [`run`]: `harness run`, closed-loop scenarios ([`scenario`], [`metrics`], [`output`]);
 //! - [`export`]: `harness export`, a scenario as an SSP system for other masters (libcosim);

@@ -1,5 +1,5 @@
 //! The controller as a [`Model`] of the export frame: the parameters, inputs and outputs
-//! ([`Values`]) and the [`Controller`] made at fmi2ExitInitializationMode. It calls only the
+//! (`Values`) and the [`Controller`] made at fmi2ExitInitializationMode. It calls only the
 //! public API of [`crate::control`]; the frame owns the FMI side.
 //!
 //! The model's part of a serialized FMU state (little-endian, after the frame's header):

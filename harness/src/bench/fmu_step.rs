@@ -94,7 +94,7 @@ impl Wiring {
     }
 }
 
-/// The number of neighbour slots M of a controller FMU: nbr[1] to nbr[M].
+/// The number of neighbour slots M of a controller FMU: `nbr[1]` to `nbr[M]`.
 pub fn neighbour_slots(md: &crate::fmu::ModelDescription) -> usize {
     (1..)
         .take_while(|j| md.variable(&format!("nbr[{j}].x")).is_some())

@@ -65,6 +65,9 @@ impl Section {
 }
 
 /// Arguments of `harness bench`.
+// The field docs are clap's help text, shown as written: `<target dir>`, `<name>` and
+// `[default: ..]` are words of the help, not HTML or links.
+#[allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Default, clap::Args)]
 pub struct BenchArgs {
     /// Samples per figure (median, min and max over them) [default: 5; 1 with --quick].

@@ -63,6 +63,9 @@ pub fn default_fleet_fmu_path() -> PathBuf {
 }
 
 /// `harness export SCENARIO --out DIR`.
+// The field docs are clap's help text, shown as written: `<name>` is a word of the
+// help, not an HTML tag.
+#[allow(rustdoc::invalid_html_tags)]
 #[derive(Args, Debug, Clone)]
 pub struct ExportArgs {
     /// Scenario file (TOML).

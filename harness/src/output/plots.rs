@@ -6,9 +6,9 @@
 //! [`decimate::MAX_LINES`] lines draws their maximum and median instead.
 //!
 //! Made to be read where the report shows them, 32em wide (about 512 px): every plot has the
-//! same size [`SIZE`], so plots side by side have the same height, and fonts and lines are
+//! same size `SIZE`, so plots side by side have the same height, and fonts and lines are
 //! sized for that scale (plotters writes a font of n px as `font-size` n / 1.24 into the SVG:
-//! tick labels of [`TICK_FONT`] are 19.4 px of a 720 px wide image, 13.8 px on the page). Vehicle k has one colour in every plot ([`super::palette`]); figures of the
+//! tick labels of `TICK_FONT` are 19.4 px of a 720 px wide image, 13.8 px on the page). Vehicle k has one colour in every plot ([`super::palette`]); figures of the
 //! whole group (order parameter, spread) are drawn in black.
 
 use std::path::{Path, PathBuf};

@@ -1,4 +1,4 @@
-//! What each thesis figure must show (the claims in the scenarios' [thesis] tables), as checks on a run's
+//! What each thesis figure must show (the claims in the scenarios' `[thesis]` tables), as checks on a run's
 //! `summary.json` metrics, chosen by the figure number of the scenario's `[thesis]` table.
 //! The thresholds are the physical ones the figure tests use (`harness/tests/thesis_*.rs`):
 //! |p_theta| > 0.99, circle-centre spread < 0.05 m, radius within 5 % of 1/omega0, depth

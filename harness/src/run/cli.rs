@@ -11,6 +11,9 @@ use crate::scenario::{Backend, Scenario};
 pub use crate::scenario::DEFAULT_SCENARIO;
 
 /// `harness run [SCENARIO] [--out DIR]`: fly a closed-loop scenario.
+// The field docs are clap's help text, shown as written: `<scenario name>` is a word of the
+// help, not an HTML tag.
+#[allow(rustdoc::invalid_html_tags)]
 #[derive(Args, Debug, Clone)]
 pub struct RunArgs {
     /// Scenario file (TOML); default models/scenarios/default.toml: five submarines in the

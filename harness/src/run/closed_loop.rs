@@ -16,7 +16,7 @@
 //!    rudders from the held turn-rate commands and the gyros;
 //! 4. **log**: on a log tick (and on a tick of the neighbour log, [`Schedule::neighbour_log_hz`]),
 //!    a [`Sample`] of the true states, measurements, commands in force (the ones the vehicle
-//!    acts on: [`Plant::acting_command`]), actuators, estimates and true relative quantities
+//!    acts on: [`VehicleExtras::acting`](super::backend::VehicleExtras::acting)), actuators, estimates and true relative quantities
 //!    (for the vehicles [`Schedule::neighbour_rows`] names, all of them on a neighbour-log tick);
 //! 5. **plant**: one physics step over [t, t + 1/physics_hz).
 //!
