@@ -68,18 +68,188 @@ fn reads_a_valid_description_as_fmpy_does() {
     assert_eq!(v("n").start, Some(Value::Integer(-3)));
     assert_eq!(v("b").initial, Some(Initial::Calculated));
     assert_eq!(v("s").start, Some(Value::String("hello".into())));
-    // Read and listed, but not written or recorded.
-    assert_eq!(v("u").ty, VariableType::Unsupported);
+    assert_eq!(v("u").ty, VariableType::UInt8);
     assert_eq!(v("u").type_name, "UInt8");
+    assert_eq!(v("u").start, Some(Value::UInt64(1)));
+    assert_eq!(v("u").parse_value("2"), Ok(Value::UInt64(2)));
+    // Arrays: read and listed, but not written or recorded.
     assert_eq!(v("arr").ty, VariableType::Unsupported);
     assert_eq!(v("arr").type_name, "Float64 array");
-    let e = v("u").parse_value("2").unwrap_err().to_string();
+    let e = v("arr").parse_value("2").unwrap_err().to_string();
     assert!(
-        e.contains("\"u\"")
-            && e.contains("UInt8")
-            && e.contains("Float64, Int32, Boolean and String"),
+        e.contains("\"arr\"") && e.contains("(line 19) is a Float64 array"),
         "{e}"
     );
+}
+
+/// A description with one variable of every FMI 3.0 scalar type; `{starts}` is replaced by
+/// the start attributes, one per type in `TYPES` order.
+const EVERY_TYPE: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{tok}">
+  <CoSimulation modelIdentifier="M"/>
+  <TypeDefinitions>
+    <EnumerationType name="Option"><Item name="a" value="1"/><Item name="b" value="2"/></EnumerationType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Float32 name="f32" valueReference="1" causality="input" start="0.1"/>
+    <Int8 name="i8" valueReference="2" causality="input" start="-128"/>
+    <UInt8 name="u8" valueReference="3" causality="input" start="255"/>
+    <Int16 name="i16" valueReference="4" causality="input" start="-32768"/>
+    <UInt16 name="u16" valueReference="5" causality="input" start="65535"/>
+    <UInt32 name="u32" valueReference="6" causality="input" start="4294967295"/>
+    <Int64 name="i64" valueReference="7" causality="input" start="-9223372036854775808"/>
+    <UInt64 name="u64" valueReference="8" causality="input" start="18446744073709551615"/>
+    <Enumeration name="e" valueReference="9" causality="input" declaredType="Option" start="2"/>
+    <Binary name="bin" valueReference="10" causality="input"><Start value="666f6f"/></Binary>
+    <Clock name="clk" valueReference="11" causality="input"/>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>
+"#;
+
+#[test]
+fn every_fmi3_scalar_type_is_read_with_its_start_value() {
+    let md = parse(EVERY_TYPE).unwrap();
+    let v = |name: &str| md.variable(name).unwrap();
+    let expect = [
+        ("f32", VariableType::Float32, Value::Float32(0.1)),
+        ("i8", VariableType::Int8, Value::Int64(-128)),
+        ("u8", VariableType::UInt8, Value::UInt64(255)),
+        ("i16", VariableType::Int16, Value::Int64(-32768)),
+        ("u16", VariableType::UInt16, Value::UInt64(65535)),
+        ("u32", VariableType::UInt32, Value::UInt64(4_294_967_295)),
+        ("i64", VariableType::Int64, Value::Int64(i64::MIN)),
+        ("u64", VariableType::UInt64, Value::UInt64(u64::MAX)),
+        ("e", VariableType::Enumeration64, Value::Int64(2)),
+    ];
+    for (name, ty, start) in expect {
+        assert_eq!(v(name).ty, ty, "{name}");
+        assert_eq!(v(name).start, Some(start), "{name}");
+        let variability = if ty == VariableType::Float32 {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        };
+        assert_eq!(v(name).variability, variability, "{name}");
+    }
+    assert_eq!(v("e").declared_type.as_deref(), Some("Option"));
+    assert_eq!(v("e").type_name, "Enumeration");
+    // Binary and Clock are listed (and left out of results, as fmpy leaves them out).
+    assert_eq!(v("bin").ty, VariableType::Binary);
+    assert_eq!(v("bin").start, Some(Value::String("666f6f".into())));
+    assert_eq!(v("clk").ty, VariableType::Clock);
+    // Start values given as text: Python's int() and float(), in the C type's range.
+    assert_eq!(v("f32").parse_value("1e-5"), Ok(Value::Float32(1e-5)));
+    assert_eq!(v("i8").parse_value(" 127 "), Ok(Value::Int64(127)));
+    for (name, text, expected) in [
+        ("i8", "128", "an 8-bit integer"),
+        ("u8", "-1", "an unsigned 8-bit integer"),
+        ("i16", "1.5", "a 16-bit integer"),
+        ("u32", "4294967296", "an unsigned 32-bit integer"),
+        ("u64", "18446744073709551616", "an unsigned 64-bit integer"),
+        ("e", "x", "a 64-bit integer"),
+        ("f32", "fast", "a number"),
+    ] {
+        let e = v(name).parse_value(text).unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("{text:?} is not {expected}")) && e.contains(name),
+            "{name}: {e}"
+        );
+    }
+    let e = v("bin").parse_value("00").unwrap_err().to_string();
+    assert!(e.contains("is a Binary"), "{e}");
+}
+
+#[test]
+fn a_malformed_start_of_each_new_type_names_line_element_and_attribute() {
+    let cases = [
+        (
+            "start=\"0.1\"",
+            "start=\"0.1x\"",
+            8,
+            "Float32",
+            "f32",
+            "a number",
+        ),
+        (
+            "start=\"-128\"",
+            "start=\"-129\"",
+            9,
+            "Int8",
+            "i8",
+            "an 8-bit integer",
+        ),
+        (
+            "start=\"255\"",
+            "start=\"256\"",
+            10,
+            "UInt8",
+            "u8",
+            "an unsigned 8-bit integer",
+        ),
+        (
+            "start=\"-32768\"",
+            "start=\"1e3\"",
+            11,
+            "Int16",
+            "i16",
+            "a 16-bit integer",
+        ),
+        (
+            "start=\"65535\"",
+            "start=\"-1\"",
+            12,
+            "UInt16",
+            "u16",
+            "an unsigned 16-bit integer",
+        ),
+        (
+            "start=\"4294967295\"",
+            "start=\"4294967296\"",
+            13,
+            "UInt32",
+            "u32",
+            "an unsigned 32-bit integer",
+        ),
+        (
+            "start=\"-9223372036854775808\"",
+            "start=\"-9223372036854775809\"",
+            14,
+            "Int64",
+            "i64",
+            "a 64-bit integer",
+        ),
+        (
+            "start=\"18446744073709551615\"",
+            "start=\"true\"",
+            15,
+            "UInt64",
+            "u64",
+            "an unsigned 64-bit integer",
+        ),
+        (
+            "start=\"2\"",
+            "start=\"two\"",
+            16,
+            "Enumeration",
+            "e",
+            "a 64-bit integer",
+        ),
+    ];
+    for (from, to, line, element, name, expected) in cases {
+        assert!(EVERY_TYPE.contains(from), "{from}");
+        let xml = EVERY_TYPE.replacen(from, to, 1);
+        let e = parse(&xml).expect_err(to).to_string();
+        let text = to.trim_start_matches("start=");
+        for part in [
+            format!("line {line}"),
+            format!("<{element}>"),
+            format!("variable {name:?}"),
+            format!("start {text} is not {expected}"),
+        ] {
+            assert!(e.contains(&part), "{e:?} lacks {part:?}");
+        }
+    }
 }
 
 /// `VALID` with `from` replaced by `to` must be refused with an error containing `expect`.

@@ -6,9 +6,10 @@
 2. The same for five of the Modelica Reference FMUs built for FMI 3.0 from their C sources
    (test_fmus/reference_fmus/c, `pack_reference_fmus`): Feedthrough with an input table,
    VanDerPol, BouncingBall, Dahlquist and Stair, at their default experiments and others.
-   Feedthrough's outputs of types the importer does not read (Float32, the 8-, 16- and 64-bit
-   integers, Enumeration, Binary) are left out by naming the four it reads; asked for all,
-   `harness simulate` refuses naming the first such variable.
+   Feedthrough is simulated with all its outputs (Float32, Float64, every integer type,
+   Boolean, Enumeration; its String and Binary outputs are left out, as fmpy leaves them out)
+   and an input table with a column for every input fmpy sets from a table; a Binary input
+   column, which fmpy cannot set (no setter), is refused naming the variable.
 3. The FMI 3.0 controller FMU (FormationController3.fmu): `fmpy validate` finds no problem,
    fmpy's `simulate_fmu` of it gives the same CSV bytes as of the FMI 2.0 FMU on the same
    input table and start values, and `harness simulate` of it the same bytes as fmpy.
@@ -114,8 +115,24 @@ def test_harness_simulate_equals_fmpy_bytes(tmp_path, name, with_input, start_va
     assert ours == theirs
 
 
-REFERENCE_FEEDTHROUGH_OUTPUTS = ["Float64_continuous_output", "Float64_discrete_output",
-                                 "Int32_output", "Boolean_output"]
+# Every input type of the Reference Feedthrough. Fractional integers are truncated toward
+# zero (numpy's cast), Float32 values rounded to float (and the continuous one interpolated
+# in double, then rounded); the values include float32 texts in both of numpy's notations.
+REFERENCE_FEEDTHROUGH_NAMES = [
+    "time", "Float32_continuous_input", "Float32_discrete_input", "Float64_continuous_input",
+    "Float64_discrete_input", "Int8_input", "UInt8_input", "Int16_input", "UInt16_input",
+    "Int32_input", "UInt32_input", "Int64_input", "UInt64_input", "Boolean_input",
+    "Enumeration_input"]
+REFERENCE_FEEDTHROUGH_ROWS = [
+    (0.0, 0.0, 0.1, 0.0, 0.0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1),
+    (0.2, 1e-5, 123456.7, 1.5, 0.0, -128, 255, -32768, 65535, 3, 4294967295, -2**53, 2**53,
+     0, 1),
+    (0.55, 2.5e-3, 1e-4, 2.0, 0.5, 1, 2, 3, 4, 5, 6, 7, 8, 1, 2),
+    (0.55, 2.5e7, -2.5e-6, 2.5, 1.0, 127.9, 200.9, 32767.5, 1.5, 3, 7.7, 2**53, 12.9, 1, 2),
+    (1.0, -1.0, 1e6, -1.0, 1.0, -5.5, 0, -7.2, 17, -7, 3, -9.99, 0.5, 1, 2),
+    (1.23, 3.0e-9, 0.3, 3.0, 2.0, 5, 1, 5, 2, 5, 5, 5, 5, 0, 1),
+    (2.0, 0.125, 3.4e38, 0.125, 3.0, 9, 2, 9, 3, 9, 9, 9, 9, 1, 2),
+]
 
 # name, with the input table, start values, options
 REFERENCE_CASES = [
@@ -137,23 +154,59 @@ REFERENCE_CASES = [
 def test_harness_simulates_the_reference_fmus_as_fmpy(tmp_path, name, with_input, start_values,
                                                        options):
     fmu = _fmu(f"reference/{name}.fmu")
-    signals = input_file = outputs = None
+    signals = input_file = None
     if with_input:
         input_file = tmp_path / "input.csv"
-        signals = _write_table(input_file, FEEDTHROUGH_NAMES, FEEDTHROUGH_ROWS)
-        outputs = REFERENCE_FEEDTHROUGH_OUTPUTS
-    ours = _harness(fmu, tmp_path / "harness.csv", input_file, start_values, outputs, **options)
-    theirs = _fmpy(fmu, tmp_path / "fmpy.csv", signals, start_values, outputs, **options)
+        signals = _write_table(input_file, REFERENCE_FEEDTHROUGH_NAMES,
+                               REFERENCE_FEEDTHROUGH_ROWS)
+    ours = _harness(fmu, tmp_path / "harness.csv", input_file, start_values, **options)
+    theirs = _fmpy(fmu, tmp_path / "fmpy.csv", signals, start_values, **options)
     assert len(theirs.splitlines()) > 10
+    if name == "Feedthrough":
+        header = theirs.splitlines()[0].decode()
+        # Every output but the String and Binary ones, grouped by type as fmpy's Recorder.
+        assert header == ('"time","Float32_continuous_output","Float32_discrete_output",'
+                          '"Float64_continuous_output","Float64_discrete_output","Int8_output",'
+                          '"UInt8_output","Int16_output","UInt16_output","Int32_output",'
+                          '"UInt32_output","Int64_output","Enumeration_output","UInt64_output",'
+                          '"Boolean_output"'), header
     assert ours == theirs
 
 
-def test_types_the_importer_does_not_read_are_named():
+# Start values of every Feedthrough parameter and input type (fmpy's `int()`/`float()` of the
+# text, then the C type), simulated with all outputs and no input table.
+FEEDTHROUGH_START_VALUES = {
+    "Float32_continuous_input": "0.1", "Float32_discrete_input": "-3.4e+38",
+    "Float64_fixed_parameter": "2.0", "Int8_input": "-100", "UInt8_input": "250",
+    "Int16_input": "-30000", "UInt16_input": "60000", "UInt32_input": "4000000000",
+    "Int64_input": "-9007199254740993", "UInt64_input": "18446744073709551615",
+    "Enumeration_input": "2", "Boolean_input": "true",
+}
+
+
+def test_start_values_of_every_type_are_set_as_fmpy_sets_them(tmp_path):
     fmu = _fmu("reference/Feedthrough.fmu")
-    done = subprocess.run([str(HARNESS), "simulate", str(fmu), "--output-file", os.devnull],
-                          capture_output=True, text=True)
+    ours = _harness(fmu, tmp_path / "harness.csv", None, FEEDTHROUGH_START_VALUES)
+    converted = {}
+    md = {v.name: v for v in __import__("fmpy").read_model_description(str(fmu)).modelVariables}
+    for name, text in FEEDTHROUGH_START_VALUES.items():
+        converted[name] = text if md[name].type == "Boolean" else md[name]._python_type(
+            float(text) if md[name].type.startswith("Float") else int(text))
+    theirs = _fmpy(fmu, tmp_path / "fmpy.csv", None, converted)
+    assert b"18446744073709551615" in theirs and b"-9007199254740993" in theirs
+    assert ours == theirs
+
+
+def test_a_binary_input_column_is_refused_as_fmpy_cannot_set_it(tmp_path):
+    fmu = _fmu("reference/Feedthrough.fmu")
+    input_file = tmp_path / "input.csv"
+    signals = _write_table(input_file, ["time", "Binary_input"], [(0.0, 1.0), (1.0, 2.0)])
+    with pytest.raises(KeyError):
+        simulate_fmu(str(fmu), input=signals)
+    done = subprocess.run([str(HARNESS), "simulate", str(fmu), "--input-file", str(input_file),
+                           "--output-file", os.devnull], capture_output=True, text=True)
     assert done.returncode == 1, done.stderr
-    assert '"Float32_continuous_output" (line 43) is a Float32' in done.stderr, done.stderr
+    assert '"Binary_input"' in done.stderr and "Binary" in done.stderr, done.stderr
 
 
 def _controller_table(path: Path):
@@ -190,3 +243,16 @@ def test_harness_simulates_the_fmi3_controller_as_fmpy(tmp_path):
                     stop_time=10.0)
     theirs = _fmpy(fmu, tmp_path / "fmpy.csv", signals, start, stop_time=10.0)
     assert ours == theirs
+
+
+def test_harness_info_lists_every_feedthrough_variable_with_fmpys_type():
+    from fmpy import read_model_description
+    fmu = _fmu("reference/Feedthrough.fmu")
+    done = subprocess.run([str(HARNESS), "info", str(fmu)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.split("\nVariables (")[1].splitlines()[2:]
+    rows = [line.split()[:5] for line in lines]
+    expected = [[v.name, str(v.valueReference), v.type, v.causality, v.variability]
+                for v in read_model_description(str(fmu)).modelVariables]
+    assert len(expected) == 35
+    assert rows == expected

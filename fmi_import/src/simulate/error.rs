@@ -3,7 +3,17 @@
 
 use std::path::PathBuf;
 
-use crate::fmu::{FmuError, UnsupportedType, ValueError};
+use crate::fmu::{FmuError, UnsupportedType, ValueError, VariableType};
+
+/// What an integer input must be.
+fn integer_kind(ty: VariableType) -> String {
+    match ty {
+        VariableType::Integer | VariableType::Enumeration | VariableType::Boolean => {
+            "a 32-bit integer".to_owned()
+        }
+        ty => format!("a number whose integer part fits in {ty}"),
+    }
+}
 
 /// Bad options or input, found before the FMU ran, or a rule of fmpy's loop the FMU broke.
 #[derive(Debug, thiserror::Error)]
@@ -66,8 +76,8 @@ pub enum SetupError {
         /// Why ("is a String variable; a CSV input cannot set it", ...).
         why: &'static str,
     },
-    /// An Integer or Boolean input whose value C int cannot hold.
-    #[error("the input column {column:?} at time {time}: {value} is not a 32-bit integer")]
+    /// An integer or Boolean input whose value its C type cannot hold.
+    #[error("the input column {column:?} at time {time}: {value} is not {}", integer_kind(*ty))]
     InputNotInteger {
         /// The column's name.
         column: String,
@@ -75,6 +85,8 @@ pub enum SetupError {
         time: f64,
         /// The value.
         value: f64,
+        /// The variable's type (Integer and Boolean are C int, Int8 ... UInt64 their own).
+        ty: VariableType,
     },
     /// An output variable the model does not have.
     #[error("the model {model:?} has no variable {name:?} to record")]

@@ -126,7 +126,7 @@ impl Input {
                 continue;
             };
             used[j] = true;
-            let is_continuous = v.ty == VariableType::Real
+            let is_continuous = matches!(v.ty, VariableType::Real | VariableType::Float32)
                 && !matches!(v.variability, Variability::Discrete | Variability::Tunable);
             if v.ty == VariableType::Unsupported {
                 return Err(SetupError::InputUnsupported {
@@ -217,11 +217,28 @@ impl Input {
                         self.bools.extend(values.iter().map(|&x| x != 0.0));
                         instance.set_boolean(&g.vrs, &self.bools)?
                     }
+                    // FMI 3.0: the table as fmpy converts it (see `convert`), the blend of a
+                    // continuous Float32 computed in double and rounded, as numpy and ctypes do.
+                    VariableType::Float32 => {
+                        let v: Vec<f32> = values.iter().map(|&x| x as f32).collect();
+                        instance.set_float32(&g.vrs, &v)?
+                    }
+                    VariableType::Int8 => instance.set_int8(&g.vrs, &cast(values))?,
+                    VariableType::UInt8 => instance.set_uint8(&g.vrs, &cast(values))?,
+                    VariableType::Int16 => instance.set_int16(&g.vrs, &cast(values))?,
+                    VariableType::UInt16 => instance.set_uint16(&g.vrs, &cast(values))?,
+                    VariableType::UInt32 => instance.set_uint32(&g.vrs, &cast(values))?,
+                    VariableType::Int64 | VariableType::Enumeration64 => {
+                        instance.set_int64(&g.vrs, &cast(values))?
+                    }
+                    VariableType::UInt64 => instance.set_uint64(&g.vrs, &cast(values))?,
                     VariableType::String
                     | VariableType::Enumeration
+                    | VariableType::Binary
+                    | VariableType::Clock
                     | VariableType::Unsupported => {
                         unreachable!(
-                            "no String or Unsupported groups (refused in new), Enumeration grouped as Integer"
+                            "no String, Binary, Clock or Unsupported groups (refused in new), Enumeration grouped as Integer"
                         )
                     }
                 }
@@ -240,9 +257,50 @@ impl Input {
     }
 }
 
-/// A column as fmpy hands it to the FMU: doubles for Reals; for Integers and Booleans the
-/// double truncated toward zero (numpy's cast to C int), Boolean true when that is not 0.
-/// A value that C int cannot hold (NaN, infinite, out of range) is an error here.
+/// Held values of an FMI 3.0 integer type, checked by `convert` to be integers in its range.
+fn cast<T: FromF64>(values: &[f64]) -> Vec<T> {
+    values.iter().map(|&x| T::from_f64(x)).collect()
+}
+
+/// `x as T` for the integer types of FMI 3.0.
+trait FromF64 {
+    fn from_f64(x: f64) -> Self;
+}
+
+macro_rules! from_f64 {
+    ($($t:ty),*) => {
+        $(impl FromF64 for $t {
+            fn from_f64(x: f64) -> Self {
+                x as $t
+            }
+        })*
+    };
+}
+from_f64!(i8, u8, i16, u16, u32, i64, u64);
+
+/// The range of a C integer type as doubles: the truncated value must be at least the first
+/// and below the second.
+fn integer_range(ty: VariableType) -> Option<(f64, f64)> {
+    let two = |bits: i32| 2f64.powi(bits);
+    Some(match ty {
+        VariableType::Integer | VariableType::Enumeration | VariableType::Boolean => {
+            (i32::MIN as f64, two(31))
+        }
+        VariableType::Int8 => (-two(7), two(7)),
+        VariableType::UInt8 => (0.0, two(8)),
+        VariableType::Int16 => (-two(15), two(15)),
+        VariableType::UInt16 => (0.0, two(16)),
+        VariableType::UInt32 => (0.0, two(32)),
+        VariableType::Int64 | VariableType::Enumeration64 => (-two(63), two(63)),
+        VariableType::UInt64 => (0.0, two(64)),
+        _ => return None,
+    })
+}
+
+/// A column as fmpy hands it to the FMU: doubles for Reals, rounded to float for Float32s;
+/// for the integer types and Booleans the double truncated toward zero (numpy's cast to the
+/// C type), Boolean true when that is not 0. A value that the C type cannot hold (NaN,
+/// infinite, out of range) is an error here.
 fn convert(
     column: &[f64],
     ty: VariableType,
@@ -255,23 +313,31 @@ fn convert(
     };
     match ty {
         VariableType::Real => Ok(column.to_vec()),
+        VariableType::Float32 => Ok(column.iter().map(|&x| f64::from(x as f32)).collect()),
         VariableType::Unsupported => Err(refuse("has a type this importer does not write")),
         VariableType::String => Err(refuse("is a String variable; a CSV input cannot set it")),
-        VariableType::Integer | VariableType::Enumeration | VariableType::Boolean => column
-            .iter()
-            .zip(time)
-            .map(|(&x, &t)| {
-                if x.is_finite() && x > i32::MIN as f64 - 1.0 && x < i32::MAX as f64 + 1.0 {
-                    Ok(x.trunc())
-                } else {
-                    Err(SetupError::InputNotInteger {
-                        column: name.to_owned(),
-                        time: t,
-                        value: x,
-                    })
-                }
-            })
-            .collect(),
+        // fmpy has no setter for them: a column for one is a KeyError there.
+        VariableType::Binary => Err(refuse("is a Binary variable; a CSV input cannot set it")),
+        VariableType::Clock => Err(refuse("is a Clock variable; a CSV input cannot set it")),
+        _ => {
+            let (lo, hi) = integer_range(ty).unwrap_or((0.0, 0.0));
+            column
+                .iter()
+                .zip(time)
+                .map(|(&x, &t)| {
+                    if x.is_finite() && x.trunc() >= lo && x.trunc() < hi {
+                        Ok(x.trunc())
+                    } else {
+                        Err(SetupError::InputNotInteger {
+                            column: name.to_owned(),
+                            time: t,
+                            value: x,
+                            ty,
+                        })
+                    }
+                })
+                .collect()
+        }
     }
 }
 

@@ -30,11 +30,13 @@ pub use input::{isclose, locate, next_event, time_events, Input, Pick};
 pub use recorder::{
     default_output_variables, Column, CsvRows, Recorder, RowSink, SimulationResult, Values,
 };
-pub use signals::{parse_signals, push_python_repr, python_repr, read_signals, SignalTable};
+pub use signals::{
+    parse_signals, push_numpy_float32, push_python_repr, python_repr, read_signals, SignalTable,
+};
 
 use crate::fmu::{
-    Causality, Fmu, FmuError, Initial, Instance, ModelDescription, ScalarVariable, Value,
-    Variability, VariableType,
+    Causality, FmiVersion, Fmu, FmuError, Initial, Instance, ModelDescription, ScalarVariable,
+    Value, Variability, VariableType,
 };
 
 /// What to simulate, besides the FMU.
@@ -296,6 +298,11 @@ impl StartValues {
                 (Value::String(_), _) => {
                     unreachable!("parse_value gives Strings only for String variables")
                 }
+                // FMI 3.0's Float32, Int8 ... UInt64 and Enumeration: fmpy's `set<Type>`
+                // (`setInt64` for an Enumeration), the value checked against the type.
+                (Value::Float32(_) | Value::Int64(_) | Value::UInt64(_), _) => {
+                    instance.set_value(&v.name, &value)?
+                }
             }
         }
         self.0 = remaining;
@@ -330,8 +337,12 @@ pub fn simulate_into(
         recorder.reserve((grid as usize).saturating_add(2).min(1 << 22));
     }
     if !recorder.skipped_strings().is_empty() {
+        let kinds = match md.version {
+            FmiVersion::Fmi2 => "String",
+            FmiVersion::Fmi3 => "String, Binary and Clock",
+        };
         eprintln!(
-            "harness: {}: String variables are left out of the result, as fmpy does: {}",
+            "harness: {}: {kinds} variables are left out of the result, as fmpy does: {}",
             fmu.path().display(),
             recorder.skipped_strings().join(", ")
         );

@@ -1,5 +1,8 @@
 //! Recording outputs after every step, as fmpy's `Recorder`: one get call per type, columns
-//! ordered Real, Integer (and Enumeration), Boolean, each in model order.
+//! ordered by type and each type's columns in model order. FMI 2.0: Real, Integer (and
+//! Enumeration), Boolean. FMI 3.0: Float32, Float64, Int8, UInt8, Int16, UInt16, Int32,
+//! UInt32, Int64 (and Enumeration, which fmpy gets with `fmi3GetInt64`), UInt64, Boolean;
+//! String, Binary and Clock variables are left out, as fmpy leaves them out.
 
 use std::io::Write;
 use std::os::fd::AsRawFd;
@@ -7,7 +10,7 @@ use std::os::fd::AsRawFd;
 use crate::crash::PendingOutput;
 use crate::fmu::{FmuError, Instance, ModelDescription, ScalarVariable, VariableType};
 
-use super::signals::push_python_repr;
+use super::signals::{push_numpy_float32, push_python_repr};
 use super::SetupError;
 
 /// The recorded values of one variable.
@@ -19,6 +22,12 @@ pub enum Values {
     Integer(Vec<i32>),
     /// A Boolean variable's values.
     Boolean(Vec<bool>),
+    /// An FMI 3.0 Float32 variable's values.
+    Float32(Vec<f32>),
+    /// An FMI 3.0 Int8, Int16, Int64 or Enumeration variable's values.
+    Int64(Vec<i64>),
+    /// An FMI 3.0 UInt8, UInt16, UInt32 or UInt64 variable's values.
+    UInt64(Vec<u64>),
 }
 
 /// One recorded column.
@@ -96,6 +105,9 @@ impl SimulationResult {
                 Values::Real(v) => push_python_repr(line, v[i]),
                 Values::Integer(v) => push_i32(line, v[i]),
                 Values::Boolean(v) => line.extend_from_slice(if v[i] { b"True" } else { b"False" }),
+                Values::Float32(v) => push_numpy_float32(line, v[i]),
+                Values::Int64(v) => push_decimal(line, v[i] < 0, v[i].unsigned_abs()),
+                Values::UInt64(v) => push_decimal(line, false, v[i]),
             }
         }
         line.push(b'\n');
@@ -109,6 +121,9 @@ impl SimulationResult {
                 Values::Real(v) => v.reserve(rows),
                 Values::Integer(v) => v.reserve(rows),
                 Values::Boolean(v) => v.reserve(rows),
+                Values::Float32(v) => v.reserve(rows),
+                Values::Int64(v) => v.reserve(rows),
+                Values::UInt64(v) => v.reserve(rows),
             }
         }
     }
@@ -121,6 +136,39 @@ fn push_i32(line: &mut Vec<u8>, n: i32) {
     }
     let mut m = n.unsigned_abs();
     let mut digits = [0u8; 10];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (m % 10) as u8;
+        m /= 10;
+        if m == 0 {
+            break;
+        }
+    }
+    line.extend_from_slice(&digits[i..]);
+}
+
+impl Values {
+    /// Keep the first `rows` values.
+    fn truncate(&mut self, rows: usize) {
+        match self {
+            Values::Real(v) => v.truncate(rows),
+            Values::Integer(v) => v.truncate(rows),
+            Values::Boolean(v) => v.truncate(rows),
+            Values::Float32(v) => v.truncate(rows),
+            Values::Int64(v) => v.truncate(rows),
+            Values::UInt64(v) => v.truncate(rows),
+        }
+    }
+}
+
+/// The decimal digits of an integer of any width (`-` first when `negative`), as numpy's
+/// `str` of an integer scalar.
+fn push_decimal(line: &mut Vec<u8>, negative: bool, mut m: u64) {
+    if negative {
+        line.push(b'-');
+    }
+    let mut digits = [0u8; 20];
     let mut i = digits.len();
     loop {
         i -= 1;
@@ -313,23 +361,91 @@ pub fn default_output_variables(md: &ModelDescription) -> Vec<&ScalarVariable> {
     md.variables.iter().take(5).collect()
 }
 
+/// The types fmpy records, in the order of its `Recorder`'s columns (FMI 2.0 variables are
+/// only of the Real, Integer and Boolean kinds, in that order here too), with the types
+/// recorded in each (an Enumeration with the integer type fmpy gets it as).
+const KINDS: [&[VariableType]; 11] = [
+    &[VariableType::Float32],
+    &[VariableType::Real],
+    &[VariableType::Int8],
+    &[VariableType::UInt8],
+    &[VariableType::Int16],
+    &[VariableType::UInt16],
+    &[VariableType::Integer, VariableType::Enumeration],
+    &[VariableType::UInt32],
+    &[VariableType::Int64, VariableType::Enumeration64],
+    &[VariableType::UInt64],
+    &[VariableType::Boolean],
+];
+
+/// The values of one get call, reused at every sample.
+enum Buffer {
+    F64(Vec<f64>),
+    F32(Vec<f32>),
+    I8(Vec<i8>),
+    U8(Vec<u8>),
+    I16(Vec<i16>),
+    U16(Vec<u16>),
+    I32(Vec<i32>),
+    U32(Vec<u32>),
+    I64(Vec<i64>),
+    U64(Vec<u64>),
+    Bool(Vec<bool>),
+}
+
+/// The variables of one type, got with one call; their columns follow each other from
+/// `first`.
+struct Group {
+    vrs: Vec<u32>,
+    first: usize,
+    buffer: Buffer,
+}
+
+impl Group {
+    /// Get the values and append them to their columns.
+    fn sample(&mut self, instance: &mut Instance, columns: &mut [Column]) -> Result<(), FmuError> {
+        let vrs = &self.vrs;
+        let columns = &mut columns[self.first..self.first + vrs.len()];
+        macro_rules! take {
+            ($b:expr, $get:ident, $variant:ident) => {{
+                instance.$get(vrs, $b)?;
+                for (c, &x) in columns.iter_mut().zip($b.iter()) {
+                    if let Values::$variant(v) = &mut c.values {
+                        v.push(x.into());
+                    }
+                }
+            }};
+        }
+        match &mut self.buffer {
+            Buffer::F64(b) => take!(b, get_real, Real),
+            Buffer::F32(b) => take!(b, get_float32, Float32),
+            Buffer::I8(b) => take!(b, get_int8, Int64),
+            Buffer::U8(b) => take!(b, get_uint8, UInt64),
+            Buffer::I16(b) => take!(b, get_int16, Int64),
+            Buffer::U16(b) => take!(b, get_uint16, UInt64),
+            Buffer::I32(b) => take!(b, get_integer, Integer),
+            Buffer::U32(b) => take!(b, get_uint32, UInt64),
+            Buffer::I64(b) => take!(b, get_int64, Int64),
+            Buffer::U64(b) => take!(b, get_uint64, UInt64),
+            Buffer::Bool(b) => take!(b, get_boolean, Boolean),
+        }
+        Ok(())
+    }
+}
+
 /// Samples the chosen variables.
 pub struct Recorder {
-    reals: (Vec<String>, Vec<u32>),
-    integers: (Vec<String>, Vec<u32>),
-    booleans: (Vec<String>, Vec<u32>),
+    groups: Vec<Group>,
     result: SimulationResult,
-    buffer_real: Vec<f64>,
-    buffer_integer: Vec<i32>,
-    buffer_boolean: Vec<bool>,
-    /// String variables asked for (or outputs by default), left out of the result.
-    skipped_strings: Vec<String>,
+    /// String, Binary and Clock variables asked for (or outputs by default), left out of the
+    /// result.
+    skipped: Vec<String>,
 }
 
 impl Recorder {
     /// Record `names` (`None`: [`default_output_variables`]). A name the model does not have
-    /// is an error; `time` is skipped as fmpy skips it, and so are String variables (fmpy's
-    /// `Recorder` has no String column: see [`Recorder::skipped_strings`]).
+    /// is an error; `time` is skipped as fmpy skips it, and so are String, Binary and Clock
+    /// variables (fmpy's `Recorder` has no column for them: see [`Recorder::skipped_strings`]).
     pub fn new(md: &ModelDescription, names: Option<&[String]>) -> Result<Recorder, SetupError> {
         let wanted: Vec<String> = match names {
             Some(names) => {
@@ -348,68 +464,64 @@ impl Recorder {
                 .map(|v| v.name.clone())
                 .collect(),
         };
-        let mut recorder = Recorder {
-            reals: Default::default(),
-            integers: Default::default(),
-            booleans: Default::default(),
-            result: SimulationResult::default(),
-            buffer_real: Vec::new(),
-            buffer_integer: Vec::new(),
-            buffer_boolean: Vec::new(),
-            skipped_strings: Vec::new(),
-        };
         // Model order, as fmpy walks the model variables.
-        for v in md
+        let recorded: Vec<&ScalarVariable> = md
             .variables
             .iter()
             .filter(|v| v.name != "time" && wanted.contains(&v.name))
-        {
-            let list = match v.ty {
-                VariableType::Real => &mut recorder.reals,
-                VariableType::Integer | VariableType::Enumeration => &mut recorder.integers,
-                VariableType::Boolean => &mut recorder.booleans,
-                VariableType::String => {
-                    recorder.skipped_strings.push(v.name.clone());
-                    continue;
+            .collect();
+        let mut skipped = Vec::new();
+        for v in &recorded {
+            match v.ty {
+                VariableType::String | VariableType::Binary | VariableType::Clock => {
+                    skipped.push(v.name.clone())
                 }
                 VariableType::Unsupported => {
                     return Err(SetupError::OutputUnsupported(v.unsupported()))
                 }
-            };
-            list.0.push(v.name.clone());
-            list.1.push(v.value_reference);
+                _ => {}
+            }
         }
-        let column = |name: &String, values: Values| Column {
-            name: name.clone(),
-            values,
-        };
+        let mut groups = Vec::new();
         let mut columns = Vec::new();
-        columns.extend(
-            recorder
-                .reals
-                .0
-                .iter()
-                .map(|n| column(n, Values::Real(Vec::new()))),
-        );
-        columns.extend(
-            recorder
-                .integers
-                .0
-                .iter()
-                .map(|n| column(n, Values::Integer(Vec::new()))),
-        );
-        columns.extend(
-            recorder
-                .booleans
-                .0
-                .iter()
-                .map(|n| column(n, Values::Boolean(Vec::new()))),
-        );
-        recorder.result.columns = columns;
-        recorder.buffer_real = vec![0.0; recorder.reals.1.len()];
-        recorder.buffer_integer = vec![0; recorder.integers.1.len()];
-        recorder.buffer_boolean = vec![false; recorder.booleans.1.len()];
-        Ok(recorder)
+        for (kind, types) in KINDS.iter().enumerate() {
+            let of_kind: Vec<&&ScalarVariable> =
+                recorded.iter().filter(|v| types.contains(&v.ty)).collect();
+            if of_kind.is_empty() {
+                continue;
+            }
+            let n = of_kind.len();
+            let (buffer, empty): (Buffer, fn() -> Values) = match kind {
+                0 => (Buffer::F32(vec![0.0; n]), || Values::Float32(Vec::new())),
+                1 => (Buffer::F64(vec![0.0; n]), || Values::Real(Vec::new())),
+                2 => (Buffer::I8(vec![0; n]), || Values::Int64(Vec::new())),
+                3 => (Buffer::U8(vec![0; n]), || Values::UInt64(Vec::new())),
+                4 => (Buffer::I16(vec![0; n]), || Values::Int64(Vec::new())),
+                5 => (Buffer::U16(vec![0; n]), || Values::UInt64(Vec::new())),
+                6 => (Buffer::I32(vec![0; n]), || Values::Integer(Vec::new())),
+                7 => (Buffer::U32(vec![0; n]), || Values::UInt64(Vec::new())),
+                8 => (Buffer::I64(vec![0; n]), || Values::Int64(Vec::new())),
+                9 => (Buffer::U64(vec![0; n]), || Values::UInt64(Vec::new())),
+                _ => (Buffer::Bool(vec![false; n]), || Values::Boolean(Vec::new())),
+            };
+            groups.push(Group {
+                vrs: of_kind.iter().map(|v| v.value_reference).collect(),
+                first: columns.len(),
+                buffer,
+            });
+            columns.extend(of_kind.iter().map(|v| Column {
+                name: v.name.clone(),
+                values: empty(),
+            }));
+        }
+        Ok(Recorder {
+            groups,
+            result: SimulationResult {
+                time: Vec::new(),
+                columns,
+            },
+            skipped,
+        })
     }
 
     /// Make room for `rows` more samples (so that recording allocates nothing per step).
@@ -419,35 +531,24 @@ impl Recorder {
 
     /// Get the values at `time` and append a row.
     pub fn sample(&mut self, instance: &mut Instance, time: f64) -> Result<(), FmuError> {
-        if !self.reals.1.is_empty() {
-            instance.get_real(&self.reals.1, &mut self.buffer_real)?;
-        }
-        if !self.integers.1.is_empty() {
-            instance.get_integer(&self.integers.1, &mut self.buffer_integer)?;
-        }
-        if !self.booleans.1.is_empty() {
-            instance.get_boolean(&self.booleans.1, &mut self.buffer_boolean)?;
-        }
-        self.result.time.push(time);
-        let (mut r, mut i, mut b) = (
-            self.buffer_real.iter(),
-            self.buffer_integer.iter(),
-            self.buffer_boolean.iter(),
-        );
-        for c in &mut self.result.columns {
-            match &mut c.values {
-                // One buffer entry per column of the type, in column order.
-                Values::Real(v) => v.extend(r.next()),
-                Values::Integer(v) => v.extend(i.next()),
-                Values::Boolean(v) => v.extend(b.next()),
+        for g in &mut self.groups {
+            if let Err(e) = g.sample(instance, &mut self.result.columns) {
+                // Drop the part of the row already taken: every column as long as `time`.
+                let rows = self.result.time.len();
+                for c in &mut self.result.columns {
+                    c.values.truncate(rows);
+                }
+                return Err(e);
             }
         }
+        self.result.time.push(time);
         Ok(())
     }
 
-    /// The String variables that would have been recorded and are left out, in model order.
+    /// The String, Binary and Clock variables that would have been recorded and are left
+    /// out, in model order.
     pub fn skipped_strings(&self) -> &[String] {
-        &self.skipped_strings
+        &self.skipped
     }
 
     /// What was recorded so far.

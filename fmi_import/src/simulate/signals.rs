@@ -188,8 +188,131 @@ pub fn push_python_repr(out: &mut Vec<u8>, x: f64) {
     }
 }
 
+/// A float32 as numpy's `str(np.float32)` writes it (what `write_csv` prints for a Float32
+/// column): the shortest digits that read back to the same float32; fixed notation for
+/// `1e-4 <= |x| < 1e6` (and zero), integral values ending in `.0`; else scientific with the
+/// trailing zeros and a lone point dropped and a signed exponent of two digits at least
+/// (`1e+06`, `1.2345679e+08`, `1e-05`); `nan`, `inf`, `-inf`.
+pub fn push_numpy_float32(out: &mut Vec<u8>, x: f32) {
+    if !x.is_finite() {
+        out.extend_from_slice(if x.is_nan() {
+            b"nan"
+        } else if x > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        });
+        return;
+    }
+    if x.is_sign_negative() {
+        out.push(b'-');
+    }
+    let a = x.abs();
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format_finite(a).as_bytes();
+    // ryu's text as digits without leading zeros and the decimal exponent of the first one.
+    let (mantissa, exponent) = match text.iter().position(|&c| c == b'e') {
+        Some(e) => (&text[..e], parse_exponent(&text[e + 1..])),
+        None => (text, 0),
+    };
+    let point = mantissa
+        .iter()
+        .position(|&c| c == b'.')
+        .unwrap_or(mantissa.len());
+    let mut digits: Vec<u8> = mantissa
+        .iter()
+        .copied()
+        .filter(u8::is_ascii_digit)
+        .collect();
+    // The decimal exponent of digits[0] as written: `point - 1` plus ryu's own exponent.
+    let mut exp10 = point as i32 - 1 + exponent;
+    while digits.len() > 1 && digits[0] == b'0' {
+        digits.remove(0);
+        exp10 -= 1;
+    }
+    while digits.len() > 1 && digits.last() == Some(&b'0') {
+        digits.pop();
+    }
+    if a == 0.0 {
+        out.extend_from_slice(b"0.0");
+        return;
+    }
+    if (1e-4..1e6).contains(&f64::from(a)) {
+        let n = digits.len() as i32;
+        if exp10 < 0 {
+            out.extend_from_slice(b"0.");
+            out.extend(std::iter::repeat_n(b'0', (-exp10 - 1) as usize));
+            out.extend_from_slice(&digits);
+        } else if exp10 + 1 < n {
+            let split = (exp10 + 1) as usize;
+            out.extend_from_slice(&digits[..split]);
+            out.push(b'.');
+            out.extend_from_slice(&digits[split..]);
+        } else {
+            out.extend_from_slice(&digits);
+            out.extend(std::iter::repeat_n(b'0', (exp10 + 1 - n) as usize));
+            out.extend_from_slice(b".0");
+        }
+    } else {
+        out.push(digits[0]);
+        if digits.len() > 1 {
+            out.push(b'.');
+            out.extend_from_slice(&digits[1..]);
+        }
+        out.push(b'e');
+        out.push(if exp10 < 0 { b'-' } else { b'+' });
+        let e = exp10.unsigned_abs();
+        if e < 10 {
+            out.push(b'0');
+        }
+        out.extend_from_slice(e.to_string().as_bytes());
+    }
+}
+
+/// The exponent after ryu's `e` (`-7`, `30`).
+fn parse_exponent(text: &[u8]) -> i32 {
+    std::str::from_utf8(text)
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(0)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn float32_is_written_as_numpy_writes_it() {
+        // Pairs printed by numpy 2.4 `str(np.float32(x))`.
+        let cases: [(f32, &str); 22] = [
+            (0.0, "0.0"),
+            (-0.0, "-0.0"),
+            (1.0, "1.0"),
+            (2.5, "2.5"),
+            (0.1, "0.1"),
+            (1e16, "1e+16"),
+            (1e15, "1e+15"),
+            (1e-4, "1e-04"),
+            (0.00012, "0.00012"),
+            (1.0001e-4, "0.00010001"),
+            (1e-5, "1e-05"),
+            (1.5e-7, "1.5e-07"),
+            (3.4e38, "3.4e+38"),
+            (123456789.0, "1.2345679e+08"),
+            (1.175_494_4e-38, "1.1754944e-38"),
+            (1e-45, "1e-45"),
+            (16777216.0, "1.6777216e+07"),
+            (999999.94, "999999.94"),
+            (1e6, "1e+06"),
+            (65536.0, "65536.0"),
+            (f32::INFINITY, "inf"),
+            (-12345.5, "-12345.5"),
+        ];
+        for (x, text) in cases {
+            let mut out = Vec::new();
+            super::push_numpy_float32(&mut out, x);
+            assert_eq!(String::from_utf8(out).unwrap(), text, "{x:e}");
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -16,6 +16,7 @@ use fmi::fmi3::*;
 use fmi::*;
 
 mod by_name;
+mod numbers3;
 mod state;
 mod status;
 

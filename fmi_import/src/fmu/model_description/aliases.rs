@@ -16,7 +16,8 @@ pub(super) fn check(variables: &[ScalarVariable]) -> Result<(), ModelDescription
         VariableType::Integer | VariableType::Enumeration => 1,
         VariableType::Boolean => 2,
         VariableType::String => 3,
-        VariableType::Unsupported => 4,
+        // FMI 2.0 has no others (FMI 3.0 descriptions do not come here).
+        _ => 4,
     };
     let settable =
         |v: &ScalarVariable| matches!(v.causality, Causality::Input | Causality::Parameter);

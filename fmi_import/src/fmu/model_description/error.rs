@@ -132,11 +132,11 @@ fn declared_suffix(declared: &Option<String>) -> String {
         .unwrap_or_default()
 }
 
-/// A variable of a type this importer does not read or write (an FMI 3.0 `UInt8`, an array,
-/// ...).
+/// A variable of a type this importer does not read or write (an FMI 3.0 array, a Binary or
+/// Clock start value, ...).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error(
-    "variable {name:?} (line {line}) is a{} {type_name}; this importer reads and writes FMI 3.0 scalars of type Float64, Int32, Boolean and String only",
+    "variable {name:?} (line {line}) is a{} {type_name}; this importer reads and writes FMI 3.0 scalars of the types Float32, Float64, Int8 to UInt64, Boolean, String and Enumeration only (Binary and Clock variables are listed and left out of results, as fmpy does)",
     if type_name.starts_with(['A', 'E', 'I', 'O', 'U']) { "n" } else { "" }
 )]
 pub struct UnsupportedType {

@@ -20,7 +20,7 @@ use roxmltree::{Document, Node};
 
 use super::parse::{parse_boolean, Parser};
 use super::{
-    parse_real, Causality, CoSimulation, FmiVersion, Initial, ModelDescription,
+    parse_number, Causality, CoSimulation, FmiVersion, Initial, ModelDescription,
     ModelDescriptionError, ScalarVariable, Value, Variability, VariableType,
 };
 
@@ -48,9 +48,9 @@ fn value_kind(type_name: &str) -> VariableType {
     match type_name {
         "Float64" => VariableType::Real,
         "Int32" => VariableType::Integer,
-        "Boolean" => VariableType::Boolean,
-        "String" => VariableType::String,
-        _ => VariableType::Unsupported,
+        "Enumeration" => VariableType::Enumeration64,
+        // The other names are those of their variants.
+        other => VariableType::from_attribute(other).unwrap_or(VariableType::Unsupported),
     }
 }
 
@@ -406,14 +406,6 @@ impl<'a, 'input> Parser<'a, 'input> {
         };
         let start = match (&start_text, ty) {
             (None, _) => None,
-            (Some(text), VariableType::Real) => match parse_real(text) {
-                Some(x) => Some(Value::Real(x)),
-                None => return fail(format!("start {text:?} is not a number")),
-            },
-            (Some(text), VariableType::Integer) => match text.trim().parse::<i32>() {
-                Ok(i) => Some(Value::Integer(i)),
-                Err(_) => return fail(format!("start {text:?} is not a 32-bit integer")),
-            },
             (Some(text), VariableType::Boolean) => match parse_boolean(text) {
                 Some(b) => Some(Value::Boolean(b)),
                 None => {
@@ -422,7 +414,11 @@ impl<'a, 'input> Parser<'a, 'input> {
                     ))
                 }
             },
-            (Some(text), _) => Some(Value::String(text.clone())),
+            (Some(text), ty) => match parse_number(ty, text.trim()) {
+                Some(Ok(value)) => Some(value),
+                Some(Err(expected)) => return fail(format!("start {text:?} is not {expected}")),
+                None => Some(Value::String(text.clone())),
+            },
         };
         let derivative = match node.attribute("derivative") {
             None => None,

@@ -9,7 +9,9 @@
 //!
 //! One struct serves both versions. An FMI 3.0 `Float64` is a [`VariableType::Real`], an
 //! `Int32` an [`VariableType::Integer`] (the same C types as FMI 2.0's); the other FMI 3.0
-//! types are read and listed (`type_name` keeps the element's name) but are
+//! scalar types have variants of their own (an FMI 3.0 `Enumeration` is
+//! [`VariableType::Enumeration64`]: fmpy gets and sets it with `fmi3GetInt64`/`fmi3SetInt64`).
+//! Arrays are read and listed (`type_name` keeps the element's name) but are
 //! [`VariableType::Unsupported`]: simulating with one as an input, output or start value is an
 //! error naming it.
 
@@ -246,18 +248,17 @@ impl ScalarVariable {
             variable: self.name.clone(),
             ty: self.ty,
         };
+        if let Some(number) = parse_number(self.ty, t) {
+            return number.map_err(bad);
+        }
         Ok(match self.ty {
-            VariableType::Real => Value::Real(parse_real(t).ok_or_else(|| bad("a number"))?),
-            VariableType::Integer | VariableType::Enumeration => {
-                Value::Integer(t.parse::<i32>().map_err(|_| bad("a 32-bit integer"))?)
-            }
             VariableType::Boolean => Value::Boolean(match t.to_ascii_lowercase().as_str() {
                 "true" | "1" => true,
                 "false" | "0" => false,
                 _ => return Err(bad("true or false")),
             }),
             VariableType::String => Value::String(text.to_owned()),
-            VariableType::Unsupported => return Err(self.unsupported().into()),
+            _ => return Err(self.unsupported().into()),
         })
     }
 
@@ -269,6 +270,47 @@ impl ScalarVariable {
             type_name: self.type_name.clone(),
         }
     }
+}
+
+/// `text` (trimmed) as a value of the numeric type `ty`, or what it should have been; `None`
+/// for the types that are not numbers. Reals as Python's `float()` reads them (Float32 then
+/// rounded to nearest, as ctypes converts to C float), integers as Python's `int()` of the
+/// text, in the C type's range (fmpy's ctypes would wrap a value out of range silently; here
+/// it is an error).
+pub(crate) fn parse_number(ty: VariableType, t: &str) -> Option<Result<Value, &'static str>> {
+    let signed = |min: i64, max: i64, expected| {
+        t.parse::<i64>()
+            .ok()
+            .filter(|i| (min..=max).contains(i))
+            .map(Value::Int64)
+            .ok_or(expected)
+    };
+    let unsigned = |max: u64, expected| {
+        t.parse::<u64>()
+            .ok()
+            .filter(|&u| u <= max)
+            .map(Value::UInt64)
+            .ok_or(expected)
+    };
+    use VariableType as T;
+    Some(match ty {
+        T::Real => parse_real(t).map(Value::Real).ok_or("a number"),
+        T::Float32 => parse_real(t)
+            .map(|x| Value::Float32(x as f32))
+            .ok_or("a number"),
+        T::Integer | T::Enumeration => t
+            .parse::<i32>()
+            .map(Value::Integer)
+            .map_err(|_| "a 32-bit integer"),
+        T::Int8 => signed(i8::MIN.into(), i8::MAX.into(), "an 8-bit integer"),
+        T::Int16 => signed(i16::MIN.into(), i16::MAX.into(), "a 16-bit integer"),
+        T::Int64 | T::Enumeration64 => signed(i64::MIN, i64::MAX, "a 64-bit integer"),
+        T::UInt8 => unsigned(u8::MAX.into(), "an unsigned 8-bit integer"),
+        T::UInt16 => unsigned(u16::MAX.into(), "an unsigned 16-bit integer"),
+        T::UInt32 => unsigned(u32::MAX.into(), "an unsigned 32-bit integer"),
+        T::UInt64 => unsigned(u64::MAX, "an unsigned 64-bit integer"),
+        T::Boolean | T::String | T::Binary | T::Clock | T::Unsupported => return None,
+    })
 }
 
 /// A number as Python's `float()` reads it (and `inf`, `nan` in any case).
@@ -287,8 +329,14 @@ pub(crate) fn parse_real(text: &str) -> Option<f64> {
 pub enum Value {
     /// A Real (FMI 3.0 Float64).
     Real(f64),
-    /// Integer and Enumeration.
+    /// An FMI 3.0 Float32.
+    Float32(f32),
+    /// Integer and Enumeration (FMI 3.0: Int32).
     Integer(i32),
+    /// An FMI 3.0 Int8, Int16, Int64 or Enumeration.
+    Int64(i64),
+    /// An FMI 3.0 UInt8, UInt16, UInt32 or UInt64.
+    UInt64(u64),
     /// A Boolean.
     Boolean(bool),
     /// A String.
@@ -302,7 +350,10 @@ impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Value::Real(x) => write!(f, "{x}"),
+            Value::Float32(x) => write!(f, "{x}"),
             Value::Integer(i) => write!(f, "{i}"),
+            Value::Int64(i) => write!(f, "{i}"),
+            Value::UInt64(u) => write!(f, "{u}"),
             Value::Boolean(b) => write!(f, "{b}"),
             Value::String(s) => write!(f, "{s:?}"),
         }
@@ -372,17 +423,47 @@ attribute_enum!(
 );
 
 attribute_enum!(
-    /// The type element of a ScalarVariable (FMI 2.0), or the value kind of an FMI 3.0
-    /// variable (`Unsupported` for FMI 3.0 types other than Float64, Int32, Boolean, String).
+    /// The type element of a ScalarVariable (FMI 2.0: the first five), or the value kind of
+    /// an FMI 3.0 variable (Float64 is `Real`, Int32 `Integer`; `Unsupported` for arrays).
     VariableType {
         Real = "Real",
         Integer = "Integer",
         Boolean = "Boolean",
         String = "String",
         Enumeration = "Enumeration",
+        Float32 = "Float32",
+        Int8 = "Int8",
+        UInt8 = "UInt8",
+        Int16 = "Int16",
+        UInt16 = "UInt16",
+        UInt32 = "UInt32",
+        Int64 = "Int64",
+        UInt64 = "UInt64",
+        Enumeration64 = "Enumeration (FMI 3.0, as Int64)",
+        Binary = "Binary",
+        Clock = "Clock",
         Unsupported = "(unsupported)",
     }
 );
+
+impl VariableType {
+    /// An FMI 3.0 integer type other than Int32 (Int8 ... UInt64), or an FMI 3.0
+    /// Enumeration: the types whose values are [`Value::Int64`] or [`Value::UInt64`].
+    pub fn is_fmi3_integer(self) -> bool {
+        use VariableType as T;
+        matches!(
+            self,
+            T::Int8
+                | T::UInt8
+                | T::Int16
+                | T::UInt16
+                | T::UInt32
+                | T::Int64
+                | T::UInt64
+                | T::Enumeration64
+        )
+    }
+}
 
 /// A combination of causality and variability that FMI 2.0 forbids.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -529,7 +529,7 @@ impl<'a, 'input> Parser<'a, 'input> {
                     }
                 },
                 VariableType::String => Value::String(text.to_owned()),
-                VariableType::Unsupported => unreachable!("fmi2_type never gives it"),
+                _ => unreachable!("fmi2_type gives only the five FMI 2.0 types"),
             }),
         };
         let derivative = match (ty, type_node.attribute("derivative")) {
@@ -567,7 +567,13 @@ pub(super) fn parse_boolean(text: &str) -> Option<bool> {
 
 /// The FMI 2.0 type element called `name`.
 fn fmi2_type(name: &str) -> Option<VariableType> {
-    VariableType::from_attribute(name).filter(|t| *t != VariableType::Unsupported)
+    use VariableType as T;
+    VariableType::from_attribute(name).filter(|t| {
+        matches!(
+            t,
+            T::Real | T::Integer | T::Boolean | T::String | T::Enumeration
+        )
+    })
 }
 
 #[cfg(test)]
