@@ -256,3 +256,24 @@ def test_harness_info_lists_every_feedthrough_variable_with_fmpys_type():
                 for v in read_model_description(str(fmu)).modelVariables]
     assert len(expected) == 35
     assert rows == expected
+
+
+def test_float32_values_of_every_magnitude_print_as_numpy_prints_them(tmp_path):
+    # Held Float32 values from 1e-45 to 3e38 and both signs (fmpy rounds the table to float32
+    # and prints each with numpy's float32 `str`), one per output row.
+    rng = np.random.default_rng(5)
+    values = np.concatenate([
+        rng.choice([-1.0, 1.0], 600) * 10.0 ** rng.uniform(-45, 38.5, 600),
+        np.float32(rng.uniform(-2e6, 2e6, 100)).astype(np.float64),
+        [1e-4, 9.9999997e-05, 1e6, 999999.94, 0.0, -0.0, 16777217.0, 1e-45, 3.4028235e38]])
+    rows = [(0.01 * i, v) for i, v in enumerate(values)]
+    input_file = tmp_path / "input.csv"
+    signals = _write_table(input_file, ["time", "Float32_discrete_input"], rows)
+    options = {"stop_time": 0.01 * (len(rows) - 1), "output_interval": 0.01}
+    outputs = ["Float32_discrete_output"]
+    fmu = _fmu("reference/Feedthrough.fmu")
+    ours = _harness(fmu, tmp_path / "harness.csv", input_file, None, outputs, **options)
+    theirs = _fmpy(fmu, tmp_path / "fmpy.csv", signals, None, outputs, **options)
+    assert len(theirs.splitlines()) > 700
+    assert b"e+" in theirs and b"e-" in theirs
+    assert ours == theirs
