@@ -131,21 +131,7 @@ impl SimulationResult {
 
 /// The decimal digits of `n`, as Python's `str(int)`.
 fn push_i32(line: &mut Vec<u8>, n: i32) {
-    if n < 0 {
-        line.push(b'-');
-    }
-    let mut m = n.unsigned_abs();
-    let mut digits = [0u8; 10];
-    let mut i = digits.len();
-    loop {
-        i -= 1;
-        digits[i] = b'0' + (m % 10) as u8;
-        m /= 10;
-        if m == 0 {
-            break;
-        }
-    }
-    line.extend_from_slice(&digits[i..]);
+    push_decimal(line, n < 0, n.unsigned_abs().into());
 }
 
 impl Values {

@@ -139,18 +139,27 @@ pub fn python_repr(x: f64) -> String {
     out.into_iter().map(char::from).collect()
 }
 
+/// `nan`, `inf` or `-inf` for a value that is not finite (Python's and numpy's texts): true
+/// when written.
+fn push_non_finite(out: &mut Vec<u8>, x: f64) -> bool {
+    if x.is_finite() {
+        return false;
+    }
+    out.extend_from_slice(if x.is_nan() {
+        b"nan"
+    } else if x > 0.0 {
+        b"inf"
+    } else {
+        b"-inf"
+    });
+    true
+}
+
 /// [`python_repr`] appended to `out`, without allocating: the shortest digits from `ryu`,
 /// whose notation differs from Python's only in the exponent (`1e-7`, `1e16`) and for
 /// exponent -5, which ryu writes fixed (`0.00001`) and Python as `1e-05`.
 pub fn push_python_repr(out: &mut Vec<u8>, x: f64) {
-    if !x.is_finite() {
-        out.extend_from_slice(if x.is_nan() {
-            b"nan"
-        } else if x > 0.0 {
-            b"inf"
-        } else {
-            b"-inf"
-        });
+    if push_non_finite(out, x) {
         return;
     }
     let mut buffer = ryu::Buffer::new();
@@ -194,14 +203,7 @@ pub fn push_python_repr(out: &mut Vec<u8>, x: f64) {
 /// trailing zeros and a lone point dropped and a signed exponent of two digits at least
 /// (`1e+06`, `1.2345679e+08`, `1e-05`); `nan`, `inf`, `-inf`.
 pub fn push_numpy_float32(out: &mut Vec<u8>, x: f32) {
-    if !x.is_finite() {
-        out.extend_from_slice(if x.is_nan() {
-            b"nan"
-        } else if x > 0.0 {
-            b"inf"
-        } else {
-            b"-inf"
-        });
+    if push_non_finite(out, f64::from(x)) {
         return;
     }
     if x.is_sign_negative() {
