@@ -422,3 +422,26 @@ fn circular_with_non_positive_k_warns() {
     };
     assert!(p.warnings()[0].contains("gain_schedule"));
 }
+
+/// `step_into` with one `Outputs` kept from step to step (as the harness's native bank keeps
+/// it), started full of other numbers, gives what `step` gives, for every configuration,
+/// neighbours dropping out and coming back included.
+#[test]
+fn step_into_reused_outputs_equals_step() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let samples = random_inputs(&mut rng, 5);
+    for params in all_configs() {
+        let mut fresh = Controller::new(params.clone(), 5).unwrap();
+        let mut reused = Controller::new(params.clone(), 5).unwrap();
+        let mut outputs = fresh.step(7.0, &samples[samples.len() - 1]);
+        outputs.turn_rate_cmd = f64::NAN;
+        outputs.neighbours.truncate(2);
+        fresh = Controller::new(params.clone(), 5).unwrap();
+        for (n, inputs) in samples.iter().enumerate() {
+            let t = 0.05 * n as f64;
+            let a = fresh.step(t, inputs);
+            reused.step_into(t, inputs, &mut outputs);
+            assert_eq!(a, outputs, "{params:?} step {n}");
+        }
+    }
+}

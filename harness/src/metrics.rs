@@ -113,7 +113,12 @@ pub struct MetricsSummary {
 ///          - omega_k [-y_{j/k}, x_{j/k}],
 /// which is (3.5) when s_j = s_k = 1.
 pub fn relative_truth(k: &TrueState, j: &TrueState) -> Relative {
-    let (sin_k, cos_k) = k.course.sin_cos();
+    relative_truth_with(k, k.course.sin_cos(), j)
+}
+
+/// [`relative_truth`] with the sine and cosine of `k.course` given (computed once for all
+/// of k's neighbours).
+pub fn relative_truth_with(k: &TrueState, (sin_k, cos_k): (f64, f64), j: &TrueState) -> Relative {
     let (dx, dy) = (j.x - k.x, j.y - k.y);
     let x = cos_k * dx + sin_k * dy;
     let y = -sin_k * dx + cos_k * dy;

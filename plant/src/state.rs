@@ -58,9 +58,31 @@ pub fn euler_from_attitude(q: DQuat) -> (f64, f64, f64) {
     let b3 = q * DVec3::Z;
     // R = Rz Ry Rx: R31 = -sin(pitch), R21 / R11 = tan(yaw), R32 / R33 = tan(roll).
     let pitch = (-b1.z).clamp(-1.0, 1.0).asin();
-    let yaw = b1.y.atan2(b1.x);
+    let yaw = yaw_of_axis(b1);
     let roll = b2.z.atan2(b3.z);
-    (roll, pitch, wrap_angle(yaw))
+    (roll, pitch, yaw)
+}
+
+/// The yaw of a body whose b1 axis is `b1` (inertial components), wrapped to (-pi, pi].
+fn yaw_of_axis(b1: DVec3) -> f64 {
+    wrap_angle(b1.y.atan2(b1.x))
+}
+
+/// The course of [`VehicleState::from_motion`] alone (the same operations, so the same bits):
+/// the direction of the horizontal `velocity`, or the yaw of `attitude` when the body is not
+/// moving horizontally. A fraction of the cost of the whole state, for the per-step course rate.
+pub fn course_of_motion(velocity: DVec3, attitude: DQuat) -> f64 {
+    course_given_yaw(velocity, || yaw_of_axis(attitude * DVec3::X))
+}
+
+/// The course of a body moving at `velocity` whose yaw `yaw` gives (called only at rest).
+fn course_given_yaw(velocity: DVec3, yaw: impl FnOnce() -> f64) -> f64 {
+    let speed = velocity.x.hypot(velocity.y);
+    if speed > 1e-12 {
+        velocity.y.atan2(velocity.x)
+    } else {
+        yaw()
+    }
 }
 
 impl VehicleState {
@@ -72,11 +94,7 @@ impl VehicleState {
         let rates = inv * angvel;
         let (roll, pitch, yaw) = euler_from_attitude(attitude);
         let speed = velocity.x.hypot(velocity.y);
-        let course = if speed > 1e-12 {
-            velocity.y.atan2(velocity.x)
-        } else {
-            yaw
-        };
+        let course = course_given_yaw(velocity, || yaw);
         let yaw_rate = (rates.y * roll.sin() + rates.z * roll.cos()) / pitch.cos();
         VehicleState {
             position: position.to_array(),

@@ -320,6 +320,27 @@ impl Fleet {
         VehicleState::from_motion(rb.translation(), rb.linvel(), *rb.rotation(), rb.angvel())
     }
 
+    /// The course of `vehicle` (rad): [`VehicleState::course`] of [`Fleet::state`], the same
+    /// bits, without the rest of the state.
+    pub fn course(&self, vehicle: usize) -> f64 {
+        let rb = &self.world.bodies[self.vehicles[vehicle].handle];
+        crate::state::course_of_motion(rb.linvel(), *rb.rotation())
+    }
+
+    /// The body rate r of `vehicle` about b3 (rad/s): `body_rates[2]` of [`Fleet::state`],
+    /// the same bits, without the rest of the state.
+    pub fn yaw_body_rate(&self, vehicle: usize) -> f64 {
+        let rb = &self.world.bodies[self.vehicles[vehicle].handle];
+        (rb.rotation().inverse() * rb.angvel()).z
+    }
+
+    /// The depth of `vehicle` (m): [`VehicleState::depth`] of [`Fleet::state`].
+    pub fn depth(&self, vehicle: usize) -> f64 {
+        self.world.bodies[self.vehicles[vehicle].handle]
+            .translation()
+            .z
+    }
+
     /// The states of all vehicles.
     pub fn states(&self) -> Vec<VehicleState> {
         (0..self.len()).map(|k| self.state(k)).collect()

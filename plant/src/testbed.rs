@@ -232,6 +232,11 @@ impl Testbed {
         self.fleet.state(k)
     }
 
+    /// The depth of boat `k` (m): [`VehicleState::depth`] of [`Testbed::state`].
+    pub fn depth(&self, k: usize) -> f64 {
+        self.fleet.depth(k)
+    }
+
     /// Boat `k`'s course rate over the last physics step (0 before the first).
     pub fn course_rate(&self, k: usize) -> f64 {
         self.course_rate[k]
@@ -304,7 +309,7 @@ impl Testbed {
     /// One update of every boat's autopilot from its turn-rate command and its gyro.
     pub fn autopilot(&mut self) {
         for k in 0..self.fleet.len() {
-            let gyro_yaw_rate = self.fleet.state(k).body_rates[2];
+            let gyro_yaw_rate = self.fleet.yaw_body_rate(k);
             self.rudder[k] = self.autopilots[k].update(self.acting[k].turn_rate, gyro_yaw_rate);
             self.send(k);
         }
@@ -317,7 +322,7 @@ impl Testbed {
             .map_err(|f| TestbedError::Fault(Box::new(f)))?;
         let dt = self.rates.dt();
         for k in 0..self.fleet.len() {
-            let course = self.fleet.state(k).course;
+            let course = self.fleet.course(k);
             self.course_rate[k] = wrap_angle(course - self.course[k]) / dt;
             self.course[k] = course;
         }

@@ -67,6 +67,15 @@ fn assert_same(a: &Fleet, b: &Fleet, what: &str) {
             a.time()
         );
         assert_eq!(a.actuators(k), b.actuators(k));
+        // The per-step shortcuts of the course, the yaw body rate and the depth are the
+        // state's numbers to the bit (a boat at rest takes the course from its yaw).
+        assert_eq!(a.course(k).to_bits(), sa.course.to_bits(), "{what}: course");
+        assert_eq!(
+            a.yaw_body_rate(k).to_bits(),
+            sa.body_rates[2].to_bits(),
+            "{what}: yaw body rate"
+        );
+        assert_eq!(a.depth(k).to_bits(), sa.depth.to_bits(), "{what}: depth");
     }
 }
 

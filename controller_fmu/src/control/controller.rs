@@ -4,7 +4,7 @@ use super::depth::{DepthGains, DepthPi};
 use super::kalman::{self, Covariance, KalmanConfig};
 use super::laws::{self, CircularTerm};
 use super::lti::TransitionCache;
-use super::observer::{self, Estimate, ObserverConfig, StepEnds};
+use super::observer::{self, Estimate, ObserverConfig, OwnFrames, StepEnds};
 use super::state::{Reader, Writer};
 use super::{
     Formation, Inputs, NeighbourInputs, NeighbourOutputs, ObserverKind, Outputs, OwnInputs, Params,
@@ -69,6 +69,19 @@ pub struct Controller {
     depth: DepthPi,
     /// e^{Ah} for the last step size (not part of the state: a function of K1, K2, h).
     transitions: TransitionCache,
+    /// Buffers reused by every step (not part of the state), so a step allocates nothing
+    /// but its outputs.
+    scratch: Scratch,
+}
+
+/// The per-step buffers of [`Controller::step`].
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    /// The next sample's neighbour inputs (the previous sample's buffer, recycled).
+    neighbours: Vec<NeighbourInputs>,
+    courses: Vec<f64>,
+    sines: Vec<f64>,
+    circular_terms: Vec<CircularTerm>,
 }
 
 /// First bytes of a serialized state, and the format version.
@@ -86,6 +99,7 @@ impl Controller {
             estimates: vec![None; capacity],
             depth: DepthPi::default(),
             transitions: TransitionCache::default(),
+            scratch: Scratch::default(),
         })
     }
     pub fn params(&self) -> &Params {
@@ -158,19 +172,27 @@ impl Controller {
     /// # Ok::<(), controller_fmu::control::ParamError>(())
     /// ```
     pub fn step(&mut self, t: f64, inputs: &Inputs) -> Outputs {
+        let mut outputs = Outputs::default();
+        self.step_into(t, inputs, &mut outputs);
+        outputs
+    }
+
+    /// [`Controller::step`] writing into `outputs` (its neighbour list is reused, so a caller
+    /// that keeps `outputs` from step to step allocates nothing).
+    pub fn step_into(&mut self, t: f64, inputs: &Inputs, outputs: &mut Outputs) {
         let own = inputs.own;
-        let neighbours: Vec<NeighbourInputs> = (0..self.capacity)
-            .map(|j| {
-                inputs
-                    .neighbours
-                    .get(j)
-                    .copied()
-                    .unwrap_or(NeighbourInputs {
-                        valid: false,
-                        ..NeighbourInputs::default()
-                    })
-            })
-            .collect();
+        let mut neighbours = std::mem::take(&mut self.scratch.neighbours);
+        neighbours.clear();
+        neighbours.extend((0..self.capacity).map(|j| {
+            inputs
+                .neighbours
+                .get(j)
+                .copied()
+                .unwrap_or(NeighbourInputs {
+                    valid: false,
+                    ..NeighbourInputs::default()
+                })
+        }));
         let h = match &self.previous {
             Some(previous) if t > previous.time => t - previous.time,
             _ => 0.0,
@@ -188,13 +210,15 @@ impl Controller {
             self.previous.as_ref().map(|p| p.own.depth),
             h,
         );
-        let outputs = self.commands(&own, &neighbours, depth_cmd);
-        self.previous = Some(Sample {
+        self.commands(&own, &neighbours, depth_cmd, outputs);
+        let previous = self.previous.replace(Sample {
             time: t,
             own,
             neighbours,
         });
-        outputs
+        if let Some(previous) = previous {
+            self.scratch.neighbours = previous.neighbours;
+        }
     }
 
     /// Bring every tracked neighbour's estimate from the previous sample to this one;
@@ -207,70 +231,89 @@ impl Controller {
             k2: self.params.k2,
         };
         let kalman_config = self.kalman_config();
+        let frames = self
+            .previous
+            .as_ref()
+            .map(|previous| OwnFrames::new(&previous.own, own));
         for (j, nb) in neighbours.iter().enumerate() {
             let position = [nb.x, nb.y];
             let tracked = &mut self.estimates[j];
-            *tracked = match (nb.valid, *tracked, &self.previous) {
-                (false, _, _) => None,
-                (true, Some(track), Some(previous)) if previous.neighbours[j].valid => {
-                    if h > 0.0 {
-                        let before = &previous.neighbours[j];
-                        let ends = StepEnds {
-                            own0: &previous.own,
-                            own1: own,
-                            neighbour0: [before.x, before.y],
-                            neighbour1: position,
-                            h,
-                        };
-                        Some(match config.kind {
-                            ObserverKind::Ekf => {
-                                let (estimate, covariance) = kalman::advance(
-                                    &kalman_config,
-                                    track.estimate,
-                                    &track.covariance,
-                                    &ends,
-                                );
-                                Tracked {
-                                    estimate,
-                                    covariance,
-                                }
-                            }
-                            ObserverKind::Thesis | ObserverKind::OwnTurnFeedForward => Tracked {
-                                estimate: observer::advance(
-                                    &config,
-                                    &mut self.transitions,
-                                    track.estimate,
-                                    &ends,
-                                ),
-                                ..track
-                            },
-                        })
-                    } else {
-                        Some(track)
+            if !nb.valid {
+                *tracked = None;
+                continue;
+            }
+            // Advanced in place: a tracked estimate (with its covariance) is not copied.
+            match (tracked.as_mut(), &self.previous) {
+                (Some(track), Some(previous)) if previous.neighbours[j].valid => {
+                    let (true, Some(frames)) = (h > 0.0, frames) else {
+                        continue;
+                    };
+                    let before = &previous.neighbours[j];
+                    let ends = StepEnds {
+                        own0: &previous.own,
+                        own1: own,
+                        neighbour0: [before.x, before.y],
+                        neighbour1: position,
+                        h,
+                        frames,
+                    };
+                    match config.kind {
+                        ObserverKind::Ekf => {
+                            (track.estimate, track.covariance) = kalman::advance(
+                                &kalman_config,
+                                track.estimate,
+                                &track.covariance,
+                                &ends,
+                            );
+                        }
+                        ObserverKind::Thesis | ObserverKind::OwnTurnFeedForward => {
+                            track.estimate = observer::advance(
+                                &config,
+                                &mut self.transitions,
+                                track.estimate,
+                                &ends,
+                            );
+                        }
                     }
                 }
-                (true, _, _) => Some(Tracked {
-                    estimate: observer::initial_estimate(own, position),
-                    covariance: kalman::initial_covariance(&kalman_config, own),
-                }),
-            };
+                _ => {
+                    *tracked = Some(Tracked {
+                        estimate: observer::initial_estimate(own, position),
+                        covariance: kalman::initial_covariance(&kalman_config, own),
+                    });
+                }
+            }
         }
     }
 
     /// The laws at this sample from the estimates (or measured courses) and the inputs.
     fn commands(
-        &self,
+        &mut self,
         own: &OwnInputs,
         neighbours: &[NeighbourInputs],
         elevator_cmd: f64,
-    ) -> Outputs {
+        outputs: &mut Outputs,
+    ) {
         let p = &self.params;
-        let mut per_neighbour = vec![NeighbourOutputs::default(); self.capacity];
-        let mut courses = Vec::with_capacity(self.capacity);
-        let mut sines = Vec::with_capacity(self.capacity);
-        let mut circular_terms = Vec::with_capacity(self.capacity);
+        let per_neighbour = &mut outputs.neighbours;
+        per_neighbour.clear();
+        per_neighbour.resize(self.capacity, NeighbourOutputs::default());
+        let Scratch {
+            courses,
+            sines,
+            circular_terms,
+            ..
+        } = &mut self.scratch;
+        courses.clear();
+        sines.clear();
+        circular_terms.clear();
+        let frame = laws::Turn::of(own.course);
         for (j, nb) in neighbours.iter().enumerate() {
-            let Some(est) = self.estimates[j].filter(|_| nb.valid).map(|t| t.estimate) else {
+            let Some(est) = self.estimates[j]
+                .as_ref()
+                .filter(|_| nb.valid)
+                .map(|t| t.estimate)
+            else {
                 continue;
             };
             let (course, sine) = if p.use_observer {
@@ -282,7 +325,8 @@ impl Controller {
                 let d = laws::wrap_angle(nb.course - own.course);
                 (d, d.sin())
             };
-            let along = observer::relative_position(own, [nb.x, nb.y])[0];
+            // observer::relative_position, with the frame of the own course computed once.
+            let along = frame.into_frame([nb.x - own.x, nb.y - own.y])[0];
             per_neighbour[j] = NeighbourOutputs {
                 rel_course: course,
                 est_x: est[0],
@@ -297,7 +341,7 @@ impl Controller {
                 course_sine: sine,
             });
         }
-        let order_estimate = laws::order_parameter(&courses);
+        let order_estimate = laws::order_parameter(courses);
         let (turn_rate, k_effective) = match p.formation {
             Formation::Parallel => {
                 let k = if p.gain_schedule {
@@ -305,24 +349,21 @@ impl Controller {
                 } else {
                     p.k
                 };
-                (laws::parallel_turn_rate(k, &sines), k)
+                (laws::parallel_turn_rate(k, sines), k)
             }
             Formation::Circular => (
-                laws::circular_turn_rate(p.k, p.omega0, own.speed, &circular_terms),
+                laws::circular_turn_rate(p.k, p.omega0, own.speed, circular_terms),
                 p.k,
             ),
         };
         let (turn_rate_cmd, steer_cmd) =
             laws::steering(turn_rate, p.turn_rate_limit, p.kp, own.turn_rate);
-        Outputs {
-            turn_rate_cmd,
-            steer_cmd,
-            elevator_cmd,
-            thrust_cmd: p.thrust,
-            order_estimate,
-            k_effective,
-            neighbours: per_neighbour,
-        }
+        outputs.turn_rate_cmd = turn_rate_cmd;
+        outputs.steer_cmd = steer_cmd;
+        outputs.elevator_cmd = elevator_cmd;
+        outputs.thrust_cmd = p.thrust;
+        outputs.order_estimate = order_estimate;
+        outputs.k_effective = k_effective;
     }
 
     /// Append the dynamic state (not the parameters) as bytes.

@@ -273,6 +273,7 @@ pub fn is_positive_definite(p: &Covariance) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::observer::OwnFrames;
 
     fn own(x: f64, y: f64, course: f64, speed: f64, turn_rate: f64) -> OwnInputs {
         OwnInputs {
@@ -328,6 +329,7 @@ mod tests {
             neighbour0: nb,
             neighbour1: nb,
             h: 0.05,
+            frames: OwnFrames::new(own0, own1),
         }
     }
 

@@ -11,6 +11,11 @@ pub type Vec2 = [f64; 2];
 
 /// Wrap an angle to (-pi, pi].
 pub fn wrap_angle(angle: f64) -> f64 {
+    // [0, pi] maps to itself (the remainder below returns such an angle unchanged): skip the
+    // division for the half of the circle, the result is the same.
+    if (0.0..=PI).contains(&angle) {
+        return angle;
+    }
     let r = angle.rem_euclid(2.0 * PI);
     if r > PI {
         r - 2.0 * PI
@@ -21,8 +26,29 @@ pub fn wrap_angle(angle: f64) -> f64 {
 
 /// The components of `v` (inertial) in a frame rotated by `course`: R(-course) v, as in (3.2).
 pub fn rotate_into(course: f64, v: Vec2) -> Vec2 {
-    let (s, c) = course.sin_cos();
-    [c * v[0] + s * v[1], -s * v[0] + c * v[1]]
+    Turn::of(course).into_frame(v)
+}
+
+/// A rotation of the plane by an angle, its sine and cosine computed once: the frame of a
+/// vehicle's course serves every neighbour of a sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Turn {
+    sin: f64,
+    cos: f64,
+}
+
+impl Turn {
+    /// The rotation by `angle` (rad).
+    pub fn of(angle: f64) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        Self { sin, cos }
+    }
+
+    /// The components of `v` in the frame rotated by the angle: [`rotate_into`].
+    pub fn into_frame(&self, v: Vec2) -> Vec2 {
+        let (s, c) = (self.sin, self.cos);
+        [c * v[0] + s * v[1], -s * v[0] + c * v[1]]
+    }
 }
 
 /// R(angle) v.

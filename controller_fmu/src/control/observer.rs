@@ -71,7 +71,7 @@
 //! discretisation error of the rotating-frame terms grows with distance, a quarter of the
 //! thesis observer's lag at 25 m, which would partly bring back what the feed-forward
 //! removes.)
-use super::laws::{perp, rotate_into, Vec2};
+use super::laws::{perp, rotate_into, Turn, Vec2};
 use super::lti::{first_order_hold_step, TransitionCache};
 use super::{ObserverIntegrator, ObserverKind, OwnInputs};
 
@@ -90,6 +90,12 @@ pub fn initial_estimate(own: &OwnInputs, neighbour: Vec2) -> Estimate {
     [r[0], r[1], 0.0, 0.0]
 }
 
+/// The relative position of `neighbour` as [`relative_position`] computes it, with the
+/// rotation by the own course `frame` given.
+fn relative_position_in(frame: &Turn, own: &OwnInputs, neighbour: Vec2) -> Vec2 {
+    frame.into_frame([neighbour[0] - own.x, neighbour[1] - own.y])
+}
+
 /// Both ends of one observer step: own samples and the neighbour's inertial positions at the
 /// previous sample (0) and at the current one (1), `h` seconds apart (h > 0).
 #[derive(Clone, Copy, Debug)]
@@ -99,6 +105,29 @@ pub struct StepEnds<'a> {
     pub neighbour0: Vec2,
     pub neighbour1: Vec2,
     pub h: f64,
+    /// The rotations of the own samples ([`OwnFrames::new`] of `own0`, `own1`).
+    pub frames: OwnFrames,
+}
+
+/// The rotations one observer step takes from the own samples alone, the same for every
+/// neighbour: by the course at the previous sample, at the current one, and by the course
+/// change between them. Computed once per step instead of once per neighbour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OwnFrames {
+    at0: Turn,
+    at1: Turn,
+    change: Turn,
+}
+
+impl OwnFrames {
+    /// The frames of the own samples `own0` (previous) and `own1` (current).
+    pub fn new(own0: &OwnInputs, own1: &OwnInputs) -> Self {
+        Self {
+            at0: Turn::of(own0.course),
+            at1: Turn::of(own1.course),
+            change: Turn::of(own1.course - own0.course),
+        }
+    }
 }
 
 /// The observer's configuration.
@@ -136,7 +165,7 @@ pub fn advance(
 /// (3.9) by forward Euler, with the sample at the previous time (section 4.3.2).
 fn thesis_euler(config: &ObserverConfig, est: Estimate, ends: &StepEnds) -> Estimate {
     let [x, y, s, v] = est;
-    let m = relative_position(ends.own0, ends.neighbour0);
+    let m = relative_position_in(&ends.frames.at0, ends.own0, ends.neighbour0);
     let (dx, dy) = (x - m[0], y - m[1]);
     let h = ends.h;
     [
@@ -156,8 +185,8 @@ fn thesis_exact(
     ends: &StepEnds,
 ) -> Estimate {
     let transition = transitions.get(config.k1, config.k2, ends.h);
-    let m0 = relative_position(ends.own0, ends.neighbour0);
-    let m1 = relative_position(ends.own1, ends.neighbour1);
+    let m0 = relative_position_in(&ends.frames.at0, ends.own0, ends.neighbour0);
+    let m1 = relative_position_in(&ends.frames.at1, ends.own1, ends.neighbour1);
     let [x, s] = first_order_hold_step(&transition, [est[0], est[2]], m0[0], m1[0], ends.h);
     let [y, v] = first_order_hold_step(&transition, [est[1], est[3]], m0[1], m1[1], ends.h);
     [x, y, s, v]
@@ -174,11 +203,9 @@ fn feed_forward(
 ) -> Estimate {
     let (own0, own1) = (ends.own0, ends.own1);
     let (r0, u0) = to_frozen_frame(est, own0);
-    let q0 = relative_position(own0, ends.neighbour0);
-    let q1 = rotate_into(
-        own0.course,
-        [ends.neighbour1[0] - own0.x, ends.neighbour1[1] - own0.y],
-    );
+    let frames = &ends.frames;
+    let q0 = relative_position_in(&frames.at0, own0, ends.neighbour0);
+    let q1 = relative_position_in(&frames.at0, own0, ends.neighbour1);
     let h = ends.h;
     let ([qx, ux], [qy, uy]) = match integrator {
         ObserverIntegrator::Exact => {
@@ -200,14 +227,8 @@ fn feed_forward(
         }
     };
     // Our own displacement, from the measured positions.
-    let own_shift = rotate_into(own0.course, [own1.x - own0.x, own1.y - own0.y]);
-    from_frozen_frame(
-        [qx, qy],
-        [ux, uy],
-        own_shift,
-        own1.course - own0.course,
-        own1,
-    )
+    let own_shift = frames.at0.into_frame([own1.x - own0.x, own1.y - own0.y]);
+    from_frozen_frame_by(&frames.change, [qx, qy], [ux, uy], own_shift, own1)
 }
 
 /// An estimate in B_k at a sample, as (q, u) in the frame F0 frozen there (origin the
@@ -233,8 +254,19 @@ pub(super) fn from_frozen_frame(
     turn: f64,
     own1: &OwnInputs,
 ) -> Estimate {
-    let r1 = rotate_into(turn, [q[0] - own_shift[0], q[1] - own_shift[1]]);
-    let u1 = rotate_into(turn, u);
+    from_frozen_frame_by(&Turn::of(turn), q, u, own_shift, own1)
+}
+
+/// [`from_frozen_frame`] with the rotation by the course change given.
+fn from_frozen_frame_by(
+    turn: &Turn,
+    q: Vec2,
+    u: Vec2,
+    own_shift: Vec2,
+    own1: &OwnInputs,
+) -> Estimate {
+    let r1 = turn.into_frame([q[0] - own_shift[0], q[1] - own_shift[1]]);
+    let u1 = turn.into_frame(u);
     let w1 = [u1[0] - own1.speed, u1[1]];
     let j_r1 = perp(r1);
     [

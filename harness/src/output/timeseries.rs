@@ -59,14 +59,64 @@ pub fn push_index(out: &mut Vec<u8>, mut n: usize) {
     out.extend_from_slice(&digits[i..]);
 }
 
-fn cell(out: &mut Vec<u8>, value: f64) {
-    out.push(b',');
-    push_number(out, value);
+/// The text of the numbers written last, by their bits: a log repeats many numbers (the
+/// tick's time on every row, a measurement equal to the truth, a constant command), and a
+/// copy costs a fraction of formatting one. Direct-mapped, so a lookup is one probe; the
+/// text is the formatter's, so the bytes are the same with or without it.
+struct Numbers {
+    slots: Vec<CachedNumber>,
 }
 
-fn cells(out: &mut Vec<u8>, values: &[f64]) {
+/// One formatted number; `len == 0` marks an empty slot (no number formats to nothing).
+#[derive(Clone, Copy)]
+struct CachedNumber {
+    bits: u64,
+    len: u8,
+    text: [u8; 24],
+}
+
+impl Numbers {
+    const SLOTS: usize = 256;
+
+    fn new() -> Self {
+        Self {
+            slots: vec![
+                CachedNumber {
+                    bits: 0,
+                    len: 0,
+                    text: [0; 24],
+                };
+                Self::SLOTS
+            ],
+        }
+    }
+
+    /// The slot of a number's bits. Fibonacci hashing: the top byte of the product mixes
+    /// every bit of the number.
+    fn index(bits: u64) -> usize {
+        (bits.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 56) as usize
+    }
+
+    /// Append `v` as [`push_number`] does.
+    fn push(&mut self, out: &mut Vec<u8>, v: f64) {
+        let bits = v.to_bits();
+        let slot = &mut self.slots[Self::index(bits)];
+        if slot.len == 0 || slot.bits != bits {
+            let mut buffer = ryu::Buffer::new();
+            let text = buffer.format(v).as_bytes();
+            // ryu writes at most 24 bytes ("-2.2250738585072014e-308").
+            slot.text[..text.len()].copy_from_slice(text);
+            slot.len = text.len() as u8;
+            slot.bits = bits;
+        }
+        out.extend_from_slice(&slot.text[..usize::from(slot.len)]);
+    }
+}
+
+fn cells(out: &mut Vec<u8>, numbers: &mut Numbers, values: &[f64]) {
     for &v in values {
-        cell(out, v);
+        out.push(b',');
+        numbers.push(out, v);
     }
 }
 
@@ -77,6 +127,7 @@ struct TickFile {
     path: PathBuf,
     out: BufWriter<File>,
     line: Vec<u8>,
+    numbers: Numbers,
 }
 
 impl TickFile {
@@ -88,6 +139,7 @@ impl TickFile {
             path: path.to_path_buf(),
             out,
             line: Vec::with_capacity(1024),
+            numbers: Numbers::new(),
         })
     }
 
@@ -153,14 +205,15 @@ impl TimeseriesWriter {
 
 fn write_series(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
     for (k, row) in sample.rows.iter().enumerate() {
-        let line = &mut file.line;
-        push_number(line, sample.time);
+        let TickFile { line, numbers, .. } = &mut *file;
+        numbers.push(line, sample.time);
         line.push(b',');
         push_index(line, k);
         line.extend_from_slice(if row.is_virtual { b",1" } else { b",0" });
         let t = &row.truth;
         cells(
             line,
+            numbers,
             &[
                 t.x,
                 t.y,
@@ -176,13 +229,18 @@ fn write_series(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
         match &row.measured {
             Some(m) => {
                 line.extend_from_slice(if m.valid { b",1" } else { b",0" });
-                cells(line, &[m.x, m.y, m.depth, m.course, m.speed, m.turn_rate]);
+                cells(
+                    line,
+                    numbers,
+                    &[m.x, m.y, m.depth, m.course, m.speed, m.turn_rate],
+                );
             }
             None => line.extend_from_slice(b",,,,,,,"),
         }
         match &row.commands {
             Some(c) => cells(
                 line,
+                numbers,
                 &[
                     c.turn_rate_cmd,
                     c.steer_cmd,
@@ -195,7 +253,7 @@ fn write_series(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
             None => line.extend_from_slice(b",,,,,,"),
         }
         match &row.actuators {
-            Some(a) => cells(line, &[a.thrust, a.rudder, a.elevator]),
+            Some(a) => cells(line, numbers, &[a.thrust, a.rudder, a.elevator]),
             None => line.extend_from_slice(b",,,"),
         }
         line.push(b'\n');
@@ -213,17 +271,17 @@ fn relative(r: &Relative) -> [f64; 5] {
 fn write_neighbours(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
     for (k, row) in sample.rows.iter().enumerate() {
         for n in &row.neighbours {
-            let line = &mut file.line;
-            push_number(line, sample.time);
+            let TickFile { line, numbers, .. } = &mut *file;
+            numbers.push(line, sample.time);
             line.push(b',');
             push_index(line, k);
             line.push(b',');
             push_index(line, n.vehicle);
             match &n.estimate {
-                Some(e) => cells(line, &relative(e)),
+                Some(e) => cells(line, numbers, &relative(e)),
                 None => line.extend_from_slice(b",,,,,"),
             }
-            cells(line, &relative(&n.truth));
+            cells(line, numbers, &relative(&n.truth));
             line.push(b'\n');
             if line.len() > 1 << 15 {
                 file.put_line()?;
@@ -301,6 +359,34 @@ mod tests {
             text(f64::NEG_INFINITY).parse::<f64>(),
             Ok(f64::NEG_INFINITY)
         );
+    }
+
+    /// The cache writes the formatter's text: a stream of numbers with many repeats (each
+    /// cached slot hit), values that share a slot (collisions overwrite it), both zeros and
+    /// the non-finite ones, against [`push_number`] number by number.
+    #[test]
+    fn cached_numbers_are_the_formatter_text() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut pool: Vec<f64> = vec![0.0, -0.0, f64::NAN, f64::INFINITY, -f64::INFINITY, 0.1];
+        for _ in 0..2000 {
+            pool.push(rng.random_range(-100.0..100.0));
+            pool.push(f64::from_bits(rng.random::<u64>()));
+        }
+        let mut numbers = Numbers::new();
+        let (mut cached, mut direct) = (Vec::new(), Vec::new());
+        let mut hits = 0;
+        for _ in 0..100_000 {
+            let v = pool[rng.random_range(0..pool.len())];
+            let slot = numbers.slots[Numbers::index(v.to_bits())];
+            hits += usize::from(slot.len > 0 && slot.bits == v.to_bits());
+            cached.clear();
+            direct.clear();
+            numbers.push(&mut cached, v);
+            push_number(&mut direct, v);
+            assert_eq!(cached, direct, "{v:e}");
+        }
+        // 4006 values in 256 slots: both hits and overwritten slots happened often.
+        assert!((1_000..90_000).contains(&hits), "{hits}");
     }
 
     #[test]

@@ -38,7 +38,7 @@ use controller_fmu::control::{Inputs, NeighbourInputs, Outputs, OwnInputs};
 
 use super::backend::{ControlCommand, ControllerBank, Plant};
 use super::record::{Commands, Measured, NeighbourRow, Relative, Sample, TrueState, VehicleRow};
-use crate::metrics::relative_truth;
+use crate::metrics::relative_truth_with;
 use crate::scenario::{Rates, VirtualSpec};
 
 /// A failure that stopped the loop.
@@ -266,6 +266,7 @@ fn make_sample(
     for k in 0..n {
         let out = &latest[k];
         let slots = if with_neighbours(k) { slots } else { 0 };
+        let frame = truths[k].course.sin_cos();
         let neighbours = (0..slots)
             .map(|j| {
                 let index = neighbour_index(k, j);
@@ -283,7 +284,7 @@ fn make_sample(
                 NeighbourRow {
                     vehicle: index,
                     estimate,
-                    truth: relative_truth(&truths[k], &truths[index]),
+                    truth: relative_truth_with(&truths[k], frame, &truths[index]),
                 }
             })
             .collect();

@@ -49,7 +49,7 @@ impl ControllerBank for NativeBank {
         outputs: &mut [Outputs],
     ) -> Result<(), String> {
         for ((c, i), out) in self.controllers.iter_mut().zip(inputs).zip(outputs) {
-            *out = c.step(t, i);
+            c.step_into(t, i, out);
         }
         Ok(())
     }

@@ -139,7 +139,7 @@ impl Plant for SubmarinePlant {
     }
 
     fn command(&mut self, k: usize, c: &ControlCommand) {
-        let depth = self.testbed.state(k).depth;
+        let depth = self.testbed.depth(k);
         let received = self.radio.as_mut().is_none_or(|r| r.period(k, depth));
         if received {
             self.held[k] = *c;
