@@ -198,6 +198,9 @@ pub struct Recorder {
     /// Circular with virtual vehicles: the centre and radius offsets of
     /// [`windows::virtual_circle_offsets`] at each sample.
     pub virtual_offsets: Vec<(f64, f64)>,
+    /// Samples the run is expected to take ([`Recorder::expect_samples`]): the capacity each
+    /// pair's series starts with, so that N^2 series do not grow by reallocation.
+    expected_samples: usize,
 }
 
 impl Recorder {
@@ -206,6 +209,12 @@ impl Recorder {
             config: Some(config),
             ..Self::default()
         }
+    }
+
+    /// Tell the recorder how many samples the run will take (at most 2^20 are reserved):
+    /// the per-pair series are then allocated once.
+    pub fn expect_samples(&mut self, samples: usize) {
+        self.expected_samples = samples.min(1 << 20);
     }
 
     pub fn config(&self) -> &MetricsConfig {
@@ -284,10 +293,14 @@ impl Recorder {
                 };
                 if pair == self.pairs.len() {
                     self.pairs.push((k, n.vehicle));
-                    self.position_error
-                        .push(vec![f64::NAN; self.time.len() - 1]);
-                    self.velocity_error
-                        .push(vec![f64::NAN; self.time.len() - 1]);
+                    let earlier = self.time.len() - 1;
+                    let series = || {
+                        let mut v = Vec::with_capacity(self.expected_samples.max(earlier + 1));
+                        v.resize(earlier, f64::NAN);
+                        v
+                    };
+                    self.position_error.push(series());
+                    self.velocity_error.push(series());
                 }
                 self.position_error[pair].push(p);
                 self.velocity_error[pair].push(v);

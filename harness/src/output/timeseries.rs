@@ -1,5 +1,6 @@
 //! The run's logs, long format, numbers in the shortest text that reads back to the same
-//! `f64` (the `ryu` crate; `NaN`, `inf`, `-inf` for the non-finite ones). A cell that does not
+//! `f64` (ryu's text, written by the faster `zmij`; `NaN`, `inf`, `-inf` for the non-finite
+//! ones). A cell that does not
 //! apply (a particle's actuators, a virtual vehicle's commands, an estimate without a valid
 //! measurement) is empty.
 //!
@@ -40,8 +41,32 @@ pub const NEIGHBOURS_HEADER: &str =
 
 /// Append `v` in its shortest round-trip text.
 pub fn push_number(out: &mut Vec<u8>, v: f64) {
-    let mut buffer = ryu::Buffer::new();
-    out.extend_from_slice(buffer.format(v).as_bytes());
+    let mut text = [0; NUMBER_LEN];
+    let len = format_number(&mut text, v);
+    out.extend_from_slice(&text[..len]);
+}
+
+/// The longest text of a number ("-2.2250738585072014e-308").
+const NUMBER_LEN: usize = 24;
+
+/// Write the shortest round-trip text of `v` into `text`, returning its length: the `zmij`
+/// crate's digits (about half ryu's instructions), with a positive exponent written `e17`
+/// as ryu writes it (zmij writes `e+17`), so the text is ryu's byte for byte (tested).
+fn format_number(text: &mut [u8; NUMBER_LEN], v: f64) -> usize {
+    let mut buffer = zmij::Buffer::new();
+    let formatted = buffer.format(v).as_bytes();
+    match formatted.iter().position(|&b| b == b'+') {
+        Some(plus) => {
+            let (mantissa, exponent) = (&formatted[..plus], &formatted[plus + 1..]);
+            text[..mantissa.len()].copy_from_slice(mantissa);
+            text[mantissa.len()..mantissa.len() + exponent.len()].copy_from_slice(exponent);
+            mantissa.len() + exponent.len()
+        }
+        None => {
+            text[..formatted.len()].copy_from_slice(formatted);
+            formatted.len()
+        }
+    }
 }
 
 /// Append the decimal digits of `n`.
@@ -72,7 +97,7 @@ struct Numbers {
 struct CachedNumber {
     bits: u64,
     len: u8,
-    text: [u8; 24],
+    text: [u8; NUMBER_LEN],
 }
 
 impl Numbers {
@@ -84,7 +109,7 @@ impl Numbers {
                 CachedNumber {
                     bits: 0,
                     len: 0,
-                    text: [0; 24],
+                    text: [0; NUMBER_LEN],
                 };
                 Self::SLOTS
             ],
@@ -102,11 +127,7 @@ impl Numbers {
         let bits = v.to_bits();
         let slot = &mut self.slots[Self::index(bits)];
         if slot.len == 0 || slot.bits != bits {
-            let mut buffer = ryu::Buffer::new();
-            let text = buffer.format(v).as_bytes();
-            // ryu writes at most 24 bytes ("-2.2250738585072014e-308").
-            slot.text[..text.len()].copy_from_slice(text);
-            slot.len = text.len() as u8;
+            slot.len = format_number(&mut slot.text, v) as u8;
             slot.bits = bits;
         }
         out.extend_from_slice(&slot.text[..usize::from(slot.len)]);
@@ -346,6 +367,49 @@ mod tests {
             subnormals += usize::from(v != 0.0 && v.abs() < f64::MIN_POSITIVE);
         }
         assert!(subnormals > 10_000, "{subnormals}");
+    }
+
+    /// The text is ryu's (which the logs were written with before) to the byte: random bit
+    /// patterns (every exponent, both signs, subnormals), the ranges a run logs, the edges.
+    #[test]
+    fn numbers_are_ryu_text() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut values: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            1e15,
+            1e16,
+            1e21,
+            1e22,
+            1e-5,
+            1e-7,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for _ in 0..300_000 {
+            values.push(f64::from_bits(rng.random::<u64>()));
+            values.push(rng.random_range(-100.0..100.0));
+            values.push(rng.random_range(-1e-3..1e-3));
+            values.push(f64::from(rng.random_range(-1_000_000i32..1_000_000)) / 1000.0);
+        }
+        let mut ours = Vec::new();
+        for v in values {
+            ours.clear();
+            push_number(&mut ours, v);
+            let mut reference = ryu::Buffer::new();
+            assert_eq!(
+                std::str::from_utf8(&ours).unwrap(),
+                reference.format(v),
+                "{v:e}"
+            );
+        }
     }
 
     #[test]

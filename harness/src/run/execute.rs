@@ -131,6 +131,8 @@ pub fn run_with(
     let mut recorder = Recorder::new(metrics_config(scenario, params));
     let mut replay = replay::ReplayRecorder::default();
     let schedule = schedule(scenario, params);
+    let log_every = scenario.rates.ticks(scenario.rates.log_hz).max(1);
+    recorder.expect_samples(usize::try_from(schedule.total_ticks / log_every + 1).unwrap_or(0));
 
     let started = Instant::now();
     let bar = Progress::new(schedule.total_ticks, show_progress);
