@@ -55,16 +55,20 @@ const NUMBER_LEN: usize = 24;
 fn format_number(text: &mut [u8; NUMBER_LEN], v: f64) -> usize {
     let mut buffer = zmij::Buffer::new();
     let formatted = buffer.format(v).as_bytes();
-    match formatted.iter().position(|&b| b == b'+') {
-        Some(plus) => {
-            let (mantissa, exponent) = (&formatted[..plus], &formatted[plus + 1..]);
-            text[..mantissa.len()].copy_from_slice(mantissa);
-            text[mantissa.len()..mantissa.len() + exponent.len()].copy_from_slice(exponent);
-            mantissa.len() + exponent.len()
+    let n = formatted.len();
+    // The exponent has one to three digits: a `+` can only be 2 to 4 bytes from the end.
+    let plus = (2..=4.min(n))
+        .map(|k| n - k)
+        .find(|&i| formatted[i] == b'+');
+    match plus {
+        Some(i) => {
+            text[..i].copy_from_slice(&formatted[..i]);
+            text[i..n - 1].copy_from_slice(&formatted[i + 1..]);
+            n - 1
         }
         None => {
-            text[..formatted.len()].copy_from_slice(formatted);
-            formatted.len()
+            text[..n].copy_from_slice(formatted);
+            n
         }
     }
 }
