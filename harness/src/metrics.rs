@@ -29,13 +29,16 @@ pub const SPREAD_THRESHOLD: f64 = 0.05;
 /// Which formation the group flies: selects the metrics that apply.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FormationKind {
+    /// Parallel motion: the order parameter tends to 1.
     Parallel,
+    /// Circular motion: the centres tend to one point.
     Circular,
 }
 
 /// What the metrics need to know about the run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MetricsConfig {
+    /// Which formation the run steers to.
     pub formation: FormationKind,
     /// omega0 of each row's vehicle (virtual ones: the first controlled vehicle's), rad/s
     /// per (m/s).
@@ -178,7 +181,9 @@ pub fn center_spread(centers: &[[f64; 2]]) -> (f64, [f64; 2]) {
 #[derive(Clone, Debug, Default)]
 pub struct Recorder {
     config: Option<MetricsConfig>,
+    /// Sample times, s.
     pub time: Vec<f64>,
+    /// |p_theta| at each sample.
     pub order: Vec<f64>,
     /// Circular only.
     pub center_spread: Vec<f64>,
@@ -190,10 +195,13 @@ pub struct Recorder {
     pub depth: Vec<Vec<f64>>,
     /// Per observing pair (k, j): label and series of position / velocity estimate errors.
     pub pairs: Vec<(usize, usize)>,
+    /// Per pair, position-estimate error, m.
     pub position_error: Vec<Vec<f64>>,
+    /// Per pair, velocity-estimate error, m/s.
     pub velocity_error: Vec<Vec<f64>>,
     /// Per controlled vehicle: true turn rate, rad/s, and horizontal speed, m/s.
     pub turn_rate: Vec<Vec<f64>>,
+    /// Per controlled vehicle, horizontal speed, m/s.
     pub speed: Vec<Vec<f64>>,
     /// Circular with virtual vehicles: the centre and radius offsets of
     /// [`windows::virtual_circle_offsets`] at each sample.
@@ -204,6 +212,7 @@ pub struct Recorder {
 }
 
 impl Recorder {
+    /// An empty recorder for a run of `config`.
     pub fn new(config: MetricsConfig) -> Self {
         Self {
             config: Some(config),
@@ -217,11 +226,14 @@ impl Recorder {
         self.expected_samples = samples.min(1 << 20);
     }
 
+    #[expect(clippy::expect_used, reason = "Recorder::new sets the config")]
+    /// What the run is.
     pub fn config(&self) -> &MetricsConfig {
         self.config.as_ref().expect("Recorder::new sets the config")
     }
 
     /// Take in one sample.
+    #[expect(clippy::expect_used, reason = "Recorder::new sets the config")]
     pub fn record(&mut self, sample: &Sample) {
         let config = self.config.clone().expect("Recorder::new sets the config");
         self.time.push(sample.time);

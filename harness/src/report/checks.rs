@@ -16,8 +16,11 @@ pub const STEADY: f64 = 0.02;
 /// is missing).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Check {
+    /// What must hold, in words (the thesis's claim).
     pub what: String,
+    /// What the run shows.
     pub observed: String,
+    /// Whether it holds.
     pub holds: Option<bool>,
 }
 
@@ -26,7 +29,9 @@ pub struct Check {
 pub struct Context {
     /// omega0 of the first vehicle, rad/s per (m/s).
     pub omega0: f64,
+    /// The plant is the submarine fleet (not the particles).
     pub submarine: bool,
+    /// The scenario has virtual vehicles.
     pub virtual_vehicles: bool,
 }
 
@@ -195,7 +200,7 @@ pub fn for_figure(figure: &str, m: &MetricsSummary, c: &Context) -> Vec<Check> {
         "5.8" | "5.10" | "5.12" => vec![small_offset(m, c)],
         _ => return Vec::new(),
     };
-    // Issue 5 asks depth within 5 cm of the chapter 4 submarine figures; the tank runs of
+    // The chapter 4 submarine figures are held to depth within 5 cm; the tank runs of
     // chapter 5 are judged on alignment and offset only (their short crossings start with the
     // depth loop's transient).
     if c.submarine && figure.starts_with("4.") {
