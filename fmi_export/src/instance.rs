@@ -2,6 +2,7 @@
 //! it handed out. Safe Rust: the exports turn C arguments into slices and call these
 //! methods; every refusal is an `Err` with a message naming the variable or argument, which
 //! the export logs with the call's name.
+use crate::error::Error;
 use crate::logger::Logger;
 use crate::machine::MachineState;
 use crate::model::{Failure, Model, SetBatch, Status, Value, VarType};
@@ -19,6 +20,7 @@ pub type CallResult<T = fmi2Status> = Result<T, Failure>;
 /// `start + (n + 1) * interval`, refuses a skipped or repeated step.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+/// The FMI status of a model's success.
 pub fn status(s: Status) -> fmi2Status {
     match s {
         Status::Ok => fmi2Status::OK,
@@ -30,22 +32,14 @@ pub fn status(s: Status) -> fmi2Status {
 /// calls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Version {
+    /// FMI 2.0.
     Fmi2,
+    /// FMI 3.0.
     Fmi3,
 }
 
 impl Version {
-    /// The type's name in this version, with its article (`a Real`, `an Int32`).
-    fn type_with_article(self, ty: VarType) -> (&'static str, &'static str) {
-        let name = self.type_name(ty);
-        let article = if name.starts_with(['A', 'E', 'I', 'O', 'U']) {
-            "an"
-        } else {
-            "a"
-        };
-        (article, name)
-    }
-
+    /// The type's name in this version (`Real` or `Float64`).
     pub fn type_name(self, ty: VarType) -> &'static str {
         match self {
             Self::Fmi2 => ty.fmi2_name(),
@@ -53,6 +47,7 @@ impl Version {
         }
     }
 
+    /// The prefix of this version's functions (`fmi2`, `fmi3`).
     pub fn prefix(self) -> &'static str {
         match self {
             Self::Fmi2 => "fmi2",
@@ -61,11 +56,38 @@ impl Version {
     }
 }
 
+/// What a get or set needs of one variable, in a dense array indexed by value reference
+/// minus the first one (built once per instance from the table).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Access<S> {
+    slot: S,
+    ty: VarType,
+    causality: Causality,
+    /// A fixed parameter: settable only before initialization ends.
+    fixed: bool,
+}
+
+impl<S: Copy> Access<S> {
+    fn of(v: &Variable<S>) -> Self {
+        Self {
+            slot: v.slot,
+            ty: v.ty(),
+            causality: v.causality(),
+            fixed: v.variability() == Variability::Fixed,
+        }
+    }
+}
+
+/// One FMU instance of model `M`, either version's: what every exported call works on.
 pub struct Instance<M: Model> {
     pub(crate) version: Version,
     pub(crate) log: Logger,
     pub(crate) config: M::Config,
     pub(crate) table: VariableTable<M::Slot>,
+    /// The table's value reference of `access[0]`.
+    first_vr: u32,
+    /// Every variable of the table, by value reference minus `first_vr`.
+    access: Box<[Access<M::Slot>]>,
     pub(crate) state: MachineState,
     /// fmi2SetupExperiment's start time (0 until it is called).
     pub(crate) start_time: f64,
@@ -79,6 +101,7 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
+    /// A new instance in state instantiated, its model at the start values.
     pub fn new(
         version: Version,
         log: Logger,
@@ -86,11 +109,15 @@ impl<M: Model> Instance<M> {
         table: VariableTable<M::Slot>,
     ) -> Self {
         let model = M::new(&config, &table);
+        let first_vr = table.vr_range().0;
+        let access = table.variables().iter().map(Access::of).collect();
         Self {
             version,
             log,
             config,
             table,
+            first_vr,
+            access,
             state: MachineState::Instantiated,
             start_time: 0.0,
             time: 0.0,
@@ -100,48 +127,55 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The state machine's current state.
     pub fn state(&self) -> MachineState {
         self.state
     }
 
+    /// The variable table.
     pub fn table(&self) -> &VariableTable<M::Slot> {
         &self.table
     }
 
+    /// The model.
     pub fn model(&self) -> &M {
         &self.model
     }
 
-    fn variable(&self, vr: u32) -> Result<&Variable<M::Slot>, String> {
+    fn variable(&self, vr: u32) -> Result<&Variable<M::Slot>, Error> {
         self.table.get(vr).ok_or_else(|| {
             let (lo, hi) = self.table.vr_range();
-            format!("unknown value reference {vr} (this FMU has value references {lo} to {hi})")
+            Error::UnknownReference { vr, lo, hi }
         })
     }
 
     #[inline]
-    fn typed_variable(&self, vr: u32, ty: VarType) -> Result<&Variable<M::Slot>, String> {
+    fn typed_variable(&self, vr: u32, ty: VarType) -> Result<&Variable<M::Slot>, Error> {
         match self.table.get(vr) {
             Some(v) if v.ty() == ty => Ok(v),
-            _ => {
-                let v = self.variable(vr)?;
-                let (a, is) = self.version.type_with_article(v.ty());
-                let (b, not) = self.version.type_with_article(ty);
-                let p = self.version.prefix();
-                let none = if self.table.variables().iter().any(|v| v.ty() == ty) {
-                    String::new()
-                } else {
-                    format!("this FMU has no {not} variables; ")
-                };
-                Err(format!(
-                    "{none}value reference {vr} is {}, {a} {is} variable, not {b} {not}; use \
-                     {p}Get{is}/{p}Set{is}",
-                    v.name
-                ))
-            }
+            _ => Err(self.type_refusal(vr, ty)),
         }
     }
 
+    /// Why `vr` is not a variable of type `ty`: unknown, or of another type.
+    #[cold]
+    #[inline(never)]
+    fn type_refusal(&self, vr: u32, ty: VarType) -> Error {
+        let v = match self.variable(vr) {
+            Ok(v) => v,
+            Err(e) => return e,
+        };
+        Error::WrongType {
+            none: !self.table.variables().iter().any(|v| v.ty() == ty),
+            vr,
+            name: v.name.clone(),
+            is: self.version.type_name(v.ty()),
+            not: self.version.type_name(ty),
+            prefix: self.version.prefix(),
+        }
+    }
+
+    /// fmi2SetupExperiment (FMI 3.0: the times of fmi3EnterInitializationMode).
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
         if !start.is_finite() {
             return Err(format!("startTime = {start} is not a finite number").into());
@@ -165,6 +199,7 @@ impl<M: Model> Instance<M> {
         Ok(fmi2Status::OK)
     }
 
+    /// Enter initialization mode: the model's own preparation, then the state.
     pub fn enter_initialization_mode(&mut self) -> CallResult {
         let s = self
             .model
@@ -173,6 +208,7 @@ impl<M: Model> Instance<M> {
         Ok(status(s))
     }
 
+    /// Leave initialization mode: the model's own check, then stepComplete at the start time.
     pub fn exit_initialization_mode(&mut self) -> CallResult {
         let s = self.model.exit_initialization(self.start_time, &self.log)?;
         self.state = MachineState::StepComplete;
@@ -180,6 +216,7 @@ impl<M: Model> Instance<M> {
         Ok(status(s))
     }
 
+    /// Terminate: no more steps.
     pub fn terminate(&mut self) -> CallResult {
         self.state = MachineState::Terminated;
         Ok(fmi2Status::OK)
@@ -199,9 +236,17 @@ impl<M: Model> Instance<M> {
         Ok(fmi2Status::OK)
     }
 
+    /// The entry of `vr` if it is a variable of type `ty`: one index into the dense table.
+    #[inline(always)]
+    fn access(&self, vr: u32, ty: VarType) -> Option<&Access<M::Slot>> {
+        self.access
+            .get(vr.wrapping_sub(self.first_vr) as usize)
+            .filter(|a| a.ty == ty)
+    }
+
     /// Write the values of `vrs`, all of type `ty`, to `out` (checked in full first).
     /// `time_vr`: the value reference that reads the current communication point (FMI 3.0's
-    /// independent variable `time`, a Float64), if any. Allocates nothing.
+    /// independent variable `time`, a Float64, outside the table), if any. Allocates nothing.
     #[inline]
     pub fn get_values<T>(
         &self,
@@ -211,18 +256,17 @@ impl<M: Model> Instance<M> {
         time_vr: Option<u32>,
         convert: impl Fn(Value) -> T,
     ) -> CallResult {
-        let is_time = |vr: u32| ty == VarType::Float64 && Some(vr) == time_vr;
+        let time_vr = time_vr.filter(|_| ty == VarType::Float64);
         for &vr in vrs {
-            if !is_time(vr) {
-                self.typed_variable(vr, ty)?;
+            if self.access(vr, ty).is_none() && Some(vr) != time_vr {
+                return Err(self.type_refusal(vr, ty).into());
             }
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            if is_time(vr) {
-                *slot = convert(Value::Float64(self.time));
-            } else if let Some(v) = self.table.get(vr) {
-                *slot = convert(self.model.get(v.slot));
-            }
+            *slot = match self.access(vr, ty) {
+                Some(a) => convert(self.model.get(a.slot)),
+                None => convert(Value::Float64(self.time)),
+            };
         }
         Ok(fmi2Status::OK)
     }
@@ -247,7 +291,7 @@ impl<M: Model> Instance<M> {
     pub fn set_strings<'t>(
         &mut self,
         vrs: &[u32],
-        text: &dyn Fn(usize) -> Result<&'t str, String>,
+        text: &dyn Fn(usize) -> Result<&'t str, Error>,
     ) -> CallResult {
         for (i, &vr) in vrs.iter().enumerate() {
             let v = self.typed_variable(vr, VarType::String)?;
@@ -255,7 +299,10 @@ impl<M: Model> Instance<M> {
             let value = text(i)?;
             self.model
                 .check_string(v.slot, value)
-                .map_err(|e| format!("{} refused: {e}", v.name))?;
+                .map_err(|e| Error::Refused {
+                    name: v.name.clone(),
+                    reason: e.to_string(),
+                })?;
         }
         for (i, &vr) in vrs.iter().enumerate() {
             if let (Some(v), Ok(value)) = (self.table.get(vr), text(i)) {
@@ -270,21 +317,13 @@ impl<M: Model> Instance<M> {
     /// Whether the variable may be set in the current state (FMI 2.0, 4.2.4): inputs and
     /// parameters before the first step; afterwards inputs and tunable parameters; outputs
     /// never.
-    fn check_settable(&self, v: &Variable<M::Slot>) -> Result<(), String> {
+    fn check_settable(&self, v: &Variable<M::Slot>) -> Result<(), Error> {
         match v.causality() {
-            Causality::Output => Err(format!("{} is an output and cannot be set", v.name)),
+            Causality::Output => Err(Error::OutputSet(v.name.clone())),
             Causality::Input => Ok(()),
             Causality::Parameter => {
-                if !matches!(
-                    self.state,
-                    MachineState::Instantiated | MachineState::InitializationMode
-                ) && v.variability() == Variability::Fixed
-                {
-                    Err(format!(
-                        "{} is a fixed parameter: set it before fmi2ExitInitializationMode \
-                         (or after fmi2Reset)",
-                        v.name
-                    ))
+                if !self.fixed_settable() && v.variability() == Variability::Fixed {
+                    Err(Error::FixedParameter(v.name.clone()))
                 } else {
                     Ok(())
                 }
@@ -292,46 +331,112 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Whether fixed parameters may be set now (before initialization ends).
+    #[inline(always)]
+    fn fixed_settable(&self) -> bool {
+        matches!(
+            self.state,
+            MachineState::Instantiated | MachineState::InitializationMode
+        )
+    }
+
     /// Set `value(i)` to variable `vrs[i]`, all or nothing: every value is checked (known
-    /// reference, type, settable now, finite, accepted by the model) before any is written.
+    /// reference, type, settable now, finite, accepted by the model) in one pass before any
+    /// is written. `time_vr`: FMI 3.0's independent variable, which is refused first.
     #[inline]
     pub fn set_values(
         &mut self,
         vrs: &[u32],
         ty: VarType,
-        value: &dyn Fn(usize) -> Value,
+        time_vr: Option<u32>,
+        value: impl Fn(usize) -> Value,
     ) -> CallResult {
+        let fixed_settable = self.fixed_settable();
         let mut parameters = false;
         for (i, &vr) in vrs.iter().enumerate() {
-            let v = self.typed_variable(vr, ty)?;
-            self.check_settable(v)?;
-            let x = value(i);
-            if let Value::Float64(x) = x {
-                if !x.is_finite() {
-                    return Err(format!("{} = {x} refused: not a finite number", v.name).into());
+            let Some(a) = self.access(vr, ty) else {
+                return Err(self.set_refusal(vrs, i, ty, time_vr, &value));
+            };
+            match a.causality {
+                Causality::Input => {}
+                Causality::Output => return Err(self.set_refusal(vrs, i, ty, time_vr, &value)),
+                Causality::Parameter => {
+                    if a.fixed && !fixed_settable {
+                        return Err(self.set_refusal(vrs, i, ty, time_vr, &value));
+                    }
+                    parameters = true;
                 }
             }
-            self.model
-                .check(v.slot, x)
-                .map_err(|e| format!("{} refused: {e}", v.name))?;
-            parameters |= v.causality() == Causality::Parameter;
+            let x = value(i);
+            let finite = match x {
+                Value::Float64(x) => x.is_finite(),
+                _ => true,
+            };
+            if !finite || self.model.check(a.slot, x).is_err() {
+                return Err(self.set_refusal(vrs, i, ty, time_vr, &value));
+            }
         }
         if parameters {
             let batch = SetBatch {
                 table: &self.table,
                 vrs,
-                values: value,
+                values: &value,
             };
-            self.model.check_parameters(&batch)?;
+            self.model
+                .check_parameters(&batch)
+                .map_err(|e| Failure::Refused(e.to_string()))?;
         }
         for (i, &vr) in vrs.iter().enumerate() {
-            if let Some(v) = self.table.get(vr) {
-                self.model.set(v.slot, value(i));
+            if let Some(&Access { slot, .. }) = self.access(vr, ty) {
+                self.model.set(slot, value(i));
             }
         }
         self.model
             .values_set(self.state == MachineState::InitializationMode);
         Ok(fmi2Status::OK)
+    }
+
+    /// Why `vrs[i]` was refused, in the words the checks always used: `time` first (FMI 3.0),
+    /// then the reference and its type, settable now, finite, the model's own check. Only a
+    /// refusal comes here, so the fast path formats nothing.
+    #[cold]
+    #[inline(never)]
+    fn set_refusal(
+        &self,
+        vrs: &[u32],
+        i: usize,
+        ty: VarType,
+        time_vr: Option<u32>,
+        value: &dyn Fn(usize) -> Value,
+    ) -> Failure {
+        if let Some(vr) = time_vr.filter(|t| vrs.contains(t)) {
+            return format!(
+                "value reference {vr} is time, the independent variable, and cannot be set"
+            )
+            .into();
+        }
+        let vr = vrs[i];
+        let v = match self.typed_variable(vr, ty) {
+            Ok(v) => v,
+            Err(e) => return e.into(),
+        };
+        if let Err(e) = self.check_settable(v) {
+            return e.into();
+        }
+        let x = value(i);
+        if let Value::Float64(x) = x {
+            if !x.is_finite() {
+                return format!("{} = {x} refused: not a finite number", v.name).into();
+            }
+        }
+        match self.model.check(v.slot, x) {
+            Err(e) => Error::Refused {
+                name: v.name.clone(),
+                reason: e.to_string(),
+            }
+            .into(),
+            Ok(()) => format!("{} refused (internal error: no reason found)", v.name).into(),
+        }
     }
 
     /// One communication step: the frame's checks of the times, then the model's step.
@@ -366,6 +471,7 @@ impl<M: Model> Instance<M> {
         Ok(status(s))
     }
 
+    /// fmi2GetRealStatus: only fmi2LastSuccessfulTime is defined.
     pub fn real_status(&self, kind: fmi2StatusKind) -> CallResult<f64> {
         if kind == fmi2StatusKind::LastSuccessfulTime {
             Ok(self.time)
@@ -378,6 +484,7 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// fmi2GetBooleanStatus: only fmi2Terminated is defined.
     pub fn boolean_status(&self, kind: fmi2StatusKind) -> CallResult<bool> {
         if kind == fmi2StatusKind::Terminated {
             Ok(self.terminated)
@@ -401,19 +508,19 @@ pub type Configured<M> = (<M as Model>::Config, VariableTable<<M as Model>::Slot
 pub fn configured<M: Model>(
     log: &Logger,
     call: &str,
-    what: &str,
+    what: &'static str,
     guid: &str,
     resources: Option<&std::path::Path>,
-) -> Result<Configured<M>, String> {
-    let config = M::configure(resources)?;
-    let table = M::table(&config)?;
+) -> Result<Configured<M>, Error> {
+    let config = M::configure(resources).map_err(|e| Error::Model(e.to_string()))?;
+    let table = M::table(&config).map_err(|e| Error::Model(e.to_string()))?;
     if guid != table.guid() {
-        return Err(format!(
-            "{what} {guid} does not match {} of this binary {}; the modelDescription.xml and \
-             the binary or its resources do not belong together",
-            table.guid(),
-            M::describe(&config)
-        ));
+        return Err(Error::GuidMismatch {
+            what,
+            given: guid.to_string(),
+            ours: table.guid().to_string(),
+            describe: M::describe(&config),
+        });
     }
     if log.events_enabled() {
         log.event(&format!("{call}: {}", M::describe(&config)));

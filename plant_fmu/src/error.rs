@@ -16,7 +16,7 @@ use crate::variables::MAX_MAX_VEHICLES;
 pub enum FleetFmuError {
     /// A line of `config.txt` that is not `key = value` (the export frame's message).
     #[error("{0}")]
-    ConfigSyntax(String),
+    ConfigSyntax(fmi_export::Error),
     /// `max_vehicles` in `config.txt` is not a whole number.
     #[error("{origin}:{line}: max_vehicles = `{value}` is not a whole number")]
     NotWhole {
@@ -94,7 +94,7 @@ pub enum FleetFmuError {
     NotBuilt,
     /// The export frame could not describe or pack the FMU (its message).
     #[error("{0}")]
-    Export(String),
+    Export(fmi_export::Error),
 }
 
 /// The export frame's `Model` methods report errors as text.

@@ -54,15 +54,14 @@ fn run(args: Args) -> anyhow::Result<PathBuf> {
     let out = args
         .out
         .unwrap_or_else(|| target.join("fmu").join(format!("{stem}.fmu")));
-    publish(&out, |tmp| {
+    publish(&out, |tmp| -> anyhow::Result<()> {
         if args.fmi_version == 3 {
-            write_fmu3(tmp, &bytes, args.max_vehicles).map_err(|e| e.to_string())?;
+            write_fmu3(tmp, &bytes, args.max_vehicles)?;
         } else {
-            write_fmu(tmp, &bytes, args.max_vehicles).map_err(|e| e.to_string())?;
+            write_fmu(tmp, &bytes, args.max_vehicles)?;
         }
-        add_documentation(&root, tmp, "controller_fmu")
-    })
-    .map_err(|e| anyhow!(e))?;
+        Ok(add_documentation(&root, tmp, "controller_fmu")?)
+    })?;
     Ok(std::path::absolute(&out).unwrap_or(out))
 }
 

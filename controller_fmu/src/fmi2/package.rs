@@ -11,13 +11,13 @@ use std::path::Path;
 pub enum PackError {
     /// The variable table refused the group size.
     #[error("{0}")]
-    Table(String),
+    Table(super::variables::TableError),
     /// The frame could not generate `modelDescription.xml`.
     #[error("{0}")]
-    Description(String),
+    Description(fmi_export::Error),
     /// The archive could not be written.
     #[error("{0}")]
-    Archive(String),
+    Archive(fmi_export::Error),
 }
 
 /// The path of the library inside the archive.
