@@ -54,7 +54,7 @@ impl ControllerBank for NativeBank {
         outputs: &mut [Outputs],
     ) -> Result<(), StepError> {
         for ((c, i), out) in self.controllers.iter_mut().zip(inputs).zip(outputs) {
-            *out = c.step(t, i);
+            c.step_into(t, i, out);
         }
         Ok(())
     }
