@@ -1,8 +1,8 @@
 //! The get and set calls of both exports allocate nothing: a counting global allocator
 //! (per thread) around the calls a master makes every control tick on the controller FMU
-//! (own and neighbour inputs, the valid flags, every output) for a group of 16. The step
-//! itself is counted apart and printed: its allocations are the controller's own (the
-//! outputs it returns), not the export frame's.
+//! (own and neighbour inputs, the valid flags, every output) for a group of 16. fmi2DoStep
+//! is counted apart: once its buffers are grown (the first steps), it allocates nothing
+//! either.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 #![allow(non_snake_case)]
 
@@ -59,6 +59,8 @@ fn inputs(refs: &Refs, k: usize) -> Vec<f64> {
 }
 
 const TICKS: usize = 200;
+/// Steps in which fmi2DoStep may still grow its buffers (the outputs swapped in the first two).
+const WARM_UP: usize = 3;
 
 #[test]
 fn fmi2_get_and_set_allocate_nothing() {
@@ -92,7 +94,7 @@ fn fmi2_get_and_set_allocate_nothing() {
         assert_eq!(fmi2::fmi2ExitInitializationMode(c), fmi2Status::OK);
         let valid: Vec<fmi2Boolean> = vec![fmi2True; refs.valid.len()];
         let mut out = vec![0.0; refs.outputs.len()];
-        let (mut in_get_set, mut in_step) = (0, 0);
+        let (mut in_get_set, mut in_step, mut warm_up) = (0, 0, 0);
         for k in 0..TICKS {
             let x = inputs(&refs, k);
             let t = k as f64 * 0.05;
@@ -104,7 +106,11 @@ fn fmi2_get_and_set_allocate_nothing() {
             in_get_set += allocations() - before;
             let before = allocations();
             assert_eq!(fmi2::fmi2DoStep(c, t, 0.05, fmi2True), fmi2Status::OK);
-            in_step += allocations() - before;
+            if k < WARM_UP {
+                warm_up += allocations() - before;
+            } else {
+                in_step += allocations() - before;
+            }
             let before = allocations();
             let s = fmi2::fmi2GetReal(c, refs.outputs.as_ptr(), out.len(), out.as_mut_ptr());
             assert_eq!(s, fmi2Status::OK);
@@ -113,12 +119,12 @@ fn fmi2_get_and_set_allocate_nothing() {
         assert!(out.iter().all(|x| x.is_finite()));
         println!(
             "FMI 2.0, {TICKS} ticks of {} values set and {} got: {in_get_set} allocations \
-             in the get/set calls, {in_step} in fmi2DoStep ({:.1} per step)",
+             in the get/set calls, {in_step} in fmi2DoStep after {WARM_UP} steps ({warm_up} in those)",
             refs.reals_in.len() + refs.valid.len(),
             refs.outputs.len(),
-            in_step as f64 / TICKS as f64
         );
         assert_eq!(in_get_set, 0);
+        assert_eq!(in_step, 0);
         fmi2::fmi2FreeInstance(c);
     }
 }

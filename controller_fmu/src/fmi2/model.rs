@@ -33,6 +33,9 @@ pub struct ControllerModel {
     values: Values,
     /// Made at fmi2ExitInitializationMode from the parameters then set.
     controller: Option<Controller>,
+    /// The buffer the next fmi2DoStep writes its outputs into (the previous step's, swapped
+    /// out), so a step allocates nothing; the outputs become visible only once checked.
+    spare: Outputs,
 }
 
 /// The first output (in table order) that is not finite.
@@ -164,6 +167,7 @@ impl Model for ControllerModel {
             neighbours: config.max_vehicles - 1,
             values: Values::start(config.max_vehicles - 1),
             controller: None,
+            spare: Outputs::default(),
         }
     }
 
@@ -243,7 +247,8 @@ impl Model for ControllerModel {
                 }
             }
         }
-        let outputs = controller.step(t, &self.values.inputs);
+        let mut outputs = std::mem::take(&mut self.spare);
+        controller.step_into(t, &self.values.inputs, &mut outputs);
         if outputs.neighbours.len() != self.neighbours {
             return Err(Failure::Error(format!(
                 "the controller returned {} neighbour outputs for {} slots (internal error)",
@@ -263,7 +268,9 @@ impl Model for ControllerModel {
                 self.values.params.observer_in_use()
             )));
         }
-        self.values.outputs = Some(outputs);
+        if let Some(previous) = self.values.outputs.replace(outputs) {
+            self.spare = previous;
+        }
         Ok(status)
     }
 
