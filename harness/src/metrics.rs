@@ -116,7 +116,12 @@ pub struct MetricsSummary {
 ///          - omega_k [-y_{j/k}, x_{j/k}],
 /// which is (3.5) when s_j = s_k = 1.
 pub fn relative_truth(k: &TrueState, j: &TrueState) -> Relative {
-    let (sin_k, cos_k) = k.course.sin_cos();
+    relative_truth_with(k, k.course.sin_cos(), j)
+}
+
+/// [`relative_truth`] with the sine and cosine of `k.course` given (computed once for all
+/// of k's neighbours).
+pub fn relative_truth_with(k: &TrueState, (sin_k, cos_k): (f64, f64), j: &TrueState) -> Relative {
     let (dx, dy) = (j.x - k.x, j.y - k.y);
     let x = cos_k * dx + sin_k * dy;
     let y = -sin_k * dx + cos_k * dy;
@@ -201,6 +206,9 @@ pub struct Recorder {
     /// Circular with virtual vehicles: the centre and radius offsets of
     /// [`windows::virtual_circle_offsets`] at each sample.
     pub virtual_offsets: Vec<(f64, f64)>,
+    /// Samples the run is expected to take ([`Recorder::expect_samples`]): the capacity each
+    /// pair's series starts with, so that N^2 series do not grow by reallocation.
+    expected_samples: usize,
 }
 
 impl Recorder {
@@ -210,6 +218,12 @@ impl Recorder {
             config: Some(config),
             ..Self::default()
         }
+    }
+
+    /// Tell the recorder how many samples the run will take (at most 2^20 are reserved):
+    /// the per-pair series are then allocated once.
+    pub fn expect_samples(&mut self, samples: usize) {
+        self.expected_samples = samples.min(1 << 20);
     }
 
     #[expect(clippy::expect_used, reason = "Recorder::new sets the config")]
@@ -291,10 +305,14 @@ impl Recorder {
                 };
                 if pair == self.pairs.len() {
                     self.pairs.push((k, n.vehicle));
-                    self.position_error
-                        .push(vec![f64::NAN; self.time.len() - 1]);
-                    self.velocity_error
-                        .push(vec![f64::NAN; self.time.len() - 1]);
+                    let earlier = self.time.len() - 1;
+                    let series = || {
+                        let mut v = Vec::with_capacity(self.expected_samples.max(earlier + 1));
+                        v.resize(earlier, f64::NAN);
+                        v
+                    };
+                    self.position_error.push(series());
+                    self.velocity_error.push(series());
                 }
                 self.position_error[pair].push(p);
                 self.velocity_error[pair].push(v);

@@ -1,5 +1,6 @@
 //! The run's logs, long format, numbers in the shortest text that reads back to the same
-//! `f64` (the `ryu` crate; `NaN`, `inf`, `-inf` for the non-finite ones). A cell that does not
+//! `f64` (ryu's text, written by the faster `zmij`; `NaN`, `inf`, `-inf` for the non-finite
+//! ones). A cell that does not
 //! apply (a particle's actuators, a virtual vehicle's commands, an estimate without a valid
 //! measurement) is empty.
 //!
@@ -40,8 +41,36 @@ pub const NEIGHBOURS_HEADER: &str =
 
 /// Append `v` in its shortest round-trip text.
 pub fn push_number(out: &mut Vec<u8>, v: f64) {
-    let mut buffer = ryu::Buffer::new();
-    out.extend_from_slice(buffer.format(v).as_bytes());
+    let mut text = [0; NUMBER_LEN];
+    let len = format_number(&mut text, v);
+    out.extend_from_slice(&text[..len]);
+}
+
+/// The longest text of a number ("-2.2250738585072014e-308").
+const NUMBER_LEN: usize = 24;
+
+/// Write the shortest round-trip text of `v` into `text`, returning its length: the `zmij`
+/// crate's digits (about half ryu's instructions), with a positive exponent written `e17`
+/// as ryu writes it (zmij writes `e+17`), so the text is ryu's byte for byte (tested).
+fn format_number(text: &mut [u8; NUMBER_LEN], v: f64) -> usize {
+    let mut buffer = zmij::Buffer::new();
+    let formatted = buffer.format(v).as_bytes();
+    let n = formatted.len();
+    // The exponent has one to three digits: a `+` can only be 2 to 4 bytes from the end.
+    let plus = (2..=4.min(n))
+        .map(|k| n - k)
+        .find(|&i| formatted[i] == b'+');
+    match plus {
+        Some(i) => {
+            text[..i].copy_from_slice(&formatted[..i]);
+            text[i..n - 1].copy_from_slice(&formatted[i + 1..]);
+            n - 1
+        }
+        None => {
+            text[..n].copy_from_slice(formatted);
+            n
+        }
+    }
 }
 
 /// Append the decimal digits of `n`.
@@ -59,14 +88,60 @@ pub fn push_index(out: &mut Vec<u8>, mut n: usize) {
     out.extend_from_slice(&digits[i..]);
 }
 
-fn cell(out: &mut Vec<u8>, value: f64) {
-    out.push(b',');
-    push_number(out, value);
+/// The text of the numbers written last, by their bits: a log repeats many numbers (the
+/// tick's time on every row, a measurement equal to the truth, a constant command), and a
+/// copy costs a fraction of formatting one. Direct-mapped, so a lookup is one probe; the
+/// text is the formatter's, so the bytes are the same with or without it.
+struct Numbers {
+    slots: Vec<CachedNumber>,
 }
 
-fn cells(out: &mut Vec<u8>, values: &[f64]) {
+/// One formatted number; `len == 0` marks an empty slot (no number formats to nothing).
+#[derive(Clone, Copy)]
+struct CachedNumber {
+    bits: u64,
+    len: u8,
+    text: [u8; NUMBER_LEN],
+}
+
+impl Numbers {
+    const SLOTS: usize = 256;
+
+    fn new() -> Self {
+        Self {
+            slots: vec![
+                CachedNumber {
+                    bits: 0,
+                    len: 0,
+                    text: [0; NUMBER_LEN],
+                };
+                Self::SLOTS
+            ],
+        }
+    }
+
+    /// The slot of a number's bits. Fibonacci hashing: the top byte of the product mixes
+    /// every bit of the number.
+    fn index(bits: u64) -> usize {
+        (bits.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 56) as usize
+    }
+
+    /// Append `v` as [`push_number`] does.
+    fn push(&mut self, out: &mut Vec<u8>, v: f64) {
+        let bits = v.to_bits();
+        let slot = &mut self.slots[Self::index(bits)];
+        if slot.len == 0 || slot.bits != bits {
+            slot.len = format_number(&mut slot.text, v) as u8;
+            slot.bits = bits;
+        }
+        out.extend_from_slice(&slot.text[..usize::from(slot.len)]);
+    }
+}
+
+fn cells(out: &mut Vec<u8>, numbers: &mut Numbers, values: &[f64]) {
     for &v in values {
-        cell(out, v);
+        out.push(b',');
+        numbers.push(out, v);
     }
 }
 
@@ -77,6 +152,7 @@ struct TickFile {
     path: PathBuf,
     out: BufWriter<File>,
     line: Vec<u8>,
+    numbers: Numbers,
 }
 
 impl TickFile {
@@ -88,6 +164,7 @@ impl TickFile {
             path: path.to_path_buf(),
             out,
             line: Vec::with_capacity(1024),
+            numbers: Numbers::new(),
         })
     }
 
@@ -153,14 +230,15 @@ impl TimeseriesWriter {
 
 fn write_series(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
     for (k, row) in sample.rows.iter().enumerate() {
-        let line = &mut file.line;
-        push_number(line, sample.time);
+        let TickFile { line, numbers, .. } = &mut *file;
+        numbers.push(line, sample.time);
         line.push(b',');
         push_index(line, k);
         line.extend_from_slice(if row.is_virtual { b",1" } else { b",0" });
         let t = &row.truth;
         cells(
             line,
+            numbers,
             &[
                 t.x,
                 t.y,
@@ -176,13 +254,18 @@ fn write_series(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
         match &row.measured {
             Some(m) => {
                 line.extend_from_slice(if m.valid { b",1" } else { b",0" });
-                cells(line, &[m.x, m.y, m.depth, m.course, m.speed, m.turn_rate]);
+                cells(
+                    line,
+                    numbers,
+                    &[m.x, m.y, m.depth, m.course, m.speed, m.turn_rate],
+                );
             }
             None => line.extend_from_slice(b",,,,,,,"),
         }
         match &row.commands {
             Some(c) => cells(
                 line,
+                numbers,
                 &[
                     c.turn_rate_cmd,
                     c.steer_cmd,
@@ -195,7 +278,7 @@ fn write_series(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
             None => line.extend_from_slice(b",,,,,,"),
         }
         match &row.actuators {
-            Some(a) => cells(line, &[a.thrust, a.rudder, a.elevator]),
+            Some(a) => cells(line, numbers, &[a.thrust, a.rudder, a.elevator]),
             None => line.extend_from_slice(b",,,"),
         }
         line.push(b'\n');
@@ -213,17 +296,17 @@ fn relative(r: &Relative) -> [f64; 5] {
 fn write_neighbours(file: &mut TickFile, sample: &Sample) -> std::io::Result<()> {
     for (k, row) in sample.rows.iter().enumerate() {
         for n in &row.neighbours {
-            let line = &mut file.line;
-            push_number(line, sample.time);
+            let TickFile { line, numbers, .. } = &mut *file;
+            numbers.push(line, sample.time);
             line.push(b',');
             push_index(line, k);
             line.push(b',');
             push_index(line, n.vehicle);
             match &n.estimate {
-                Some(e) => cells(line, &relative(e)),
+                Some(e) => cells(line, numbers, &relative(e)),
                 None => line.extend_from_slice(b",,,,,"),
             }
-            cells(line, &relative(&n.truth));
+            cells(line, numbers, &relative(&n.truth));
             line.push(b'\n');
             if line.len() > 1 << 15 {
                 file.put_line()?;
@@ -290,6 +373,49 @@ mod tests {
         assert!(subnormals > 10_000, "{subnormals}");
     }
 
+    /// The text is ryu's (which the logs were written with before) to the byte: random bit
+    /// patterns (every exponent, both signs, subnormals), the ranges a run logs, the edges.
+    #[test]
+    fn numbers_are_ryu_text() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut values: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            1e15,
+            1e16,
+            1e21,
+            1e22,
+            1e-5,
+            1e-7,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for _ in 0..300_000 {
+            values.push(f64::from_bits(rng.random::<u64>()));
+            values.push(rng.random_range(-100.0..100.0));
+            values.push(rng.random_range(-1e-3..1e-3));
+            values.push(f64::from(rng.random_range(-1_000_000i32..1_000_000)) / 1000.0);
+        }
+        let mut ours = Vec::new();
+        for v in values {
+            ours.clear();
+            push_number(&mut ours, v);
+            let mut reference = ryu::Buffer::new();
+            assert_eq!(
+                std::str::from_utf8(&ours).unwrap(),
+                reference.format(v),
+                "{v:e}"
+            );
+        }
+    }
+
     #[test]
     fn non_finite_numbers_keep_their_text() {
         // As Rust's `{:?}` wrote them before, and as Rust's and Python's parsers read them.
@@ -301,6 +427,34 @@ mod tests {
             text(f64::NEG_INFINITY).parse::<f64>(),
             Ok(f64::NEG_INFINITY)
         );
+    }
+
+    /// The cache writes the formatter's text: a stream of numbers with many repeats (each
+    /// cached slot hit), values that share a slot (collisions overwrite it), both zeros and
+    /// the non-finite ones, against [`push_number`] number by number.
+    #[test]
+    fn cached_numbers_are_the_formatter_text() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut pool: Vec<f64> = vec![0.0, -0.0, f64::NAN, f64::INFINITY, -f64::INFINITY, 0.1];
+        for _ in 0..2000 {
+            pool.push(rng.random_range(-100.0..100.0));
+            pool.push(f64::from_bits(rng.random::<u64>()));
+        }
+        let mut numbers = Numbers::new();
+        let (mut cached, mut direct) = (Vec::new(), Vec::new());
+        let mut hits = 0;
+        for _ in 0..100_000 {
+            let v = pool[rng.random_range(0..pool.len())];
+            let slot = numbers.slots[Numbers::index(v.to_bits())];
+            hits += usize::from(slot.len > 0 && slot.bits == v.to_bits());
+            cached.clear();
+            direct.clear();
+            numbers.push(&mut cached, v);
+            push_number(&mut direct, v);
+            assert_eq!(cached, direct, "{v:e}");
+        }
+        // 4006 values in 256 slots: both hits and overwritten slots happened often.
+        assert!((1_000..90_000).contains(&hits), "{hits}");
     }
 
     #[test]
