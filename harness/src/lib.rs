@@ -21,11 +21,8 @@ pub mod export;
 pub mod info;
 pub mod interrupt;
 pub mod metrics;
-// The closed loop and its output are being reworked for speed; they are documented with it.
-#[allow(missing_docs)]
 pub mod output;
 pub mod report;
-#[allow(missing_docs)]
 pub mod run;
 pub mod scenario;
 pub mod simulate;

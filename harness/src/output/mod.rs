@@ -4,7 +4,7 @@
 pub mod decimate;
 pub mod palette;
 pub mod plots;
-pub mod replay;
+pub(crate) mod replay;
 pub mod summary;
 pub mod timeseries;
 

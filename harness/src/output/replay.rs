@@ -41,6 +41,7 @@ pub struct ReplayRecorder {
 }
 
 impl ReplayRecorder {
+    /// Keep the positions, yaw and course of every row of `sample` and its order parameter.
     pub fn record(&mut self, sample: &Sample) {
         let rows = sample.rows.len();
         if self.x.len() < rows {
@@ -60,6 +61,7 @@ impl ReplayRecorder {
         }
     }
 
+    /// The number of samples recorded.
     pub fn samples(&self) -> usize {
         self.time.len()
     }
@@ -68,10 +70,13 @@ impl ReplayRecorder {
 /// What the page says about the run beyond the samples.
 #[derive(Clone, Debug)]
 pub struct ReplayInfo {
+    /// The page's title (the scenario's name).
     pub title: String,
+    /// The scenario's description.
     pub description: String,
     /// Controlled vehicles (the first rows).
     pub vehicles: usize,
+    /// A circular formation: the page draws each vehicle's circle centre of (2.3).
     pub circular: bool,
     /// Per row, rad/s (the circle centres of (2.3)).
     pub omega0: Vec<f64>,

@@ -108,13 +108,18 @@ pub struct PlantExtras {
 /// The commands a controller sends to its vehicle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControlCommand {
+    /// Desired turn rate nu_k, rad/s (what a particle's turn rate follows).
     pub turn_rate_cmd: f64,
+    /// Steering command u_k of (2.6), rad/s^2.
     pub steer_cmd: f64,
+    /// Dive-plane command (positive: nose up), normalised.
     pub elevator_cmd: f64,
+    /// Thrust command u_t, normalised.
     pub thrust_cmd: f64,
 }
 
 impl ControlCommand {
+    /// The four commands of a controller's outputs.
     pub fn from_outputs(o: &Outputs) -> Self {
         Self {
             turn_rate_cmd: o.turn_rate_cmd,

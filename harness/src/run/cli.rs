@@ -37,6 +37,7 @@ pub struct RunArgs {
     pub log_neighbours: bool,
 }
 
+/// `--backend`: how the controllers are run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BackendArg {
     /// One instance of the controller FMU per vehicle.

@@ -46,12 +46,14 @@ use crate::scenario::{Rates, VirtualSpec};
 pub struct LoopError {
     /// Simulated time of the failure, s.
     pub time: f64,
+    /// What failed: the plant's, bank's or logger's message.
     pub message: String,
 }
 
 /// The schedule of one run.
 #[derive(Clone, Debug)]
 pub struct Schedule {
+    /// The scenario's rates (physics, autopilot, control, mocap, log), Hz.
     pub rates: Rates,
     /// Ticks in the run: the last tick is at t = duration.
     pub total_ticks: u64,
@@ -60,6 +62,7 @@ pub struct Schedule {
     pub latency: u32,
     /// Per vehicle, the command in force until the first delayed one arrives.
     pub neutral: Vec<ControlCommand>,
+    /// The scenario's `[[virtual]]` vehicles, moved by their scripts at every tick.
     pub virtual_vehicles: Vec<VirtualSpec>,
     /// The rate of the per-neighbour log (`neighbours.csv`), Hz; `None`: not written. Its
     /// ticks are sampled too ([`Sample::neighbour_log`]), besides the log rate's.

@@ -20,9 +20,11 @@ use crate::scenario::{params, ParticleOrder, PlantConfig, Scenario};
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{}", self.describe())]
 pub struct RunError {
+    /// What went wrong, naming the file, key or FMU call.
     pub message: String,
-    /// Simulated time of a failure inside the loop, s.
+    /// Simulated time of a failure inside the loop, s; `None` for a failure in the setup.
     pub time: Option<f64>,
+    /// The directory holding the output written before the failure, if any.
     pub out_dir: Option<PathBuf>,
 }
 
@@ -55,7 +57,9 @@ impl RunError {
 /// What a finished run produced.
 #[derive(Clone, Debug)]
 pub struct RunReport {
+    /// The output directory.
     pub out_dir: PathBuf,
+    /// What `summary.json` holds.
     pub summary: Summary,
     /// Every file written.
     pub files: Vec<PathBuf>,
