@@ -8,7 +8,7 @@ use std::path::Path;
 use controller_fmu::control::{
     Formation, Inputs, NeighbourOutputs, ObserverIntegrator, ObserverKind, Outputs, Params,
 };
-use harness::run::record::{Measured, TrueState};
+use harness::run::record::{Measurement, TrueState};
 use harness::run::{run_with, ControlCommand, ControllerBank, Plant};
 use harness::scenario::Scenario;
 
@@ -70,11 +70,11 @@ impl Plant for CirclePlant {
     fn truth(&self, k: usize) -> TrueState {
         self.state(k)
     }
-    fn measure(&mut self, _t: f64) -> Vec<Measured> {
+    fn measure(&mut self, _t: f64) -> Vec<Measurement> {
         (0..3)
             .map(|k| {
                 let s = self.state(k);
-                Measured {
+                Measurement {
                     valid: true,
                     x: s.x,
                     y: s.y,
@@ -82,6 +82,7 @@ impl Plant for CirclePlant {
                     course: s.course,
                     speed: s.speed,
                     turn_rate: s.turn_rate,
+                    ..Default::default()
                 }
             })
             .collect()

@@ -7,7 +7,7 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use controller_fmu::control::{Inputs, NeighbourOutputs, Outputs};
-use harness::run::record::{Measured, Sample, TrueState};
+use harness::run::record::{Measurement, Sample, TrueState};
 use harness::run::{fly, ControlCommand, ControllerBank, Plant, Schedule};
 use harness::scenario::{Rates, VirtualSpec};
 
@@ -58,10 +58,10 @@ impl Plant for MockPlant {
             ..Default::default()
         }
     }
-    fn measure(&mut self, t: f64) -> Vec<Measured> {
+    fn measure(&mut self, t: f64) -> Vec<Measurement> {
         self.log.borrow_mut().push(Event::Measure(tick_of(t)));
         (0..self.n)
-            .map(|k| Measured {
+            .map(|k| Measurement {
                 valid: k != 2,
                 x: 10.0 * k as f64,
                 y: t,

@@ -6,7 +6,7 @@ use controller_fmu::control::{Inputs, Outputs};
 
 use plant::submarine::ActuatorCommand;
 
-use super::record::{Measured, TrueState};
+use super::record::{Measurement, TrueState};
 
 /// Why the plant or a controller bank could not take a step, or the logger could not take a
 /// sample: any error, whose message names the vehicle, the FMU instance or the call. The
@@ -63,7 +63,7 @@ pub trait Plant {
     /// True state of vehicle `k` now.
     fn truth(&self, k: usize) -> TrueState;
     /// What the motion capture reports now, at time `t`, for every vehicle.
-    fn measure(&mut self, t: f64) -> Vec<Measured>;
+    fn measure(&mut self, t: f64) -> Vec<Measurement>;
     /// The controller's commands for vehicle `k`, held until the next call:
     /// `turn_rate_cmd` / `steer_cmd` for steering, `thrust_cmd` and `elevator_cmd`.
     fn command(&mut self, k: usize, outputs: &ControlCommand);

@@ -37,7 +37,7 @@ use std::collections::VecDeque;
 use controller_fmu::control::{Inputs, NeighbourInputs, Outputs, OwnInputs};
 
 use super::backend::{ControlCommand, ControllerBank, Plant, StepError};
-use super::record::{Commands, Measured, NeighbourRow, Relative, Sample, TrueState, VehicleRow};
+use super::record::{Commands, Measurement, NeighbourRow, Relative, Sample, TrueState, VehicleRow};
 use crate::metrics::relative_truth_with;
 use crate::scenario::{Rates, VirtualSpec};
 
@@ -103,7 +103,7 @@ pub fn fly(
     let neighbour_every = schedule.neighbour_log_hz.map(|hz| rates.ticks(hz));
     let h = rates.time(control_every);
 
-    let mut measured: Vec<Measured> = Vec::new();
+    let mut measured: Vec<Measurement> = Vec::new();
     let mut latest: Vec<Outputs> = vec![Outputs::default(); n];
     // Filled in place every control period (no allocation per period).
     let mut inputs: Vec<Inputs> = Vec::new();
@@ -203,7 +203,7 @@ fn virtual_truth(v: &VirtualSpec, t: f64) -> TrueState {
 fn controller_inputs(
     inputs: &mut Inputs,
     k: usize,
-    measured: &[Measured],
+    measured: &[Measurement],
     virtual_states: &[TrueState],
     capacity: usize,
 ) {
@@ -253,7 +253,7 @@ fn make_sample(
     tick: u64,
     t: f64,
     plant: &dyn Plant,
-    measured: &[Measured],
+    measured: &[Measurement],
     inputs: &[Inputs],
     latest: &[Outputs],
     in_force: &[ControlCommand],

@@ -6,7 +6,7 @@ use controller_fmu::control::Params;
 use plant::particle::{ParticleFleet, ParticleState, SteeringOrder};
 
 use super::backend::{ControlCommand, Plant, StepError, StepFault};
-use super::record::{Measured, TrueState};
+use super::record::{Measurement, TrueState};
 use crate::scenario::{ParticleOrder, Scenario};
 
 /// N particles at one speed.
@@ -63,15 +63,18 @@ impl Plant for ParticlePlant {
         }
     }
 
-    fn measure(&mut self, _t: f64) -> Vec<Measured> {
+    fn measure(&mut self, _t: f64) -> Vec<Measurement> {
         (0..self.vehicles())
             .map(|k| {
                 let s = self.truth(k);
-                Measured {
+                Measurement {
                     valid: true,
                     x: s.x,
                     y: s.y,
                     depth: 0.0,
+                    roll: s.roll,
+                    pitch: s.pitch,
+                    yaw: s.yaw,
                     course: s.course,
                     speed: s.speed,
                     turn_rate: s.turn_rate,

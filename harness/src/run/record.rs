@@ -25,17 +25,9 @@ pub struct TrueState {
     pub turn_rate: f64,
 }
 
-/// What the motion capture reported to the controllers at this sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Measured {
-    pub valid: bool,
-    pub x: f64,
-    pub y: f64,
-    pub depth: f64,
-    pub course: f64,
-    pub speed: f64,
-    pub turn_rate: f64,
-}
+/// What the motion capture reported to the controllers at a sample: the plant's one
+/// measurement type (a particle plant reports its truth, always valid).
+pub use plant::mocap::Measurement;
 
 /// The commands in force from this sample on (after any latency: the ones flying the plant),
 /// and the order estimate and gain the controller computed at this sample.
@@ -77,7 +69,7 @@ pub struct VehicleRow {
     pub is_virtual: bool,
     pub truth: TrueState,
     /// Controlled vehicles only.
-    pub measured: Option<Measured>,
+    pub measured: Option<Measurement>,
     /// Controlled vehicles only.
     pub commands: Option<Commands>,
     /// Submarines only.

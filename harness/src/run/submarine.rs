@@ -20,7 +20,7 @@ use plant::vehicle::VehicleParams;
 use super::backend::{ControlCommand, Plant, PlantExtras, StepError, StepFault, VehicleExtras};
 use super::execute::RunError;
 use super::radio::RadioLink;
-use super::record::{Measured, TrueState};
+use super::record::{Measurement, TrueState};
 use crate::scenario::{PlantConfig, Scenario};
 
 /// N submarines with their autopilots and the motion capture ([`Testbed`]), and the radio.
@@ -122,20 +122,8 @@ impl Plant for SubmarinePlant {
         }
     }
 
-    fn measure(&mut self, t: f64) -> Vec<Measured> {
-        self.testbed
-            .measure(t)
-            .iter()
-            .map(|m| Measured {
-                valid: m.valid,
-                x: m.x,
-                y: m.y,
-                depth: m.depth,
-                course: m.course,
-                speed: m.speed,
-                turn_rate: m.turn_rate,
-            })
-            .collect()
+    fn measure(&mut self, t: f64) -> Vec<Measurement> {
+        self.testbed.measure(t).to_vec()
     }
 
     fn command(&mut self, k: usize, c: &ControlCommand) {
