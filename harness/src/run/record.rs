@@ -28,25 +28,9 @@ pub struct TrueState {
     pub turn_rate: f64,
 }
 
-/// What the motion capture reported to the controllers at this sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Measured {
-    /// The motion capture saw the vehicle (false in a dropout: the other fields are then the
-    /// last values reported).
-    pub valid: bool,
-    /// Measured position north, m.
-    pub x: f64,
-    /// Measured position east, m.
-    pub y: f64,
-    /// Measured depth, m (positive down).
-    pub depth: f64,
-    /// Measured course, rad.
-    pub course: f64,
-    /// Measured horizontal speed, m/s.
-    pub speed: f64,
-    /// Measured course rate, rad/s.
-    pub turn_rate: f64,
-}
+/// What the motion capture reported to the controllers at a sample: the plant's one
+/// measurement type (a particle plant reports its truth, always valid).
+pub use plant::mocap::Measurement;
 
 /// The commands in force from this sample on (after any latency: the ones flying the plant),
 /// and the order estimate and gain the controller computed at this sample.
@@ -103,7 +87,7 @@ pub struct VehicleRow {
     /// The plant's true state.
     pub truth: TrueState,
     /// Controlled vehicles only.
-    pub measured: Option<Measured>,
+    pub measured: Option<Measurement>,
     /// Controlled vehicles only.
     pub commands: Option<Commands>,
     /// Submarines only.
