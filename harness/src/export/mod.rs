@@ -63,6 +63,9 @@ pub fn default_fleet_fmu_path() -> PathBuf {
 }
 
 /// `harness export SCENARIO --out DIR`.
+// The field docs are clap's help text, shown as written: `<name>` is a word of the
+// help, not an HTML tag.
+#[allow(rustdoc::invalid_html_tags)]
 #[derive(Args, Debug, Clone)]
 pub struct ExportArgs {
     /// Scenario file (TOML).
@@ -140,16 +143,9 @@ pub struct System {
 }
 
 /// Why a scenario was not exported.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
 pub struct ExportError(pub String);
-
-impl std::fmt::Display for ExportError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ExportError {}
 
 /// What an export wrote.
 #[derive(Clone, Debug)]

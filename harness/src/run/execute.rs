@@ -17,33 +17,34 @@ use crate::output::{plots, replay, OutputDir, RunFailure, Summary, TimeseriesWri
 use crate::scenario::{params, ParticleOrder, PlantConfig, Scenario};
 
 /// Why a run did not finish. `out_dir` is set when partial output was written there.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", self.describe())]
 pub struct RunError {
+    /// What went wrong, naming the file, key or FMU call.
     pub message: String,
-    /// Simulated time of a failure inside the loop, s.
+    /// Simulated time of a failure inside the loop, s; `None` for a failure in the setup.
     pub time: Option<f64>,
+    /// The directory holding the output written before the failure, if any.
     pub out_dir: Option<PathBuf>,
 }
 
-impl std::fmt::Display for RunError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.time {
-            // An interrupt's message says when already.
-            Some(t) if !self.message.starts_with("interrupted at t = ") => {
-                write!(f, "run stopped at simulated t = {t} s: {}", self.message)?
-            }
-            _ => write!(f, "{}", self.message)?,
-        }
-        if let Some(dir) = &self.out_dir {
-            write!(f, " (output so far in {})", dir.display())?;
-        }
-        Ok(())
-    }
-}
-
-impl std::error::Error for RunError {}
-
 impl RunError {
+    /// The message, after "run stopped at simulated t = .. s: " when the loop failed (an
+    /// interrupt's message says when already) and before " (output so far in ..)" when
+    /// partial output was written.
+    fn describe(&self) -> String {
+        let mut text = match self.time {
+            Some(t) if !self.message.starts_with("interrupted at t = ") => {
+                format!("run stopped at simulated t = {t} s: {}", self.message)
+            }
+            _ => self.message.clone(),
+        };
+        if let Some(dir) = &self.out_dir {
+            text.push_str(&format!(" (output so far in {})", dir.display()));
+        }
+        text
+    }
+
     pub(crate) fn setup(message: impl Into<String>) -> Self {
         Self {
             message: message.into(),
@@ -56,7 +57,9 @@ impl RunError {
 /// What a finished run produced.
 #[derive(Clone, Debug)]
 pub struct RunReport {
+    /// The output directory.
     pub out_dir: PathBuf,
+    /// What `summary.json` holds.
     pub summary: Summary,
     /// Every file written.
     pub files: Vec<PathBuf>,
