@@ -68,7 +68,6 @@ echo "== pack the FMUs used by the fmpy and libcosim checks"
 cargo run --release --quiet -p controller_fmu --bin pack
 cargo run --release --quiet -p plant_fmu --bin pack
 cargo run --release --quiet -p controller_fmu --bin pack -- --fmi-version 3
-cargo run --release --quiet -p fmi3_test_fmus --bin pack_fmi3_test_fmus
 cargo run --release --quiet -p reference_fmus --bin pack_reference_fmus
 if [ -f test_fmus/feedthrough/src/bin/pack.rs ]; then
     cargo run --release --quiet -p feedthrough_fmu --bin pack_feedthrough

@@ -1,21 +1,18 @@
 """FMI 3.0 against fmpy 0.3.32, byte for byte.
 
-1. `harness simulate` of our own FMI 3.0 test FMUs (test_fmus/fmi3_models: Feedthrough3 with an
-   input table of Float64, Int32 and Boolean columns, Dahlquist3, Stair3; default and other
-   grids) writes the same CSV bytes as fmpy's `simulate_fmu` followed by `fmpy.util.write_csv`.
-2. The same for five of the Modelica Reference FMUs built for FMI 3.0 from their C sources
+1. `harness simulate` writes the same CSV bytes as fmpy's `simulate_fmu` followed by
+   `fmpy.util.write_csv` for five of the Modelica Reference FMUs built for FMI 3.0 from their C sources
    (test_fmus/reference_fmus/c, `pack_reference_fmus`): Feedthrough with an input table,
    VanDerPol, BouncingBall, Dahlquist and Stair, at their default experiments and others.
    Feedthrough is simulated with all its outputs (Float32, Float64, every integer type,
    Boolean, Enumeration; its String and Binary outputs are left out, as fmpy leaves them out)
    and an input table with a column for every input fmpy sets from a table; a Binary input
    column, which fmpy cannot set (no setter), is refused naming the variable.
-3. The FMI 3.0 controller FMU (FormationController3.fmu): `fmpy validate` finds no problem,
+2. The FMI 3.0 controller FMU (FormationController3.fmu): `fmpy validate` finds no problem,
    fmpy's `simulate_fmu` of it gives the same CSV bytes as of the FMI 2.0 FMU on the same
    input table and start values, and `harness simulate` of it the same bytes as fmpy.
 
-The FMUs are packed by scripts/test.sh (`pack --fmi-version 3`, `pack_fmi3_test_fmus`,
-`pack_reference_fmus`) into <target>/fmu/ (the Reference FMUs into <target>/fmu/reference/), where <target> is $CARGO_TARGET_DIR or <repo>/target; a missing FMU fails.
+The FMUs are packed by scripts/test.sh (`pack --fmi-version 3`, `pack_reference_fmus`) into <target>/fmu/ (the Reference FMUs into <target>/fmu/reference/), where <target> is $CARGO_TARGET_DIR or <repo>/target; a missing FMU fails.
 """
 
 import os
@@ -49,7 +46,7 @@ def _fmu(name: str) -> Path:
     path = FMU_DIR / name
     if not path.is_file():
         pytest.fail(f"{path} is missing: scripts/test.sh packs it "
-                    "(pack --fmi-version 3, pack_fmi3_test_fmus, pack_reference_fmus)")
+                    "(pack --fmi-version 3, pack_reference_fmus)")
     return path
 
 
@@ -83,36 +80,6 @@ def _fmpy(fmu: Path, out: Path, signals=None, start_values=None, outputs=None, *
                           output=outputs, **options)
     write_csv(str(out), result)
     return out.read_bytes()
-
-
-FEEDTHROUGH_NAMES = ["time", "Float64_continuous_input", "Float64_discrete_input",
-                     "Int32_input", "Boolean_input"]
-# Repeated times (events), irregular rows, values between the grid points.
-FEEDTHROUGH_ROWS = [(0.0, 0.0, 0.0, 0, 0), (0.35, 1.5, 0.0, 3, 0), (0.35, 2.5, 1.0, 3, 1),
-                    (1.0, -1.0, 1.0, -7, 1), (1.23, 3.0, 2.0, 5, 0), (2.0, 0.125, 3.0, 9, 1)]
-
-CASES = [
-    ("Feedthrough3.fmu", True, {}, {}),
-    ("Feedthrough3.fmu", True, {"Float64_tunable_parameter": 0.5},
-     {"stop_time": 1.7, "output_interval": 0.05}),
-    ("Dahlquist3.fmu", False, {}, {}),
-    ("Dahlquist3.fmu", False, {"k": 2.5}, {"stop_time": 3.0, "output_interval": 0.25}),
-    ("Stair3.fmu", False, {}, {}),
-    ("Stair3.fmu", False, {}, {"stop_time": 12.0, "output_interval": 0.3}),
-]
-
-
-@pytest.mark.parametrize("name,with_input,start_values,options", CASES)
-def test_harness_simulate_equals_fmpy_bytes(tmp_path, name, with_input, start_values, options):
-    fmu = _fmu(name)
-    signals = input_file = None
-    if with_input:
-        input_file = tmp_path / "input.csv"
-        signals = _write_table(input_file, FEEDTHROUGH_NAMES, FEEDTHROUGH_ROWS)
-    ours = _harness(fmu, tmp_path / "harness.csv", input_file, start_values, **options)
-    theirs = _fmpy(fmu, tmp_path / "fmpy.csv", signals, start_values, **options)
-    assert len(theirs.splitlines()) > 10
-    assert ours == theirs
 
 
 # Every input type of the Reference Feedthrough. Fractional integers are truncated toward

@@ -24,9 +24,6 @@ PACKED = {
     "FormationController3.fmu": "controller_fmu",
     "SubmarineFleet.fmu": "plant_fmu",
     "Feedthrough.fmu": "feedthrough_fmu",
-    "Feedthrough3.fmu": "fmi3_test_fmus",
-    "Dahlquist3.fmu": "fmi3_test_fmus",
-    "Stair3.fmu": "fmi3_test_fmus",
 }
 
 # The standard library and the crates it links privately (its backtrace printer, unwinder,
@@ -38,7 +35,7 @@ STD_CRATES = {
 }
 
 WORKSPACE_CRATES = {"fmi", "controller_fmu", "feedthrough_fmu", "plant", "plant_fmu",
-                    "fmi_export", "control", "fmi3_test_fmus"}
+                    "fmi_export", "control"}
 
 
 def licence_folders(archive: zipfile.ZipFile) -> dict:
