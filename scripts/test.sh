@@ -66,7 +66,7 @@ fi
 
 echo "== pack the FMUs used by the fmpy and libcosim checks"
 cargo run --release --quiet -p controller_fmu --bin pack
-cargo run --release --quiet -p plant_fmu --bin pack
+cargo run --release --quiet -p plant_fmu --bin pack_fleet
 cargo run --release --quiet -p controller_fmu --bin pack -- --fmi-version 3
 cargo run --release --quiet -p reference_fmus --bin pack_reference_fmus
 if [ -f test_fmus/feedthrough/src/bin/pack.rs ]; then

@@ -69,6 +69,98 @@ pub fn key_values<'a>(text: &'a str, origin: &str) -> Result<Vec<(usize, &'a str
     Ok(out)
 }
 
+/// Why a `config.txt` that holds one `max_vehicles = N` line gives no group size (the
+/// controller's and the fleet's FMUs keep their size so). The messages name the file and line.
+#[derive(Debug, thiserror::Error)]
+pub enum MaxVehiclesError {
+    /// A line that is not `key = value`.
+    #[error("{0}")]
+    Syntax(Error),
+    /// `max_vehicles` is not a whole number.
+    #[error("{origin}:{line}: max_vehicles = `{value}` is not a whole number")]
+    NotWhole {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The value given.
+        value: String,
+    },
+    /// `max_vehicles` outside `1..=max`.
+    #[error("{origin}:{line}: max_vehicles = {value} is out of range 1..={max}")]
+    OutOfRange {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The value given.
+        value: usize,
+        /// The largest size the binary serves.
+        max: usize,
+    },
+    /// A key other than `max_vehicles`.
+    #[error("{origin}:{line}: unknown key `{key}`")]
+    UnknownKey {
+        /// The file.
+        origin: String,
+        /// The line, from 1.
+        line: usize,
+        /// The key.
+        key: String,
+    },
+    /// No `max_vehicles` line.
+    #[error("{origin}: no max_vehicles line")]
+    Missing {
+        /// The file.
+        origin: String,
+    },
+}
+
+/// The group size in `text` (read from `origin`): `key = value` lines, `#` comments, one
+/// `max_vehicles` between 1 and `max`, no other key.
+pub fn parse_max_vehicles(
+    text: &str,
+    origin: &str,
+    max: usize,
+) -> std::result::Result<usize, MaxVehiclesError> {
+    let mut max_vehicles = None;
+    for (line, key, value) in key_values(text, origin).map_err(MaxVehiclesError::Syntax)? {
+        if key != "max_vehicles" {
+            return Err(MaxVehiclesError::UnknownKey {
+                origin: origin.to_owned(),
+                line,
+                key: key.to_owned(),
+            });
+        }
+        let n: usize = value.parse().map_err(|_| MaxVehiclesError::NotWhole {
+            origin: origin.to_owned(),
+            line,
+            value: value.to_owned(),
+        })?;
+        if !(1..=max).contains(&n) {
+            return Err(MaxVehiclesError::OutOfRange {
+                origin: origin.to_owned(),
+                line,
+                value: n,
+                max,
+            });
+        }
+        max_vehicles = Some(n);
+    }
+    max_vehicles.ok_or_else(|| MaxVehiclesError::Missing {
+        origin: origin.to_owned(),
+    })
+}
+
+/// The text of the file at `path`; `None` when there is none.
+pub fn read_if_present(path: &std::path::Path) -> std::io::Result<Option<String>> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok(Some(text)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +189,48 @@ mod tests {
         let e = key_values("oops\n", "f").unwrap_err();
         let e = e.to_string();
         assert!(e.contains("f:1") && e.contains("oops"), "{e}");
+    }
+
+    #[test]
+    fn max_vehicles_and_its_errors() {
+        let n = parse_max_vehicles("# size\nmax_vehicles = 32 # with slots\n", "c", 64).unwrap();
+        assert_eq!(n, 32);
+        let text = |r: std::result::Result<usize, MaxVehiclesError>| r.unwrap_err().to_string();
+        assert_eq!(
+            text(parse_max_vehicles("max_vehicles = many\n", "cfg", 64)),
+            "cfg:1: max_vehicles = `many` is not a whole number"
+        );
+        assert_eq!(
+            text(parse_max_vehicles("# c\nmax_vehicle = 3\n", "cfg", 64)),
+            "cfg:2: unknown key `max_vehicle`"
+        );
+        assert_eq!(
+            text(parse_max_vehicles("max_vehicles = 0", "cfg", 64)),
+            "cfg:1: max_vehicles = 0 is out of range 1..=64"
+        );
+        assert_eq!(
+            text(parse_max_vehicles("max_vehicles = 65", "cfg", 64)),
+            "cfg:1: max_vehicles = 65 is out of range 1..=64"
+        );
+        assert_eq!(
+            text(parse_max_vehicles("", "cfg", 64)),
+            "cfg: no max_vehicles line"
+        );
+        assert!(text(parse_max_vehicles("oops", "cfg", 64)).contains("cfg:1"));
+        let dir = tempfile_dir();
+        assert_eq!(read_if_present(&dir.join("none.txt")).unwrap(), None);
+        std::fs::write(dir.join("c.txt"), "x").unwrap();
+        assert_eq!(
+            read_if_present(&dir.join("c.txt")).unwrap().as_deref(),
+            Some("x")
+        );
+        assert!(read_if_present(&dir).is_err(), "a directory cannot be read");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    fn tempfile_dir() -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("fmi_export-resources-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
     }
 }

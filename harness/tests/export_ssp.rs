@@ -19,7 +19,7 @@ use harness::scenario::{ParamValue, Scenario};
 use support::{controller_fmu, packed_fmu, workspace};
 
 fn fleet_fmu() -> std::path::PathBuf {
-    packed_fmu("plant_fmu", "SubmarineFleet.fmu")
+    packed_fmu("plant_fmu", "pack_fleet", "SubmarineFleet.fmu")
 }
 
 fn default_text() -> String {

@@ -41,49 +41,15 @@ pub fn config_text(max_vehicles: usize) -> String {
 
 /// Parse `config.txt` (read from `origin`).
 pub fn parse_config(text: &str, origin: &str) -> Result<usize, FleetFmuError> {
-    let mut max_vehicles = None;
-    for (line, key, value) in
-        fmi_export::resources::key_values(text, origin).map_err(FleetFmuError::ConfigSyntax)?
-    {
-        match key {
-            "max_vehicles" => {
-                let n: usize = value.parse().map_err(|_| FleetFmuError::NotWhole {
-                    origin: origin.to_owned(),
-                    line,
-                    value: value.to_owned(),
-                })?;
-                if !(1..=MAX_MAX_VEHICLES).contains(&n) {
-                    return Err(FleetFmuError::OutOfRange {
-                        origin: origin.to_owned(),
-                        line,
-                        value: n,
-                    });
-                }
-                max_vehicles = Some(n);
-            }
-            other => {
-                return Err(FleetFmuError::UnknownKey {
-                    origin: origin.to_owned(),
-                    line,
-                    key: other.to_owned(),
-                })
-            }
-        }
-    }
-    max_vehicles.ok_or_else(|| FleetFmuError::NoMaxVehicles {
-        origin: origin.to_owned(),
-    })
+    fmi_export::resources::parse_max_vehicles(text, origin, MAX_MAX_VEHICLES)
+        .map_err(FleetFmuError::Config)
 }
 
 fn read(path: &Path) -> Result<Option<String>, FleetFmuError> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok(Some(text)),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(error) => Err(FleetFmuError::Read {
-            path: path.to_path_buf(),
-            error,
-        }),
-    }
+    fmi_export::resources::read_if_present(path).map_err(|error| FleetFmuError::Read {
+        path: path.to_path_buf(),
+        error,
+    })
 }
 
 /// The configuration in `resources` (`None`: the defaults).

@@ -14,45 +14,9 @@ use crate::variables::MAX_MAX_VEHICLES;
 /// An error of the fleet FMU.
 #[derive(Debug, thiserror::Error)]
 pub enum FleetFmuError {
-    /// A line of `config.txt` that is not `key = value` (the export frame's message).
+    /// `config.txt` gives no fleet size.
     #[error("{0}")]
-    ConfigSyntax(fmi_export::Error),
-    /// `max_vehicles` in `config.txt` is not a whole number.
-    #[error("{origin}:{line}: max_vehicles = `{value}` is not a whole number")]
-    NotWhole {
-        /// The file.
-        origin: String,
-        /// The line, from 1.
-        line: usize,
-        /// The value given.
-        value: String,
-    },
-    /// `max_vehicles` in `config.txt` outside 1..=[`MAX_MAX_VEHICLES`].
-    #[error("{origin}:{line}: max_vehicles = {value} is out of range 1..={MAX_MAX_VEHICLES}")]
-    OutOfRange {
-        /// The file.
-        origin: String,
-        /// The line, from 1.
-        line: usize,
-        /// The value given.
-        value: usize,
-    },
-    /// A key of `config.txt` other than `max_vehicles`.
-    #[error("{origin}:{line}: unknown key `{key}`")]
-    UnknownKey {
-        /// The file.
-        origin: String,
-        /// The line, from 1.
-        line: usize,
-        /// The key.
-        key: String,
-    },
-    /// `config.txt` has no `max_vehicles` line.
-    #[error("{origin}: no max_vehicles line")]
-    NoMaxVehicles {
-        /// The file.
-        origin: String,
-    },
+    Config(fmi_export::resources::MaxVehiclesError),
     /// A resource file exists but cannot be read.
     #[error("{}: {error}", path.display())]
     Read {

@@ -11,7 +11,7 @@
 //! - [`package`]: writing the `.fmu`;
 //! - [`error`]: [`FleetFmuError`], the crate's one error type.
 //!
-//! `cargo run --release -p plant_fmu --bin pack` writes `target/fmu/SubmarineFleet.fmu`.
+//! `cargo run --release -p plant_fmu --bin pack_fleet` writes `target/fmu/SubmarineFleet.fmu`.
 #![warn(missing_docs)]
 
 pub mod config;

@@ -33,7 +33,7 @@ def fleet_fmu(fmu_dir):
     """The default SubmarineFleet.fmu (up to 16 boats), packed only when missing or stale."""
     path = fmu_dir / "SubmarineFleet.fmu"
     if not path.is_file() or path.stat().st_mtime < newest_source():
-        run_cargo_bin("plant_fmu", "pack")
+        run_cargo_bin("plant_fmu", "pack_fleet")
     assert path.is_file(), f"pack did not write {path}"
     return path
 

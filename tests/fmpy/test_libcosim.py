@@ -75,7 +75,7 @@ NEIGHBOUR = [("est_x", "est_x"), ("est_y", "est_y"), ("est_s", "est_s"), ("est_v
 def fleet_fmu(cargo_bin, controller_fmu):
     """The fleet FMU, packed when missing (scripts/test.sh packs it before pytest)."""
     if not FLEET_FMU.is_file():
-        cargo_bin("plant_fmu", "pack")
+        cargo_bin("plant_fmu", "pack_fleet")
     assert FLEET_FMU.is_file(), f"pack did not write {FLEET_FMU}"
     return FLEET_FMU
 

@@ -26,45 +26,9 @@ pub fn config_text(max_vehicles: usize) -> String {
 /// Why `resources/config.txt` gives no group size. The messages name the file and line.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    /// A line that is not `key = value` (the export frame's message).
+    /// The file's text gives no size.
     #[error("{0}")]
-    Syntax(fmi_export::Error),
-    /// `max_vehicles` is not a whole number.
-    #[error("{origin}:{line}: max_vehicles = `{value}` is not a whole number")]
-    NotWhole {
-        /// The file.
-        origin: String,
-        /// The line, from 1.
-        line: usize,
-        /// The value given.
-        value: String,
-    },
-    /// `max_vehicles` outside 1..=[`MAX_MAX_VEHICLES`].
-    #[error("{origin}:{line}: max_vehicles = {value} is out of range 1..={MAX_MAX_VEHICLES}")]
-    OutOfRange {
-        /// The file.
-        origin: String,
-        /// The line, from 1.
-        line: usize,
-        /// The value given.
-        value: usize,
-    },
-    /// A key other than `max_vehicles`.
-    #[error("{origin}:{line}: unknown key `{key}`")]
-    UnknownKey {
-        /// The file.
-        origin: String,
-        /// The line, from 1.
-        line: usize,
-        /// The key.
-        key: String,
-    },
-    /// No `max_vehicles` line.
-    #[error("{origin}: no max_vehicles line")]
-    Missing {
-        /// The file.
-        origin: String,
-    },
+    Parse(fmi_export::resources::MaxVehiclesError),
     /// The file exists but cannot be read.
     #[error("{}: {error}", path.display())]
     Read {
@@ -84,38 +48,8 @@ impl From<ConfigError> for String {
 
 /// Parse `text` (read from `origin`): `key = value` lines, `#` comments.
 pub fn parse_config(text: &str, origin: &str) -> Result<usize, ConfigError> {
-    let mut max_vehicles = None;
-    for (line, key, value) in
-        fmi_export::resources::key_values(text, origin).map_err(ConfigError::Syntax)?
-    {
-        match key {
-            "max_vehicles" => {
-                let n: usize = value.parse().map_err(|_| ConfigError::NotWhole {
-                    origin: origin.to_owned(),
-                    line,
-                    value: value.to_owned(),
-                })?;
-                if !(1..=MAX_MAX_VEHICLES).contains(&n) {
-                    return Err(ConfigError::OutOfRange {
-                        origin: origin.to_owned(),
-                        line,
-                        value: n,
-                    });
-                }
-                max_vehicles = Some(n);
-            }
-            other => {
-                return Err(ConfigError::UnknownKey {
-                    origin: origin.to_owned(),
-                    line,
-                    key: other.to_owned(),
-                })
-            }
-        }
-    }
-    max_vehicles.ok_or_else(|| ConfigError::Missing {
-        origin: origin.to_owned(),
-    })
+    fmi_export::resources::parse_max_vehicles(text, origin, MAX_MAX_VEHICLES)
+        .map_err(ConfigError::Parse)
 }
 
 pub use fmi_export::resources::resource_dir;
@@ -140,44 +74,25 @@ pub fn max_vehicles_for(resources: Option<&Path>) -> Result<(usize, ConfigSource
 }
 
 fn read_config(path: &Path) -> Result<(usize, ConfigSource), ConfigError> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => {
+    let text = fmi_export::resources::read_if_present(path).map_err(|error| ConfigError::Read {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    match text {
+        Some(text) => {
             let n = parse_config(&text, &path.display().to_string())?;
             Ok((n, ConfigSource::File(path.to_path_buf())))
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok((
+        None => Ok((
             DEFAULT_MAX_VEHICLES,
             ConfigSource::Missing(path.to_path_buf()),
         )),
-        Err(error) => Err(ConfigError::Read {
-            path: path.to_path_buf(),
-            error,
-        }),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn resource_uris_of_every_form() {
-        for uri in [
-            "file:///tmp/x%20y/resources",
-            "file:///tmp/x%20y/resources/",
-            "file:/tmp/x%20y/resources",
-            "file://localhost/tmp/x%20y/resources/",
-        ] {
-            let dir = resource_dir(uri).unwrap();
-            assert_eq!(
-                dir.join(CONFIG_FILE),
-                Path::new("/tmp/x y/resources/config.txt")
-            );
-        }
-        assert!(resource_dir("http://example.com/r").is_err());
-        assert!(resource_dir("file://otherhost/r").is_err());
-        assert!(resource_dir("file:///bad%zzescape").is_err());
-    }
 
     #[test]
     fn config_round_trip_and_errors() {

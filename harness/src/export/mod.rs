@@ -619,7 +619,7 @@ pub fn export(
     let fleet = read(
         fleet_fmu,
         "the fleet FMU",
-        "cargo run --release -p plant_fmu --bin pack",
+        "cargo run --release -p plant_fmu --bin pack_fleet",
     )?;
     let system = system(scenario, &params, &controller, &fleet)?;
     write(&system, controller_fmu, fleet_fmu, out)
@@ -641,6 +641,7 @@ pub fn execute(args: &ExportArgs) -> anyhow::Result<()> {
         &fleet_fmu,
         &default_fleet_fmu_path(),
         "plant_fmu",
+        "pack_fleet",
         "the fleet FMU",
         "--fleet-fmu",
     )?;

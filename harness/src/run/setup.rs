@@ -98,25 +98,27 @@ pub fn ensure_default_fmu(path: &Path) -> Result<(), RunError> {
         path,
         &default_fmu_path(),
         "controller_fmu",
+        "pack",
         "the controller FMU",
         "--fmu",
     )
 }
 
 /// When `path` is `default` and missing, pack it with `$CARGO run --release -p PACKAGE
-/// --bin pack -- --out PATH` from the project root; `what` names it in messages, `option` is
+/// --bin BIN -- --out PATH` from the project root; `what` names it in messages, `option` is
 /// the command-line option that names another one.
 pub fn ensure_packed(
     path: &Path,
     default: &Path,
     package: &str,
+    bin: &str,
     what: &str,
     option: &str,
 ) -> Result<(), RunError> {
     if path.exists() || path != default {
         return Ok(());
     }
-    pack_missing(path, package, "pack")
+    pack_missing(path, package, bin)
         .map_err(|e| RunError::setup(format!("{what}: {e}; or pass {option} PATH")))
 }
 

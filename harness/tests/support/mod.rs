@@ -17,8 +17,8 @@ pub fn workspace() -> PathBuf {
         .to_path_buf()
 }
 
-/// `<target dir>/fmu/FILE`, packed by `cargo run --release -p PACKAGE --bin pack` when missing.
-pub fn packed_fmu(package: &str, file: &str) -> PathBuf {
+/// `<target dir>/fmu/FILE`, packed by `cargo run --release -p PACKAGE --bin BIN` when missing.
+pub fn packed_fmu(package: &str, bin: &str, file: &str) -> PathBuf {
     let root = workspace();
     let target =
         std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |d| root.join(d));
@@ -27,7 +27,7 @@ pub fn packed_fmu(package: &str, file: &str) -> PathBuf {
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
         let status = Command::new(cargo)
             .current_dir(&root)
-            .args(["run", "--release", "-p", package, "--bin", "pack"])
+            .args(["run", "--release", "-p", package, "--bin", bin])
             .status()
             .unwrap();
         assert!(
@@ -41,7 +41,7 @@ pub fn packed_fmu(package: &str, file: &str) -> PathBuf {
 
 /// The controller FMU (groups of up to 16).
 pub fn controller_fmu() -> PathBuf {
-    packed_fmu("controller_fmu", "FormationController.fmu")
+    packed_fmu("controller_fmu", "pack", "FormationController.fmu")
 }
 
 /// Fly `scenario` with the native controllers into `dir`; its `summary.json`.

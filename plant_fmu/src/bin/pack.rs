@@ -1,7 +1,7 @@
 //! Build and pack the fleet FMU.
 //!
 //! ```sh
-//! cargo run --release -p plant_fmu --bin pack [-- --out PATH --max-vehicles N --vehicle FILE]
+//! cargo run --release -p plant_fmu --bin pack_fleet [-- --out PATH --max-vehicles N --vehicle FILE]
 //! ```
 //!
 //! Builds the `plant_fmu` cdylib into the target directory this binary was built in, and
