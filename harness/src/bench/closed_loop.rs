@@ -226,7 +226,7 @@ pub fn section(base: &Scenario, source: &Path, fmu: &Path, sizes: &Sizes) -> any
         r.control_hz,
         r.mocap_hz,
         r.log_hz,
-        fmu.display()
+        super::shown(fmu)
     ));
     table.note(format!(
         "the FMI boundary costs {:.0} % of the native loop time (FMU / native = {:.2}); target: at least 2000x real time",
@@ -335,7 +335,7 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> anyh
     )?;
     table.note(format!(
         "{duration} s simulated per run at the default rates, FMU and native runs alternating; fig4_2_parallel_sub's parameters with the observer (3.9) on (exact discretisation); vehicles on a 3 m grid; FMU {} for every N; target: N = 64 at least 50x real time",
-        large_fmu.display()
+        super::shown(large_fmu)
     ));
     Ok(table)
 }
@@ -370,7 +370,7 @@ pub fn particle_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> any
     )?;
     table.note(format!(
         "fig2_2_parallel_particle's law and rates (physics 200 Hz, control and log 20 Hz), observer off: every vehicle steers by the courses of all the others, O(N^2) per control period; {longest} s simulated per run up to N = 64, then 64 / N as much (at least 1 s); vehicles on a 3 m grid; FMU {} for every N; default logging (timeseries.csv) and the plots",
-        large_fmu.display()
+        super::shown(large_fmu)
     ));
     Ok(table)
 }

@@ -226,9 +226,9 @@ pub fn section(fmu_path: &Path, large_path: &Path, sizes: &Sizes) -> anyhow::Res
     }
     table.note(format!(
         "FMUs: {} ({} neighbour slots) for 4 and 15 neighbours, {} ({} slots) for {LARGE_NEIGHBOURS}; {steps} control periods of {CONTROL_DT} s per sample, median [min, max] over {} samples",
-        fmu_path.display(),
+        super::shown(fmu_path),
         neighbour_slots(fmu.model_description()),
-        large_path.display(),
+        super::shown(large_path),
         neighbour_slots(large.model_description()),
         sizes.repeat
     ));

@@ -446,6 +446,18 @@ fn command_line(args: &BenchArgs) -> String {
     parts.join(" ")
 }
 
+/// `path` as the figures name it: relative to the project root when it lies inside it, so
+/// BENCHMARKS.md names no machine's directories.
+fn shown(path: &Path) -> String {
+    let root = crate::scenario::project_root();
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    absolute
+        .strip_prefix(&root)
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
