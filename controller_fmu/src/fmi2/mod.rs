@@ -28,12 +28,10 @@
 mod values;
 
 pub mod config;
-#[allow(missing_docs)] // its interface is being reworked with the export frame's
 pub mod model;
 pub mod model_description;
 pub mod package;
 pub mod params;
-#[allow(missing_docs)] // its interface is being reworked with the export frame's
 pub mod variables;
 
 // The FMI functions the frame generates: documented by the standard.

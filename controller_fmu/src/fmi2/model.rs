@@ -24,10 +24,14 @@ use std::path::Path;
 /// The group size and where it came from.
 #[derive(Clone, Debug)]
 pub struct GroupConfig {
+    /// The largest group the FMU serves, the vehicle itself included.
     pub max_vehicles: usize,
+    /// Where that size came from, for the log.
     pub source: ConfigSource,
 }
 
+/// The controller as the export frame's model: its values, and the controller made at
+/// fmi2ExitInitializationMode.
 pub struct ControllerModel {
     neighbours: usize,
     values: Values,

@@ -23,11 +23,17 @@ pub const MAX_MAX_VEHICLES: usize = 1000;
 /// The vehicle's own inputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum OwnInput {
+    /// Position north, m (`x`).
     X,
+    /// Position east, m (`y`).
     Y,
+    /// Course, rad (`course`).
     Course,
+    /// Horizontal speed s_k, m/s (`speed`).
     Speed,
+    /// Turn rate omega_k, rad/s (`turn_rate`).
     TurnRate,
+    /// Depth, m, positive down (`depth`).
     Depth,
 }
 
@@ -46,9 +52,13 @@ impl OwnInput {
 /// The inputs per neighbour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum NeighbourInput {
+    /// The neighbour's position north, m (`nbr[j].x`).
     X,
+    /// The neighbour's position east, m (`nbr[j].y`).
     Y,
+    /// The neighbour's course, rad, read only without the observer (`nbr[j].course`).
     Course,
+    /// Whether the neighbour is tracked now (`nbr[j].valid`).
     Valid,
 }
 
@@ -60,11 +70,17 @@ impl NeighbourInput {
 /// The scalar outputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Output {
+    /// The desired turn rate nu_k, rad/s (`turn_rate_cmd`).
     TurnRateCmd,
+    /// The second-order steering command u_k of (2.6), rad/s^2 (`steer_cmd`).
     SteerCmd,
+    /// The dive-plane command (`elevator_cmd`).
     ElevatorCmd,
+    /// The thrust command u_t (`thrust_cmd`).
     ThrustCmd,
+    /// The order parameter |p_theta| from the relative courses in use (`order_estimate`).
     OrderEstimate,
+    /// The formation gain K in use (`K_effective`).
     KEffective,
 }
 
@@ -83,10 +99,16 @@ impl Output {
 /// The outputs per neighbour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum NeighbourOutput {
+    /// The relative course to the neighbour in use, rad (`nbr[j].rel_course`).
     RelCourse,
+    /// The observer's state x of the neighbour, in the vehicle's body frame B_k, m
+    /// (`nbr[j].est_x`).
     EstX,
+    /// The observer's state y of the neighbour, in B_k, m (`nbr[j].est_y`).
     EstY,
+    /// The observer's state s of the neighbour, in B_k, m/s (`nbr[j].est_s`).
     EstS,
+    /// The observer's state v of the neighbour, in B_k, m/s (`nbr[j].est_v`).
     EstV,
 }
 
@@ -105,14 +127,20 @@ impl NeighbourOutput {
 /// j - 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Slot {
+    /// A parameter.
     Param(ParamSlot),
+    /// One of the vehicle's own inputs.
     Own(OwnInput),
+    /// An input of neighbour slot `.0` (0-based).
     NeighbourIn(usize, NeighbourInput),
+    /// A scalar output.
     Out(Output),
+    /// An output of neighbour slot `.0` (0-based).
     NeighbourOut(usize, NeighbourOutput),
 }
 
 impl Slot {
+    /// The FMI type of the variable.
     pub fn ty(self) -> VarType {
         match self {
             Self::Param(p) => p.ty(),
@@ -121,6 +149,7 @@ impl Slot {
         }
     }
 
+    /// Parameter, input or output.
     pub fn causality(self) -> Causality {
         match self {
             Self::Param(_) => Causality::Parameter,
@@ -141,6 +170,7 @@ impl Slot {
         }
     }
 
+    /// The unit the model description declares, if any.
     pub fn unit(self) -> Option<&'static str> {
         match self {
             Self::Param(p) => p.unit(),
@@ -205,6 +235,7 @@ impl Slot {
         }
     }
 
+    /// The description the model description gives.
     pub fn description(self) -> String {
         match self {
             Self::Param(p) => p.description().to_string(),
@@ -345,6 +376,7 @@ impl VariableTable {
         })
     }
 
+    /// The largest group the table serves, the vehicle itself included.
     pub fn max_vehicles(&self) -> usize {
         self.max_vehicles
     }
@@ -359,6 +391,7 @@ impl VariableTable {
         &self.table
     }
 
+    /// Every variable, in value-reference order.
     pub fn variables(&self) -> &[Variable] {
         self.table.variables()
     }
