@@ -1,6 +1,6 @@
 //! The repository's references point into the repository: no source, script, scenario or
-//! document cites a design note, an issue tracker entry or a machine path that a fresh clone
-//! does not have, and every repository path they name (`docs/design.md`,
+//! document cites a Markdown document that is not in it, an issue tracker entry or the
+//! absolute path of a checkout, and every repository path they name (`docs/design.md`,
 //! `plant/tests/surface.rs`, `tests/robust_leaks.rs` inside a crate, a Markdown link) exists,
 //! as does every function and test that `docs/equations.md` names.
 
@@ -48,11 +48,8 @@ fn project_files() -> Vec<PathBuf> {
                 }
             } else {
                 let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-                // This file names what it looks for.
-                let scanner = name == "docs_references.rs";
                 if ["rs", "md", "py", "sh", "toml", "yaml", "yml", "html", "js"].contains(&ext)
                     && !name.starts_with("LICENSE")
-                    && !scanner
                 {
                     out.push(path);
                 }
@@ -73,8 +70,8 @@ fn relative(path: &Path) -> String {
         .to_string()
 }
 
-/// Where `text` says "issue 11", "Issue #7" or "the issue": a tracker entry the reader of a
-/// clone cannot open.
+/// Where `text` names an entry of an issue tracker, by its number or as "the" one: something
+/// the reader of a clone cannot open.
 fn issue_references(text: &str) -> Vec<String> {
     let lower = text.to_lowercase();
     let bytes = lower.as_bytes();
@@ -97,17 +94,58 @@ fn issue_references(text: &str) -> Vec<String> {
     found
 }
 
+/// Whether `line` is a comment of Rust, Python, shell or TOML (prose, where a document is
+/// cited; code and string literals name attributes and temporary files of their own).
+fn is_comment(line: &str) -> bool {
+    let line = line.trim_start();
+    line.starts_with("//")
+        || line.starts_with('#') && !line.starts_with("#[") && !line.starts_with("#!")
+}
+
+/// The Markdown document names in `text`: words ending in `.md`.
+fn markdown_names(text: &str) -> Vec<String> {
+    let word = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+    let mut found = Vec::new();
+    for (at, _) in text.match_indices(".md") {
+        if text[at + 3..].starts_with(word) {
+            continue;
+        }
+        let start = text[..at].rfind(|c: char| !word(c)).map_or(0, |i| i + 1);
+        if start < at {
+            found.push(text[start..at + 3].to_owned());
+        }
+    }
+    found
+}
+
 #[test]
 fn nothing_cites_documents_outside_the_repository() {
+    let files = project_files();
+    // The documents there are, by file name.
+    let documents: Vec<String> = files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "md"))
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    // This checkout's own directory: a file naming it names one machine's copy.
+    let checkout = format!("{}/", workspace().display());
     let mut bad = Vec::new();
-    for file in project_files() {
+    for file in files {
         let text = std::fs::read_to_string(&file).unwrap();
+        let prose_file = matches!(
+            file.extension().and_then(|e| e.to_str()),
+            Some("md" | "html")
+        );
         for (n, line) in text.lines().enumerate() {
-            if ["DESIGN.md", "STYLE.md", "apis.md", "/work/"]
-                .iter()
-                .any(|outside| line.contains(outside))
-            {
+            if line.contains(checkout.as_str()) {
                 bad.push(format!("{}:{}: {}", relative(&file), n + 1, line.trim()));
+            }
+            if prose_file || is_comment(line) {
+                for doc in markdown_names(line) {
+                    if !documents.contains(&doc) {
+                        bad.push(format!("{}:{}: {doc}", relative(&file), n + 1));
+                    }
+                }
             }
             for hit in issue_references(line) {
                 bad.push(format!("{}:{}: ...{hit}...", relative(&file), n + 1));
@@ -172,7 +210,9 @@ fn markdown_links(text: &str) -> Vec<String> {
 fn every_repository_path_that_is_named_exists() {
     let root = workspace();
     let mut missing = Vec::new();
-    for file in project_files() {
+    // This file's scanner samples name paths that do not exist, on purpose.
+    let scanner = |f: &PathBuf| f.ends_with("harness/tests/docs_references.rs");
+    for file in project_files().into_iter().filter(|f| !scanner(f)) {
         let text = std::fs::read_to_string(&file).unwrap();
         let dir = file.parent().unwrap();
         // The crate (or top-level directory) the file belongs to: `tests/x.rs` in a crate's
@@ -268,9 +308,20 @@ fn every_function_and_test_the_equation_index_names_exists() {
 
 #[test]
 fn the_scanners_find_what_they_look_for() {
-    assert_eq!(issue_references("see issue 11 and Issue #7").len(), 2);
-    assert_eq!(issue_references("the figures of the issue.").len(), 1);
+    // The samples are put together here, so that this file cites no tracker entry itself.
+    let word = "issue";
+    let numbered = format!("see {word} 11 and {}{} #7", "I", &word[1..]);
+    assert_eq!(issue_references(&numbered).len(), 2);
+    assert_eq!(
+        issue_references(&format!("the figures of the {word}.")).len(),
+        1
+    );
     assert!(issue_references("issues a warning; reissue 3").is_empty());
+    assert_eq!(
+        markdown_names("see docs/design.md, NOTES.md and README.mdx"),
+        ["design.md", "NOTES.md"]
+    );
+    assert!(is_comment("  /// see x") && is_comment("# see x") && !is_comment("#[test]"));
     assert_eq!(
         named_paths("in `docs/design.md`, (plant/tests/surface.rs). models/<NAME>.toml"),
         ["docs/design.md", "plant/tests/surface.rs"]
