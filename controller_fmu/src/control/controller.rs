@@ -108,6 +108,11 @@ pub struct Controller {
     previous: Option<Sample>,
     /// Per neighbour: the estimate at the previous sample, None while not tracked.
     estimates: Vec<Option<Tracked>>,
+    /// No neighbour slot from this one on was valid in the previous sample, so none is
+    /// tracked there either (not part of the state: derived from it). A step visits only the
+    /// slots below this bound and the current inputs' in use: a group smaller than the FMU's
+    /// slots costs what its size does.
+    previous_in_use: usize,
     depth: DepthPi,
     /// e^{Ah} for the last step size (not part of the state: a function of K1, K2, h).
     transitions: TransitionCache,
@@ -139,6 +144,7 @@ impl Controller {
             capacity,
             previous: None,
             estimates: vec![None; capacity],
+            previous_in_use: 0,
             depth: DepthPi::default(),
             transitions: TransitionCache::default(),
             scratch: Scratch::default(),
@@ -179,7 +185,14 @@ impl Controller {
     pub fn reset(&mut self) {
         self.previous = None;
         self.estimates = vec![None; self.capacity];
+        self.previous_in_use = 0;
         self.depth = DepthPi::default();
+    }
+
+    /// No neighbour slot from this one on was valid at the last step, and none of their
+    /// outputs is other than zero: a caller that checks the outputs need look only below it.
+    pub fn in_use(&self) -> usize {
+        self.previous_in_use
     }
 
     /// One sample: advance the observers to `t`, compute the commands at `t`.
@@ -224,24 +237,52 @@ impl Controller {
     /// [`Controller::step`] writing into `outputs` (its neighbour list is reused, so a caller
     /// that keeps `outputs` from step to step allocates nothing).
     pub fn step_into(&mut self, t: f64, inputs: &Inputs, outputs: &mut Outputs) {
+        let given = &inputs.neighbours[..inputs.neighbours.len().min(self.capacity)];
+        let in_use = given.iter().rposition(|n| n.valid).map_or(0, |j| j + 1);
+        self.step_into_in_use(t, inputs, in_use, outputs);
+    }
+
+    /// [`Controller::step_into`] told that no neighbour slot from `in_use` on is valid in
+    /// `inputs` (a caller that knows which slots it has ever set valid saves the search for
+    /// the last valid one). The step visits only the slots below `in_use` and below the
+    /// previous sample's bound: the other slots are invalid now and were then, so no
+    /// observer runs there and their outputs are zero, as the full pass over every slot
+    /// gives. Slots from `in_use` on count as invalid whatever their flags say.
+    pub fn step_into_in_use(
+        &mut self,
+        t: f64,
+        inputs: &Inputs,
+        in_use: usize,
+        outputs: &mut Outputs,
+    ) {
         let own = inputs.own;
+        let given = &inputs.neighbours[..inputs.neighbours.len().min(self.capacity)];
+        let in_use = in_use.min(given.len());
+        debug_assert!(
+            given[in_use..].iter().all(|n| !n.valid),
+            "a valid neighbour slot at or after in_use = {in_use}"
+        );
+        let active = in_use.max(self.previous_in_use);
         let mut neighbours = std::mem::take(&mut self.scratch.neighbours);
         neighbours.clear();
-        neighbours.extend((0..self.capacity).map(|j| {
-            inputs
-                .neighbours
-                .get(j)
-                .copied()
-                .unwrap_or(NeighbourInputs {
-                    valid: false,
-                    ..NeighbourInputs::default()
-                })
-        }));
+        neighbours.extend_from_slice(&given[..in_use]);
+        neighbours.extend(
+            given[in_use..]
+                .iter()
+                .map(|n| NeighbourInputs { valid: false, ..*n }),
+        );
+        neighbours.resize(
+            self.capacity,
+            NeighbourInputs {
+                valid: false,
+                ..NeighbourInputs::default()
+            },
+        );
         let h = match &self.previous {
             Some(previous) if t > previous.time => t - previous.time,
             _ => 0.0,
         };
-        self.advance_observers(&own, &neighbours, h);
+        self.advance_observers(&own, &neighbours[..active], h);
         let depth_cmd = self.depth.update(
             &DepthGains {
                 setpoint: self.params.depth_setpoint,
@@ -254,19 +295,21 @@ impl Controller {
             self.previous.as_ref().map(|p| p.own.depth),
             h,
         );
-        self.commands(&own, &neighbours, depth_cmd, outputs);
+        self.commands(&own, &neighbours[..active], depth_cmd, outputs);
         let previous = self.previous.replace(Sample {
             time: t,
             own,
             neighbours,
         });
+        self.previous_in_use = in_use;
         if let Some(previous) = previous {
             self.scratch.neighbours = previous.neighbours;
         }
     }
 
     /// Bring every tracked neighbour's estimate from the previous sample to this one;
-    /// start the new and reacquired ones, drop the invalid ones.
+    /// start the new and reacquired ones, drop the invalid ones. `neighbours`: the first
+    /// slots, every one tracked or valid before or now among them.
     fn advance_observers(&mut self, own: &OwnInputs, neighbours: &[NeighbourInputs], h: f64) {
         let config = ObserverConfig {
             kind: self.params.observer_kind,
@@ -330,7 +373,8 @@ impl Controller {
         }
     }
 
-    /// The laws at this sample from the estimates (or measured courses) and the inputs.
+    /// The laws at this sample from the estimates (or measured courses) and the inputs of the
+    /// first slots, `neighbours` (the others are invalid: their outputs are zero).
     fn commands(
         &mut self,
         own: &OwnInputs,
@@ -340,8 +384,9 @@ impl Controller {
     ) {
         let p = &self.params;
         let per_neighbour = &mut outputs.neighbours;
-        per_neighbour.clear();
         per_neighbour.resize(self.capacity, NeighbourOutputs::default());
+        per_neighbour.truncate(self.capacity);
+        per_neighbour[neighbours.len()..].fill(NeighbourOutputs::default());
         let Scratch {
             courses,
             sines,
@@ -358,6 +403,7 @@ impl Controller {
                 .filter(|_| nb.valid)
                 .map(|t| t.estimate)
             else {
+                per_neighbour[j] = NeighbourOutputs::default();
                 continue;
             };
             let (course, sine) = if p.use_observer {
@@ -464,6 +510,12 @@ impl Controller {
         let mut r = Reader::new(bytes);
         let parsed = self.parse_state(&mut r).map_err(StateError)?;
         let (previous, estimates, depth) = parsed;
+        self.previous_in_use = previous.as_ref().map_or(0, |p| {
+            p.neighbours
+                .iter()
+                .rposition(|n| n.valid)
+                .map_or(0, |j| j + 1)
+        });
         self.previous = previous;
         self.estimates = estimates;
         self.depth = depth;

@@ -14,9 +14,10 @@ use super::config::{max_vehicles_for, ConfigError, ConfigSource};
 use super::params::ParamSlot;
 use super::values::{ValueError, Values};
 use super::variables::{
-    slots, NeighbourOutput, Output, Slot, TableError, Value, VariableTable, MODEL_IDENTIFIER,
+    slots, NeighbourInput, NeighbourOutput, Output, Slot, TableError, Value, VariableTable,
+    MODEL_IDENTIFIER,
 };
-use crate::control::{Controller, Outputs, Params, StateFault};
+use crate::control::{Controller, Inputs, Outputs, Params, StateFault};
 use fmi_export::bytes::put_value;
 use fmi_export::{Causality, Failure, Log, Model, Reader, SetBatch, Status};
 use std::path::Path;
@@ -40,10 +41,24 @@ pub struct ControllerModel {
     /// The buffer the next fmi2DoStep writes its outputs into (the previous step's, swapped
     /// out), so a step allocates nothing; the outputs become visible only once checked.
     spare: Outputs,
+    /// No neighbour slot from this one on has been valid since the values were made: a step
+    /// visits only the slots below it (a group of 5 on a 1000-vehicle FMU steps as fast as
+    /// on a 5-vehicle one).
+    valid_bound: usize,
+}
+
+/// One past the last valid neighbour slot of `inputs`.
+fn last_valid(inputs: &Inputs) -> usize {
+    inputs
+        .neighbours
+        .iter()
+        .rposition(|n| n.valid)
+        .map_or(0, |j| j + 1)
 }
 
 /// The first output (in table order) that is not finite.
-fn first_non_finite(outputs: &Outputs) -> Option<(Slot, f64)> {
+/// `in_use`: the neighbour outputs from it on are zero (see [`Controller::in_use`]).
+fn first_non_finite(outputs: &Outputs, in_use: usize) -> Option<(Slot, f64)> {
     let scalar = [
         (Output::TurnRateCmd, outputs.turn_rate_cmd),
         (Output::SteerCmd, outputs.steer_cmd),
@@ -55,7 +70,7 @@ fn first_non_finite(outputs: &Outputs) -> Option<(Slot, f64)> {
     if let Some(&(o, x)) = scalar.iter().find(|(_, x)| !x.is_finite()) {
         return Some((Slot::Out(o), x));
     }
-    for (j, n) in outputs.neighbours.iter().enumerate() {
+    for (j, n) in outputs.neighbours.iter().enumerate().take(in_use) {
         let fields = [
             (NeighbourOutput::RelCourse, n.rel_course),
             (NeighbourOutput::EstX, n.est_x),
@@ -172,6 +187,7 @@ impl Model for ControllerModel {
             values: Values::start(config.max_vehicles - 1),
             controller: None,
             spare: Outputs::default(),
+            valid_bound: 0,
         }
     }
 
@@ -205,6 +221,9 @@ impl Model for ControllerModel {
     #[inline(always)]
     fn set(&mut self, slot: Slot, value: Value) {
         // Checked by `check` and the frame: the type matches and the codes name something.
+        if let (Slot::NeighbourIn(j, NeighbourInput::Valid), Value::Boolean(true)) = (slot, value) {
+            self.valid_bound = self.valid_bound.max(j + 1);
+        }
         let _ = self.values.store(slot, value);
     }
 
@@ -252,7 +271,7 @@ impl Model for ControllerModel {
             }
         }
         let mut outputs = std::mem::take(&mut self.spare);
-        controller.step_into(t, &self.values.inputs, &mut outputs);
+        controller.step_into_in_use(t, &self.values.inputs, self.valid_bound, &mut outputs);
         if outputs.neighbours.len() != self.neighbours {
             return Err(Failure::Error(format!(
                 "the controller returned {} neighbour outputs for {} slots (internal error)",
@@ -260,7 +279,7 @@ impl Model for ControllerModel {
                 self.neighbours
             )));
         }
-        if let Some((slot, x)) = first_non_finite(&outputs) {
+        if let Some((slot, x)) = first_non_finite(&outputs, controller.in_use()) {
             // The diverged observer state is never stepped again (the error state allows no
             // fmi2DoStep); drop it, so that an FMU state taken now holds only finite numbers
             // and fmi2DeSerializeFMUstate reads it back.
@@ -351,6 +370,7 @@ impl Model for ControllerModel {
         if stepping && controller.is_none() {
             return Err(ModelError::NoController);
         }
+        self.valid_bound = last_valid(&values.inputs);
         self.values = values;
         self.controller = controller;
         Ok(())
