@@ -65,15 +65,27 @@ pub(crate) struct Access<S> {
     causality: Causality,
     /// A fixed parameter: settable only before initialization ends.
     fixed: bool,
+    /// The index of a Float64 value in the model's cells ([`Model::real_cell`]), or
+    /// [`NO_CELL`].
+    cell: u32,
 }
 
+/// [`Access::cell`] of a variable the model's `get` and `set` handle.
+const NO_CELL: u32 = u32::MAX;
+
 impl<S: Copy> Access<S> {
-    fn of(v: &Variable<S>) -> Self {
+    fn of<M: Model<Slot = S>>(v: &Variable<S>, model: &M) -> Self {
+        let cells = model.real_cells().len();
+        let cell = (v.ty() == VarType::Float64)
+            .then(|| model.real_cell(v.slot))
+            .flatten()
+            .filter(|&i| (i as usize) < cells && i != NO_CELL);
         Self {
             slot: v.slot,
             ty: v.ty(),
             causality: v.causality(),
             fixed: v.variability() == Variability::Fixed,
+            cell: cell.unwrap_or(NO_CELL),
         }
     }
 }
@@ -88,6 +100,12 @@ pub struct Instance<M: Model> {
     first_vr: u32,
     /// Every variable of the table, by value reference minus `first_vr`.
     access: Box<[Access<M::Slot>]>,
+    /// By value reference minus `first_vr`: the cell of a Float64 variable that has one,
+    /// else [`NO_CELL`] (the get fast path).
+    read_cells: Box<[u32]>,
+    /// The same for the Float64 inputs only (the set fast path: an input takes any finite
+    /// value in any state that allows a set).
+    input_cells: Box<[u32]>,
     pub(crate) state: MachineState,
     /// fmi2SetupExperiment's start time (0 until it is called).
     pub(crate) start_time: f64,
@@ -110,7 +128,19 @@ impl<M: Model> Instance<M> {
     ) -> Self {
         let model = M::new(&config, &table);
         let first_vr = table.vr_range().0;
-        let access = table.variables().iter().map(Access::of).collect();
+        let access = table
+            .variables()
+            .iter()
+            .map(|v| Access::of(v, &model))
+            .collect::<Box<[Access<M::Slot>]>>();
+        let read_cells = access.iter().map(|a| a.cell).collect();
+        let input_cells = access
+            .iter()
+            .map(|a| match a.causality {
+                Causality::Input => a.cell,
+                _ => NO_CELL,
+            })
+            .collect();
         Self {
             version,
             log,
@@ -118,6 +148,8 @@ impl<M: Model> Instance<M> {
             table,
             first_vr,
             access,
+            read_cells,
+            input_cells,
             state: MachineState::Instantiated,
             start_time: 0.0,
             time: 0.0,
@@ -256,19 +288,66 @@ impl<M: Model> Instance<M> {
         time_vr: Option<u32>,
         convert: impl Fn(Value) -> T,
     ) -> CallResult {
+        if ty == VarType::Float64 && self.get_cells(vrs, out, &convert) {
+            return Ok(fmi2Status::OK);
+        }
         let time_vr = time_vr.filter(|_| ty == VarType::Float64);
         for &vr in vrs {
             if self.access(vr, ty).is_none() && Some(vr) != time_vr {
                 return Err(self.type_refusal(vr, ty).into());
             }
         }
+        let cells = self.model.real_cells();
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             *slot = match self.access(vr, ty) {
+                Some(a) if a.cell != NO_CELL => convert(Value::Float64(cells[a.cell as usize])),
                 Some(a) => convert(self.model.get(a.slot)),
                 None => convert(Value::Float64(self.time)),
             };
         }
         Ok(fmi2Status::OK)
+    }
+
+    /// The fast path of a Float64 get: when every one of `vrs` has a cell, their values
+    /// written to `out`, true; else nothing written, false (the general path answers).
+    #[inline]
+    fn get_cells<T>(&self, vrs: &[u32], out: &mut [T], convert: &impl Fn(Value) -> T) -> bool {
+        let first = self.first_vr;
+        let map = &self.read_cells[..];
+        for &vr in vrs {
+            let i = vr.wrapping_sub(first) as usize;
+            if i >= map.len() || map[i] == NO_CELL {
+                return false;
+            }
+        }
+        // Every cell index is within the cells (checked when the map was made).
+        let cells = self.model.real_cells();
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            let c = map[vr.wrapping_sub(first) as usize] as usize;
+            *slot = convert(Value::Float64(cells[c]));
+        }
+        true
+    }
+
+    /// The fast path of a Float64 set: when every one of `vrs` is an input with a cell and
+    /// every value finite, the values written and true; else nothing written, false (the
+    /// general path answers, or refuses with the reason).
+    #[inline]
+    fn set_cells(&mut self, vrs: &[u32], value: &impl Fn(usize) -> Value) -> bool {
+        let first = self.first_vr;
+        let map = &self.input_cells[..];
+        for (i, &vr) in vrs.iter().enumerate() {
+            let k = vr.wrapping_sub(first) as usize;
+            if k >= map.len() || map[k] == NO_CELL || !value(i).as_f64().is_finite() {
+                return false;
+            }
+        }
+        let cells = self.model.real_cells_mut();
+        for (i, &vr) in vrs.iter().enumerate() {
+            let c = map[vr.wrapping_sub(first) as usize] as usize;
+            cells[c] = value(i).as_f64();
+        }
+        true
     }
 
     /// The texts of the String variables `vrs`, as pointers into the model (valid until the
@@ -351,6 +430,11 @@ impl<M: Model> Instance<M> {
         time_vr: Option<u32>,
         value: impl Fn(usize) -> Value,
     ) -> CallResult {
+        if ty == VarType::Float64 && self.set_cells(vrs, &value) {
+            self.model
+                .values_set(self.state == MachineState::InitializationMode);
+            return Ok(fmi2Status::OK);
+        }
         let fixed_settable = self.fixed_settable();
         let mut parameters = false;
         for (i, &vr) in vrs.iter().enumerate() {
@@ -372,7 +456,7 @@ impl<M: Model> Instance<M> {
                 Value::Float64(x) => x.is_finite(),
                 _ => true,
             };
-            if !finite || self.model.check(a.slot, x).is_err() {
+            if !finite || (a.cell == NO_CELL && self.model.check(a.slot, x).is_err()) {
                 return Err(self.set_refusal(vrs, i, ty, time_vr, &value));
             }
         }
@@ -387,8 +471,12 @@ impl<M: Model> Instance<M> {
                 .map_err(|e| Failure::Refused(e.to_string()))?;
         }
         for (i, &vr) in vrs.iter().enumerate() {
-            if let Some(&Access { slot, .. }) = self.access(vr, ty) {
-                self.model.set(slot, value(i));
+            if let Some(&Access { slot, cell, .. }) = self.access(vr, ty) {
+                if cell != NO_CELL {
+                    self.model.real_cells_mut()[cell as usize] = value(i).as_f64();
+                } else {
+                    self.model.set(slot, value(i));
+                }
             }
         }
         self.model

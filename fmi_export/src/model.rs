@@ -227,6 +227,24 @@ pub trait Model: Sized + 'static {
     /// Store a value that [`Model::check`] and [`Model::check_parameters`] accepted.
     fn set(&mut self, slot: Self::Slot, value: Value);
 
+    /// The fast path of Float64 get and set (optional). `Some(i)`: the value in `slot` is
+    /// the plain `f64` `real_cells()[i]`, which [`Model::get`] reads and [`Model::set`] only
+    /// writes, and which takes any finite value ([`Model::check`] accepts every one); the
+    /// frame then reads and writes the cell itself, without either call ([`Model::values_set`]
+    /// still follows a set). A slot's index must be the same for every model of one
+    /// configuration and over a model's life (the frame looks it up once per instance).
+    fn real_cell(&self, _slot: Self::Slot) -> Option<u32> {
+        None
+    }
+    /// The cells of [`Model::real_cell`].
+    fn real_cells(&self) -> &[f64] {
+        &[]
+    }
+    /// The cells of [`Model::real_cell`], to write.
+    fn real_cells_mut(&mut self) -> &mut [f64] {
+        &mut []
+    }
+
     /// The text in a String slot. The importer reads it through the returned pointer until
     /// its next call on the instance (FMI 2.0, 2.1.7; FMI 3.0, 2.2.6.1), so the text lives in
     /// the model. A model whose table has String variables implements this, and

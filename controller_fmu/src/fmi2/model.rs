@@ -218,6 +218,19 @@ impl Model for ControllerModel {
         Self::param_check(&params)
     }
 
+    /// Every Float64 input and output but `thrust_cmd` is a plain cell (see [`Values`]).
+    fn real_cell(&self, slot: Slot) -> Option<u32> {
+        self.values.cell(slot).map(|i| i as u32)
+    }
+
+    fn real_cells(&self) -> &[f64] {
+        self.values.cells()
+    }
+
+    fn real_cells_mut(&mut self) -> &mut [f64] {
+        self.values.cells_mut()
+    }
+
     #[inline(always)]
     fn set(&mut self, slot: Slot, value: Value) {
         // Checked by `check` and the frame: the type matches and the codes name something.
@@ -271,6 +284,7 @@ impl Model for ControllerModel {
             }
         }
         let mut outputs = std::mem::take(&mut self.spare);
+        self.values.sync_inputs(self.valid_bound);
         controller.step_into_in_use(t, &self.values.inputs, self.valid_bound, &mut outputs);
         if outputs.neighbours.len() != self.neighbours {
             return Err(Failure::Error(format!(
@@ -294,6 +308,7 @@ impl Model for ControllerModel {
         if let Some(previous) = self.values.outputs.replace(outputs) {
             self.spare = previous;
         }
+        self.values.publish_outputs(controller.in_use());
         Ok(status)
     }
 

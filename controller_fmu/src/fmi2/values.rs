@@ -8,11 +8,61 @@ use crate::control::{Inputs, NeighbourInputs, NeighbourOutputs, Outputs, Params}
 /// Before the first fmi2DoStep (`outputs` is `None`) every output reads 0 except
 /// `thrust_cmd`, which reads the `thrust` parameter: the controller has computed nothing yet,
 /// and the thrust command is constant.
+///
+/// The Float64 inputs and outputs live in `cells`, plain `f64`s that
+/// the export frame reads and writes itself ([`fmi_export::Model::real_cell`]): the own
+/// inputs, then `x`, `y`, `course` of every neighbour slot, then the scalar outputs, then the
+/// five outputs of every slot (see [`Values::cell`]). `inputs` holds the valid flags, and the
+/// other inputs as the controller last took them ([`Values::sync_inputs`]); `outputs` the
+/// last step's outputs, which [`Values::publish_outputs`] copies into the cells.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Values {
     pub params: Params,
     pub inputs: Inputs,
     pub outputs: Option<Outputs>,
+    cells: Vec<f64>,
+    /// No neighbour slot from this one on has an output cell other than zero.
+    published: usize,
+}
+
+/// The own inputs' cells.
+const OWN_CELLS: usize = 6;
+/// Cells per neighbour slot of the inputs (`x`, `y`, `course`) and of the outputs.
+const NEIGHBOUR_IN_CELLS: usize = 3;
+const NEIGHBOUR_OUT_CELLS: usize = 5;
+/// The scalar outputs' cells.
+const OUT_CELLS: usize = 6;
+
+fn own_index(o: OwnInput) -> usize {
+    match o {
+        OwnInput::X => 0,
+        OwnInput::Y => 1,
+        OwnInput::Course => 2,
+        OwnInput::Speed => 3,
+        OwnInput::TurnRate => 4,
+        OwnInput::Depth => 5,
+    }
+}
+
+fn neighbour_out_index(f: NeighbourOutput) -> usize {
+    match f {
+        NeighbourOutput::RelCourse => 0,
+        NeighbourOutput::EstX => 1,
+        NeighbourOutput::EstY => 2,
+        NeighbourOutput::EstS => 3,
+        NeighbourOutput::EstV => 4,
+    }
+}
+
+fn output_index(o: Output) -> usize {
+    match o {
+        Output::TurnRateCmd => 0,
+        Output::SteerCmd => 1,
+        Output::ElevatorCmd => 2,
+        Output::ThrustCmd => 3,
+        Output::OrderEstimate => 4,
+        Output::KEffective => 5,
+    }
 }
 
 impl Values {
@@ -22,14 +72,108 @@ impl Values {
             speed: own_start(OwnInput::Speed),
             ..Default::default()
         };
+        let mut cells =
+            vec![0.0; OWN_CELLS + NEIGHBOUR_IN_CELLS * m + OUT_CELLS + NEIGHBOUR_OUT_CELLS * m];
+        cells[own_index(OwnInput::Speed)] = own.speed;
+        let params = Params::default();
+        cells[OWN_CELLS + NEIGHBOUR_IN_CELLS * m + output_index(Output::ThrustCmd)] = params.thrust;
         Self {
-            params: Params::default(),
+            params,
             inputs: Inputs {
                 own,
                 neighbours: vec![NeighbourInputs::default(); m],
             },
             outputs: None,
+            cells,
+            published: 0,
         }
+    }
+
+    /// The number of neighbour slots.
+    fn slots(&self) -> usize {
+        self.inputs.neighbours.len()
+    }
+
+    /// The index of `slot`'s value in the cells, if it has one: every Float64 input and
+    /// output (`thrust_cmd`'s cell holds the `thrust` parameter until the first step).
+    pub fn cell(&self, slot: Slot) -> Option<usize> {
+        let m = self.slots();
+        let outputs = OWN_CELLS + NEIGHBOUR_IN_CELLS * m;
+        match slot {
+            Slot::Param(_) | Slot::NeighbourIn(_, NeighbourInput::Valid) => None,
+            Slot::Own(o) => Some(own_index(o)),
+            Slot::NeighbourIn(j, f) => (j < m).then(|| {
+                OWN_CELLS
+                    + NEIGHBOUR_IN_CELLS * j
+                    + match f {
+                        NeighbourInput::X => 0,
+                        NeighbourInput::Y => 1,
+                        _ => 2,
+                    }
+            }),
+            Slot::Out(o) => Some(outputs + output_index(o)),
+            Slot::NeighbourOut(j, f) => (j < m)
+                .then(|| outputs + OUT_CELLS + NEIGHBOUR_OUT_CELLS * j + neighbour_out_index(f)),
+        }
+    }
+
+    /// The cells (see [`Values::cell`]).
+    pub fn cells(&self) -> &[f64] {
+        &self.cells
+    }
+
+    /// The cells, to write.
+    pub fn cells_mut(&mut self) -> &mut [f64] {
+        &mut self.cells
+    }
+
+    /// Bring `inputs` up to the cells: the own inputs, and `x`, `y`, `course` of the
+    /// neighbour slots below `bound` (the slots from it on have never been valid, so the
+    /// controller reads nothing of them but their flags).
+    pub fn sync_inputs(&mut self, bound: usize) {
+        let c = &self.cells;
+        let own = &mut self.inputs.own;
+        own.x = c[0];
+        own.y = c[1];
+        own.course = c[2];
+        own.speed = c[3];
+        own.turn_rate = c[4];
+        own.depth = c[5];
+        let m = self.inputs.neighbours.len();
+        let cells =
+            c[OWN_CELLS..OWN_CELLS + NEIGHBOUR_IN_CELLS * m].chunks_exact(NEIGHBOUR_IN_CELLS);
+        for (n, xyc) in self.inputs.neighbours.iter_mut().zip(cells).take(bound) {
+            n.x = xyc[0];
+            n.y = xyc[1];
+            n.course = xyc[2];
+        }
+    }
+
+    /// Copy the outputs of the last step into their cells: the scalars, and the neighbour
+    /// slots below `in_use` (the others are zero; those that were not are cleared).
+    pub fn publish_outputs(&mut self, in_use: usize) {
+        let m = self.slots();
+        let base = OWN_CELLS + NEIGHBOUR_IN_CELLS * m;
+        let Some(out) = &self.outputs else {
+            return;
+        };
+        let cells = &mut self.cells[base..];
+        cells[0] = out.turn_rate_cmd;
+        cells[1] = out.steer_cmd;
+        cells[2] = out.elevator_cmd;
+        cells[3] = out.thrust_cmd;
+        cells[4] = out.order_estimate;
+        cells[5] = out.k_effective;
+        let slots = cells[OUT_CELLS..].chunks_exact_mut(NEIGHBOUR_OUT_CELLS);
+        let upto = in_use.max(self.published).min(m);
+        for (j, (cell, n)) in slots.zip(&out.neighbours).enumerate().take(upto) {
+            if j < in_use {
+                cell.copy_from_slice(&[n.rel_course, n.est_x, n.est_y, n.est_s, n.est_v]);
+            } else {
+                cell.fill(0.0);
+            }
+        }
+        self.published = in_use.min(m);
     }
 
     /// Outputs with `m` zero neighbour entries.
@@ -44,51 +188,10 @@ impl Values {
     pub fn get(&self, slot: Slot) -> Value {
         match slot {
             Slot::Param(p) => p.get(&self.params),
-            Slot::Own(o) => {
-                let own = &self.inputs.own;
-                Value::Float64(match o {
-                    OwnInput::X => own.x,
-                    OwnInput::Y => own.y,
-                    OwnInput::Course => own.course,
-                    OwnInput::Speed => own.speed,
-                    OwnInput::TurnRate => own.turn_rate,
-                    OwnInput::Depth => own.depth,
-                })
+            Slot::NeighbourIn(j, NeighbourInput::Valid) => {
+                Value::Boolean(self.inputs.neighbours.get(j).is_some_and(|n| n.valid))
             }
-            Slot::NeighbourIn(j, f) => match (self.inputs.neighbours.get(j), f) {
-                (Some(n), NeighbourInput::X) => Value::Float64(n.x),
-                (Some(n), NeighbourInput::Y) => Value::Float64(n.y),
-                (Some(n), NeighbourInput::Course) => Value::Float64(n.course),
-                (Some(n), NeighbourInput::Valid) => Value::Boolean(n.valid),
-                (None, NeighbourInput::Valid) => Value::Boolean(false),
-                (None, _) => Value::Float64(0.0),
-            },
-            Slot::Out(o) => Value::Float64(match &self.outputs {
-                None => match o {
-                    Output::ThrustCmd => self.params.thrust,
-                    _ => 0.0,
-                },
-                Some(out) => match o {
-                    Output::TurnRateCmd => out.turn_rate_cmd,
-                    Output::SteerCmd => out.steer_cmd,
-                    Output::ElevatorCmd => out.elevator_cmd,
-                    Output::ThrustCmd => out.thrust_cmd,
-                    Output::OrderEstimate => out.order_estimate,
-                    Output::KEffective => out.k_effective,
-                },
-            }),
-            Slot::NeighbourOut(j, f) => Value::Float64(
-                match self.outputs.as_ref().and_then(|out| out.neighbours.get(j)) {
-                    None => 0.0,
-                    Some(n) => match f {
-                        NeighbourOutput::RelCourse => n.rel_course,
-                        NeighbourOutput::EstX => n.est_x,
-                        NeighbourOutput::EstY => n.est_y,
-                        NeighbourOutput::EstS => n.est_s,
-                        NeighbourOutput::EstV => n.est_v,
-                    },
-                },
-            ),
+            _ => Value::Float64(self.cell(slot).map_or(0.0, |i| self.cells[i])),
         }
     }
 
@@ -110,33 +213,30 @@ impl Values {
     /// fast path of a set call, which formats nothing unless it refuses.
     #[inline(always)]
     pub fn store(&mut self, slot: Slot, value: Value) -> Result<(), ValueError> {
+        let m = self.slots();
         match (slot, value) {
-            (Slot::Param(p), v) => p.set(&mut self.params, v).map_err(ValueError::Param)?,
-            (Slot::Own(o), Value::Float64(x)) => {
-                let own = &mut self.inputs.own;
-                *match o {
-                    OwnInput::X => &mut own.x,
-                    OwnInput::Y => &mut own.y,
-                    OwnInput::Course => &mut own.course,
-                    OwnInput::Speed => &mut own.speed,
-                    OwnInput::TurnRate => &mut own.turn_rate,
-                    OwnInput::Depth => &mut own.depth,
-                } = x;
+            (Slot::Param(p), v) => {
+                p.set(&mut self.params, v).map_err(ValueError::Param)?;
+                if self.outputs.is_none() {
+                    // Before the first step thrust_cmd reads the thrust parameter.
+                    let thrust =
+                        OWN_CELLS + NEIGHBOUR_IN_CELLS * m + output_index(Output::ThrustCmd);
+                    self.cells[thrust] = self.params.thrust;
+                }
             }
-            (Slot::NeighbourIn(j, f), v) => {
+            (Slot::NeighbourIn(j, NeighbourInput::Valid), Value::Boolean(b)) => {
                 let Some(n) = self.inputs.neighbours.get_mut(j) else {
                     return Err(ValueError::NoSlot(slot.name()));
                 };
-                match (f, v) {
-                    (NeighbourInput::X, Value::Float64(x)) => n.x = x,
-                    (NeighbourInput::Y, Value::Float64(y)) => n.y = y,
-                    (NeighbourInput::Course, Value::Float64(c)) => n.course = c,
-                    (NeighbourInput::Valid, Value::Boolean(b)) => n.valid = b,
-                    _ => return Err(ValueError::Mismatch(slot.name())),
-                }
+                n.valid = b;
+            }
+            (Slot::Own(_) | Slot::NeighbourIn(..), Value::Float64(x)) => {
+                let Some(i) = self.cell(slot) else {
+                    return Err(ValueError::NoSlot(slot.name()));
+                };
+                self.cells[i] = x;
             }
             (Slot::Out(o), Value::Float64(x)) => {
-                let m = self.inputs.neighbours.len();
                 let out = self.outputs.get_or_insert_with(|| Self::zero_outputs(m));
                 *match o {
                     Output::TurnRateCmd => &mut out.turn_rate_cmd,
@@ -146,9 +246,11 @@ impl Values {
                     Output::OrderEstimate => &mut out.order_estimate,
                     Output::KEffective => &mut out.k_effective,
                 } = x;
+                if let Some(i) = self.cell(slot) {
+                    self.cells[i] = x;
+                }
             }
             (Slot::NeighbourOut(j, f), Value::Float64(x)) => {
-                let m = self.inputs.neighbours.len();
                 let out = self.outputs.get_or_insert_with(|| Self::zero_outputs(m));
                 let Some(n) = out.neighbours.get_mut(j) else {
                     return Err(ValueError::NoSlot(slot.name()));
@@ -160,6 +262,10 @@ impl Values {
                     NeighbourOutput::EstS => &mut n.est_s,
                     NeighbourOutput::EstV => &mut n.est_v,
                 } = x;
+                if let Some(i) = self.cell(slot) {
+                    self.cells[i] = x;
+                    self.published = self.published.max(j + 1);
+                }
             }
             _ => return Err(ValueError::Mismatch(slot.name())),
         }

@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 use std::ffi::{c_char, c_void, CStr};
 use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 use std::sync::Mutex;
 
 use fmi::{fmi2CallbackFunctions, fmi2Status};
@@ -84,6 +84,9 @@ pub(crate) struct LogSink {
     instance: String,
     echo: AtomicU8,
     inner: Mutex<Kept>,
+    /// How many messages were ever pushed (`first + messages.len()` of `inner`, kept apart so
+    /// that a call's [`Mark`] is one load, not a lock: every call into the FMU takes one).
+    pushed: AtomicU64,
 }
 
 struct Kept {
@@ -120,6 +123,7 @@ impl LogSink {
                 messages: VecDeque::new(),
                 first: 0,
             }),
+            pushed: AtomicU64::new(0),
         })
     }
 
@@ -145,9 +149,9 @@ impl LogSink {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    #[inline]
     pub(crate) fn mark(&self) -> Mark {
-        let kept = self.kept();
-        Mark(kept.first + kept.messages.len() as u64)
+        Mark(self.pushed.load(Ordering::Acquire))
     }
 
     /// The messages logged since `mark` that are still kept.
@@ -183,6 +187,9 @@ impl LogSink {
             kept.messages.pop_front();
             kept.first += 1;
         }
+        // Under the lock, so `since` never sees a mark beyond the messages it holds.
+        self.pushed
+            .store(kept.first + kept.messages.len() as u64, Ordering::Release);
     }
 }
 

@@ -144,6 +144,7 @@ pub struct Input {
     reals: Vec<f64>,
     ints: Vec<i32>,
     bools: Vec<bool>,
+    typed: TypedBuffers,
 }
 
 impl Input {
@@ -243,6 +244,7 @@ impl Input {
             reals: Vec::with_capacity(most),
             ints: Vec::with_capacity(most),
             bools: Vec::with_capacity(most),
+            typed: TypedBuffers::default(),
         })
     }
 
@@ -294,18 +296,32 @@ impl Input {
                 // FMI 3.0: the table as fmpy converts it (see `convert`), the blend of a
                 // continuous Float32 computed in double and rounded, as numpy and ctypes do.
                 VariableType::Float32 => {
-                    let v: Vec<f32> = values.iter().map(|&x| x as f32).collect();
-                    instance.set_float32(&call.vrs, &v)?
+                    let v = &mut self.typed.f32s;
+                    v.clear();
+                    v.extend(values.iter().map(|&x| x as f32));
+                    instance.set_float32(&call.vrs, v)?
                 }
-                VariableType::Int8 => instance.set_int8(&call.vrs, &cast(values))?,
-                VariableType::UInt8 => instance.set_uint8(&call.vrs, &cast(values))?,
-                VariableType::Int16 => instance.set_int16(&call.vrs, &cast(values))?,
-                VariableType::UInt16 => instance.set_uint16(&call.vrs, &cast(values))?,
-                VariableType::UInt32 => instance.set_uint32(&call.vrs, &cast(values))?,
+                VariableType::Int8 => {
+                    instance.set_int8(&call.vrs, cast(&mut self.typed.i8s, values))?
+                }
+                VariableType::UInt8 => {
+                    instance.set_uint8(&call.vrs, cast(&mut self.typed.u8s, values))?
+                }
+                VariableType::Int16 => {
+                    instance.set_int16(&call.vrs, cast(&mut self.typed.i16s, values))?
+                }
+                VariableType::UInt16 => {
+                    instance.set_uint16(&call.vrs, cast(&mut self.typed.u16s, values))?
+                }
+                VariableType::UInt32 => {
+                    instance.set_uint32(&call.vrs, cast(&mut self.typed.u32s, values))?
+                }
                 VariableType::Int64 | VariableType::Enumeration64 => {
-                    instance.set_int64(&call.vrs, &cast(values))?
+                    instance.set_int64(&call.vrs, cast(&mut self.typed.i64s, values))?
                 }
-                VariableType::UInt64 => instance.set_uint64(&call.vrs, &cast(values))?,
+                VariableType::UInt64 => {
+                    instance.set_uint64(&call.vrs, cast(&mut self.typed.u64s, values))?
+                }
                 VariableType::String
                 | VariableType::Enumeration
                 | VariableType::Binary
@@ -326,9 +342,25 @@ impl Input {
     }
 }
 
-/// Held values of an FMI 3.0 integer type, checked by `convert` to be integers in its range.
-fn cast<T: FromF64>(values: &[f64]) -> Vec<T> {
-    values.iter().map(|&x| T::from_f64(x)).collect()
+/// Held values of an FMI 3.0 integer type, checked by `convert` to be integers in its range,
+/// written into `buffer` (kept from step to step: no allocation per step).
+fn cast<'b, T: FromF64>(buffer: &'b mut Vec<T>, values: &[f64]) -> &'b [T] {
+    buffer.clear();
+    buffer.extend(values.iter().map(|&x| T::from_f64(x)));
+    buffer
+}
+
+/// The per-step buffers of the FMI 3.0 types beyond Float64, Int32 and Boolean.
+#[derive(Debug, Default)]
+struct TypedBuffers {
+    f32s: Vec<f32>,
+    i8s: Vec<i8>,
+    u8s: Vec<u8>,
+    i16s: Vec<i16>,
+    u16s: Vec<u16>,
+    u32s: Vec<u32>,
+    i64s: Vec<i64>,
+    u64s: Vec<u64>,
 }
 
 /// `x as T` for the integer types of FMI 3.0.

@@ -155,14 +155,16 @@ fn push_non_finite(out: &mut Vec<u8>, x: f64) -> bool {
     true
 }
 
-/// [`python_repr`] appended to `out`, without allocating: the shortest digits from `ryu`,
-/// whose notation differs from Python's only in the exponent (`1e-7`, `1e16`) and for
-/// exponent -5, which ryu writes fixed (`0.00001`) and Python as `1e-05`.
+/// [`python_repr`] appended to `out`, without allocating: the shortest digits from `zmij`
+/// (ryu's digits and notation in about half its instructions; zmij signs a positive
+/// exponent, `1e+16`, as Python does), whose notation differs from Python's only in a
+/// negative exponent of one digit (`1e-7`, Python `1e-07`) and for exponent -5, which zmij
+/// writes fixed (`0.00001`) and Python as `1e-05`.
 pub fn push_python_repr(out: &mut Vec<u8>, x: f64) {
     if push_non_finite(out, x) {
         return;
     }
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = zmij::Buffer::new();
     let text = buffer.format_finite(x).as_bytes();
     let (sign, body) = match text.split_first() {
         Some((b'-', rest)) => (&b"-"[..], rest),
@@ -170,12 +172,13 @@ pub fn push_python_repr(out: &mut Vec<u8>, x: f64) {
     };
     out.extend_from_slice(sign);
     if let Some(e) = body.iter().position(|&c| c == b'e') {
-        // "d.ddde-7" / "de30": Python signs the exponent and gives it two digits at least.
+        // "d.ddde-7" / "de+30": Python signs the exponent and gives it two digits at least.
         out.extend_from_slice(&body[..e]);
         out.push(b'e');
         let exponent = &body[e + 1..];
         let (negative, digits) = match exponent.split_first() {
             Some((b'-', rest)) => (true, rest),
+            Some((b'+', rest)) => (false, rest),
             _ => (false, exponent),
         };
         out.push(if negative { b'-' } else { b'+' });

@@ -161,15 +161,20 @@ pub struct Instance {
     booleans: Vec<fmi2Boolean>,
 }
 
+#[inline(always)]
 pub(super) fn same_len(instance: &str, vrs: usize, values: usize) -> Result<(), FmuError> {
     if vrs == values {
-        Ok(())
-    } else {
-        Err(FmuError::Usage {
-            instance: instance.to_owned(),
-            message: format!("{vrs} value references but {values} values"),
-        })
+        return Ok(());
     }
+    length_mismatch(instance, vrs, values)
+}
+
+#[cold]
+fn length_mismatch(instance: &str, vrs: usize, values: usize) -> Result<(), FmuError> {
+    Err(FmuError::Usage {
+        instance: instance.to_owned(),
+        message: format!("{vrs} value references but {values} values"),
+    })
 }
 
 impl Instance {
