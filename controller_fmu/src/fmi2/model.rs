@@ -14,10 +14,9 @@ use super::config::{max_vehicles_for, ConfigError, ConfigSource};
 use super::params::ParamSlot;
 use super::values::{ValueError, Values};
 use super::variables::{
-    slots, NeighbourInput, NeighbourOutput, Output, Slot, TableError, Value, VariableTable,
-    MODEL_IDENTIFIER,
+    slots, NeighbourOutput, Output, Slot, TableError, Value, VariableTable, MODEL_IDENTIFIER,
 };
-use crate::control::{Controller, Inputs, Outputs, Params, StateFault};
+use crate::control::{Controller, Outputs, Params, StateFault};
 use fmi_export::bytes::put_value;
 use fmi_export::{Causality, Failure, Log, Model, Reader, SetBatch, Status};
 use std::path::Path;
@@ -41,19 +40,6 @@ pub struct ControllerModel {
     /// The buffer the next fmi2DoStep writes its outputs into (the previous step's, swapped
     /// out), so a step allocates nothing; the outputs become visible only once checked.
     spare: Outputs,
-    /// No neighbour slot from this one on has been valid since the values were made: a step
-    /// visits only the slots below it (a group of 5 on a 1000-vehicle FMU steps as fast as
-    /// on a 5-vehicle one).
-    valid_bound: usize,
-}
-
-/// One past the last valid neighbour slot of `inputs`.
-fn last_valid(inputs: &Inputs) -> usize {
-    inputs
-        .neighbours
-        .iter()
-        .rposition(|n| n.valid)
-        .map_or(0, |j| j + 1)
 }
 
 /// The first output (in table order) that is not finite.
@@ -187,7 +173,6 @@ impl Model for ControllerModel {
             values: Values::start(config.max_vehicles - 1),
             controller: None,
             spare: Outputs::default(),
-            valid_bound: 0,
         }
     }
 
@@ -234,9 +219,6 @@ impl Model for ControllerModel {
     #[inline(always)]
     fn set(&mut self, slot: Slot, value: Value) {
         // Checked by `check` and the frame: the type matches and the codes name something.
-        if let (Slot::NeighbourIn(j, NeighbourInput::Valid), Value::Boolean(true)) = (slot, value) {
-            self.valid_bound = self.valid_bound.max(j + 1);
-        }
         let _ = self.values.store(slot, value);
     }
 
@@ -284,8 +266,9 @@ impl Model for ControllerModel {
             }
         }
         let mut outputs = std::mem::take(&mut self.spare);
-        self.values.sync_inputs(self.valid_bound);
-        controller.step_into_in_use(t, &self.values.inputs, self.valid_bound, &mut outputs);
+        let bound = self.values.valid_bound();
+        self.values.sync_inputs(bound);
+        controller.step_into_in_use(t, &self.values.inputs, bound, &mut outputs);
         if outputs.neighbours.len() != self.neighbours {
             return Err(Failure::Error(format!(
                 "the controller returned {} neighbour outputs for {} slots (internal error)",
@@ -385,7 +368,6 @@ impl Model for ControllerModel {
         if stepping && controller.is_none() {
             return Err(ModelError::NoController);
         }
-        self.valid_bound = last_valid(&values.inputs);
         self.values = values;
         self.controller = controller;
         Ok(())

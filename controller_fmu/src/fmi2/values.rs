@@ -23,6 +23,10 @@ pub struct Values {
     cells: Vec<f64>,
     /// No neighbour slot from this one on has an output cell other than zero.
     published: usize,
+    /// No neighbour slot from this one on has been set valid since the values were made: a
+    /// step visits only the slots below it (a group of 5 on a 1000-vehicle FMU steps as fast
+    /// as on a 5-vehicle one).
+    valid_bound: usize,
 }
 
 /// The own inputs' cells.
@@ -86,7 +90,13 @@ impl Values {
             outputs: None,
             cells,
             published: 0,
+            valid_bound: 0,
         }
+    }
+
+    /// No neighbour slot from this one on has been set valid since the values were made.
+    pub fn valid_bound(&self) -> usize {
+        self.valid_bound
     }
 
     /// The number of neighbour slots.
@@ -229,6 +239,9 @@ impl Values {
                     return Err(ValueError::NoSlot(slot.name()));
                 };
                 n.valid = b;
+                if b {
+                    self.valid_bound = self.valid_bound.max(j + 1);
+                }
             }
             (Slot::Own(_) | Slot::NeighbourIn(..), Value::Float64(x)) => {
                 let Some(i) = self.cell(slot) else {
