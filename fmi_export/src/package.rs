@@ -67,7 +67,18 @@ pub fn write_archive(
         entries.push((format!("resources/{name}"), bytes, 0o644));
     }
     for (name, bytes, mode) in entries {
-        zip.start_file(name.as_str(), options.unix_permissions(mode))
+        // The shared library is stored, not deflated: an importer unpacks it at every
+        // instantiation of the FMU (inflating the controller's 2 MB took 48 M instructions,
+        // a fifth of a five-boat run's set-up), and it would shrink only to a third.
+        let method = if name == library_path {
+            CompressionMethod::Stored
+        } else {
+            CompressionMethod::Deflated
+        };
+        zip.start_file(
+            name.as_str(),
+            options.compression_method(method).unix_permissions(mode),
+        )
             .and_then(|()| zip.write_all(bytes).map_err(Into::into))
             .map_err(|source| Error::ZipEntry {
                 path: out.to_path_buf(),
