@@ -79,12 +79,12 @@ pub fn write_archive(
             name.as_str(),
             options.compression_method(method).unix_permissions(mode),
         )
-            .and_then(|()| zip.write_all(bytes).map_err(Into::into))
-            .map_err(|source| Error::ZipEntry {
-                path: out.to_path_buf(),
-                entry: name.clone(),
-                source,
-            })?;
+        .and_then(|()| zip.write_all(bytes).map_err(Into::into))
+        .map_err(|source| Error::ZipEntry {
+            path: out.to_path_buf(),
+            entry: name.clone(),
+            source,
+        })?;
     }
     zip.finish().map_err(|source| Error::Zip {
         path: out.to_path_buf(),

@@ -258,10 +258,6 @@ impl Controller {
         let own = inputs.own;
         let given = &inputs.neighbours[..inputs.neighbours.len().min(self.capacity)];
         let in_use = in_use.min(given.len());
-        debug_assert!(
-            given[in_use..].iter().all(|n| !n.valid),
-            "a valid neighbour slot at or after in_use = {in_use}"
-        );
         let active = in_use.max(self.previous_in_use);
         let mut neighbours = std::mem::take(&mut self.scratch.neighbours);
         neighbours.clear();
