@@ -163,8 +163,19 @@ impl Model for ControllerModel {
         )
     }
 
+    /// The table of a group size is made once per process and copied for each instance:
+    /// making it (names, start values, the SHA-256 GUID over its lines) took 9 M instructions
+    /// for 64 vehicles, and every fmi2Instantiate asks for it (64 instances: 0.58 G).
     fn table(config: &GroupConfig) -> Result<fmi_export::VariableTable<Slot>, ModelError> {
-        Ok(VariableTable::new(config.max_vehicles)?.table().clone())
+        type Tables = Vec<(usize, fmi_export::VariableTable<Slot>)>;
+        static TABLES: std::sync::Mutex<Tables> = std::sync::Mutex::new(Vec::new());
+        let mut tables = TABLES.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((_, table)) = tables.iter().find(|(n, _)| *n == config.max_vehicles) {
+            return Ok(table.clone());
+        }
+        let table = VariableTable::new(config.max_vehicles)?.table().clone();
+        tables.push((config.max_vehicles, table.clone()));
+        Ok(table)
     }
 
     fn new(config: &GroupConfig, _table: &fmi_export::VariableTable<Slot>) -> Self {
