@@ -67,11 +67,73 @@ fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> anyhow::Result<(f64
 /// load the scenario, build and instantiate, fly, write timeseries.csv, summary.json and the
 /// plots with the default logging, exit. The scenario is `source` (its text) with `duration`.
 fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> anyhow::Result<f64> {
-    let dir = tempfile::tempdir().context("temporary directory")?;
-    let text = std::fs::read_to_string(source).with_context(|| source.display().to_string())?;
-    let mut doc: toml::Table =
-        toml::from_str(&text).with_context(|| source.display().to_string())?;
+    let mut doc = scenario_doc(source)?;
     doc.insert("duration".into(), toml::Value::Float(duration));
+    fly_process_doc(source, doc, backend, fmu)
+}
+
+/// The scenario file `source` as a TOML table.
+fn scenario_doc(source: &Path) -> anyhow::Result<toml::Table> {
+    let text = std::fs::read_to_string(source).with_context(|| source.display().to_string())?;
+    toml::from_str(&text).with_context(|| source.display().to_string())
+}
+
+/// [`fly_process`] on the scaling section's group of `n` ([`group_of`] of `base`, the
+/// scenario of `source`), written out as a scenario file: its explicit starts on the 3 m
+/// grid, the observer on.
+fn fly_group_process(
+    source: &Path,
+    base: &Scenario,
+    n: usize,
+    duration: f64,
+    backend: Backend,
+    fmu: &Path,
+) -> anyhow::Result<f64> {
+    let group = group_of(base, n, duration);
+    let mut doc = scenario_doc(source)?;
+    doc.insert("duration".into(), toml::Value::Float(duration));
+    let initial = group
+        .initial
+        .iter()
+        .map(|c| {
+            let mut t = toml::Table::new();
+            t.insert("x".into(), toml::Value::Float(c.x));
+            t.insert("y".into(), toml::Value::Float(c.y));
+            t.insert("course".into(), toml::Value::Float(c.course));
+            t.insert("turn_rate".into(), toml::Value::Float(c.turn_rate));
+            if let Some(depth) = c.depth {
+                t.insert("depth".into(), toml::Value::Float(depth));
+            }
+            if let Some(speed) = c.speed {
+                t.insert("speed".into(), toml::Value::Float(speed));
+            }
+            toml::Value::Table(t)
+        })
+        .collect();
+    let mut vehicles = toml::Table::new();
+    vehicles.insert("count".into(), toml::Value::Integer(n as i64));
+    vehicles.insert("initial".into(), toml::Value::Array(initial));
+    doc.insert("vehicles".into(), toml::Value::Table(vehicles));
+    let parameters = doc
+        .get_mut("controller")
+        .and_then(toml::Value::as_table_mut)
+        .and_then(|c| c.get_mut("parameters"))
+        .and_then(toml::Value::as_table_mut)
+        .ok_or_else(|| anyhow!("{}: no [controller.parameters]", source.display()))?;
+    parameters.insert("use_observer".into(), toml::Value::Boolean(true));
+    parameters.insert("observer_integrator".into(), toml::Value::Integer(2));
+    fly_process_doc(source, doc, backend, fmu)
+}
+
+/// [`fly_process`] of the scenario `doc` (read from `source`, whose directory its relative
+/// paths start from).
+fn fly_process_doc(
+    source: &Path,
+    mut doc: toml::Table,
+    backend: Backend,
+    fmu: &Path,
+) -> anyhow::Result<f64> {
+    let dir = tempfile::tempdir().context("temporary directory")?;
     // Paths in a scenario are relative to its file: keep the vehicle file the source names.
     let origin = std::path::absolute(source).unwrap_or_else(|_| source.to_path_buf());
     for (_, value) in doc.iter_mut() {
@@ -323,7 +385,12 @@ pub fn slots_of(path: &Path) -> anyhow::Result<usize> {
 
 /// The scaling section: `sizes.group_sizes` vehicles, FMU `large_fmu` (enough slots for the
 /// largest group) and native.
-pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> anyhow::Result<Table> {
+pub fn scaling_section(
+    base: &Scenario,
+    source: &Path,
+    large_fmu: &Path,
+    sizes: &Sizes,
+) -> anyhow::Result<Table> {
     let duration = sizes.scaling_duration;
     let mut table = scaling_series(
         "Scaling: wall time per simulated second against the group size N",
@@ -337,6 +404,26 @@ pub fn scaling_section(base: &Scenario, large_fmu: &Path, sizes: &Sizes) -> anyh
         "{duration} s simulated per run at the default rates, FMU and native runs alternating; fig4_2_parallel_sub's parameters with the observer (3.9) on (exact discretisation); vehicles on a 3 m grid; FMU {} for every N; target: N = 64 at least 50x real time",
         super::shown(large_fmu)
     ));
+    // The target is timed from outside: the largest group as a `harness run` process too.
+    if let Some(&n) = sizes.group_sizes.iter().max() {
+        let mut process = [Vec::new(), Vec::new()];
+        for round in 0..=sizes.repeat.max(1) {
+            for (i, backend) in [Backend::Fmu, Backend::Native].into_iter().enumerate() {
+                let seconds = fly_group_process(source, base, n, duration, backend, large_fmu)?;
+                if round > 0 {
+                    process[i].push(seconds);
+                }
+            }
+        }
+        let [fmu_s, native_s] = process.map(|p| Spread::of(&p));
+        table.note(format!(
+            "N = {n} as a process (`harness run` of that group written as a scenario file, timed from outside: loading, {n} instances, the loop, timeseries.csv, summary.json and the plots), {duration} s simulated: FMU {} s, {}x real time; native {} s, {}x",
+            fmu_s.show(""),
+            fmu_s.reciprocal(duration).show(""),
+            native_s.show(""),
+            native_s.reciprocal(duration).show(""),
+        ));
+    }
     Ok(table)
 }
 

@@ -339,7 +339,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 let default_fmu = controller.as_deref().expect("checked");
                 let large = large_controller(default_fmu, args.fmu_64.as_deref(), largest);
                 large.and_then(|fmu| {
-                    closed_loop::scaling_section(scenario.as_ref().expect("loaded"), &fmu, &sizes)
+                    closed_loop::scaling_section(
+                        scenario.as_ref().expect("loaded"),
+                        &scenario_path,
+                        &fmu,
+                        &sizes,
+                    )
                 })
             }
             Section::Plant => plant::section(&sizes),
