@@ -214,7 +214,7 @@ impl Model for ControllerModel {
         Self::param_check(&params)
     }
 
-    /// Every Float64 input and output but `thrust_cmd` is a plain cell (see [`Values`]).
+    /// Every Float64 input and output is a plain cell (see [`Values`]).
     fn real_cell(&self, slot: Slot) -> Option<u32> {
         self.values.cell(slot).map(|i| i as u32)
     }
