@@ -67,15 +67,35 @@ fn fly(scenario: &Scenario, backend: Backend, fmu: &Path) -> anyhow::Result<(f64
 /// load the scenario, build and instantiate, fly, write timeseries.csv, summary.json and the
 /// plots with the default logging, exit. The scenario is `source` (its text) with `duration`.
 fn fly_process(source: &Path, duration: f64, backend: Backend, fmu: &Path) -> anyhow::Result<f64> {
-    let mut doc = scenario_doc(source)?;
-    doc.insert("duration".into(), toml::Value::Float(duration));
-    fly_process_doc(source, doc, backend, fmu)
+    fly_process_doc(source, scenario_doc(source, duration)?, backend, fmu)
 }
 
-/// The scenario file `source` as a TOML table.
-fn scenario_doc(source: &Path) -> anyhow::Result<toml::Table> {
+/// The scenario file `source` as a TOML table, its duration set to `duration`.
+fn scenario_doc(source: &Path, duration: f64) -> anyhow::Result<toml::Table> {
     let text = std::fs::read_to_string(source).with_context(|| source.display().to_string())?;
-    toml::from_str(&text).with_context(|| source.display().to_string())
+    let mut doc: toml::Table =
+        toml::from_str(&text).with_context(|| source.display().to_string())?;
+    doc.insert("duration".into(), toml::Value::Float(duration));
+    Ok(doc)
+}
+
+/// `repeat` timed runs of `run` per backend, FMU and native alternating after one warm-up
+/// of each (so that a change of the machine's speed hits both alike): the FMU's seconds,
+/// then the native ones.
+fn alternating(
+    repeat: usize,
+    mut run: impl FnMut(Backend) -> anyhow::Result<f64>,
+) -> anyhow::Result<[Vec<f64>; 2]> {
+    let mut seconds = [Vec::new(), Vec::new()];
+    for round in 0..=repeat.max(1) {
+        for (i, backend) in [Backend::Fmu, Backend::Native].into_iter().enumerate() {
+            let s = run(backend)?;
+            if round > 0 {
+                seconds[i].push(s);
+            }
+        }
+    }
+    Ok(seconds)
 }
 
 /// [`fly_process`] on the scaling section's group of `n` ([`group_of`] of `base`, the
@@ -90,8 +110,7 @@ fn fly_group_process(
     fmu: &Path,
 ) -> anyhow::Result<f64> {
     let group = group_of(base, n, duration);
-    let mut doc = scenario_doc(source)?;
-    doc.insert("duration".into(), toml::Value::Float(duration));
+    let mut doc = scenario_doc(source, duration)?;
     let initial = group
         .initial
         .iter()
@@ -253,16 +272,10 @@ pub fn section(base: &Scenario, source: &Path, fmu: &Path, sizes: &Sizes) -> any
     );
     let mut medians = Vec::new();
     let (fmu_runs, native_runs) = measure_both(&scenario, fmu, sizes.repeat)?;
-    // The process runs, alternating too (after one warm-up of each).
-    let mut process = [Vec::new(), Vec::new()];
-    for round in 0..=sizes.repeat.max(1) {
-        for (i, backend) in [Backend::Fmu, Backend::Native].into_iter().enumerate() {
-            let seconds = fly_process(source, scenario.duration, backend, fmu)?;
-            if round > 0 {
-                process[i].push(seconds);
-            }
-        }
-    }
+    // The process runs, alternating too.
+    let process = alternating(sizes.repeat, |backend| {
+        fly_process(source, scenario.duration, backend, fmu)
+    })?;
     for ((runs, label), process) in [(fmu_runs, "FMU"), (native_runs, "native")]
         .into_iter()
         .zip(&process)
@@ -406,15 +419,9 @@ pub fn scaling_section(
     ));
     // The target is timed from outside: the largest group as a `harness run` process too.
     if let Some(&n) = sizes.group_sizes.iter().max() {
-        let mut process = [Vec::new(), Vec::new()];
-        for round in 0..=sizes.repeat.max(1) {
-            for (i, backend) in [Backend::Fmu, Backend::Native].into_iter().enumerate() {
-                let seconds = fly_group_process(source, base, n, duration, backend, large_fmu)?;
-                if round > 0 {
-                    process[i].push(seconds);
-                }
-            }
-        }
+        let process = alternating(sizes.repeat, |backend| {
+            fly_group_process(source, base, n, duration, backend, large_fmu)
+        })?;
         let [fmu_s, native_s] = process.map(|p| Spread::of(&p));
         table.note(format!(
             "N = {n} as a process (`harness run` of that group written as a scenario file, timed from outside: loading, {n} instances, the loop, timeseries.csv, summary.json and the plots), {duration} s simulated: FMU {} s, {}x real time; native {} s, {}x",
