@@ -12,10 +12,8 @@
 //! parameters set between steps reach the controller only at the next step.
 use super::config::{max_vehicles_for, ConfigError, ConfigSource};
 use super::params::ParamSlot;
-use super::values::{ValueError, Values};
-use super::variables::{
-    slots, NeighbourOutput, Output, Slot, TableError, Value, VariableTable, MODEL_IDENTIFIER,
-};
+use super::values::{neighbour_outputs, scalar_outputs, ValueError, Values};
+use super::variables::{slots, Slot, TableError, Value, VariableTable, MODEL_IDENTIFIER};
 use crate::control::{Controller, Outputs, Params, StateFault};
 use fmi_export::bytes::put_value;
 use fmi_export::{Causality, Failure, Log, Model, Reader, SetBatch, Status};
@@ -45,26 +43,17 @@ pub struct ControllerModel {
 /// The first output (in table order) that is not finite.
 /// `in_use`: the neighbour outputs from it on are zero (see [`Controller::in_use`]).
 fn first_non_finite(outputs: &Outputs, in_use: usize) -> Option<(Slot, f64)> {
-    let scalar = [
-        (Output::TurnRateCmd, outputs.turn_rate_cmd),
-        (Output::SteerCmd, outputs.steer_cmd),
-        (Output::ElevatorCmd, outputs.elevator_cmd),
-        (Output::ThrustCmd, outputs.thrust_cmd),
-        (Output::OrderEstimate, outputs.order_estimate),
-        (Output::KEffective, outputs.k_effective),
-    ];
-    if let Some(&(o, x)) = scalar.iter().find(|(_, x)| !x.is_finite()) {
+    if let Some((o, x)) = scalar_outputs(outputs)
+        .into_iter()
+        .find(|(_, x)| !x.is_finite())
+    {
         return Some((Slot::Out(o), x));
     }
     for (j, n) in outputs.neighbours.iter().enumerate().take(in_use) {
-        let fields = [
-            (NeighbourOutput::RelCourse, n.rel_course),
-            (NeighbourOutput::EstX, n.est_x),
-            (NeighbourOutput::EstY, n.est_y),
-            (NeighbourOutput::EstS, n.est_s),
-            (NeighbourOutput::EstV, n.est_v),
-        ];
-        if let Some(&(f, x)) = fields.iter().find(|(_, x)| !x.is_finite()) {
+        if let Some((f, x)) = neighbour_outputs(n)
+            .into_iter()
+            .find(|(_, x)| !x.is_finite())
+        {
             return Some((Slot::NeighbourOut(j, f), x));
         }
     }

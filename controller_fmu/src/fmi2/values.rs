@@ -69,6 +69,29 @@ fn output_index(o: Output) -> usize {
     }
 }
 
+/// The scalar outputs of `out` with their variables, in table order.
+pub fn scalar_outputs(out: &Outputs) -> [(Output, f64); OUT_CELLS] {
+    [
+        (Output::TurnRateCmd, out.turn_rate_cmd),
+        (Output::SteerCmd, out.steer_cmd),
+        (Output::ElevatorCmd, out.elevator_cmd),
+        (Output::ThrustCmd, out.thrust_cmd),
+        (Output::OrderEstimate, out.order_estimate),
+        (Output::KEffective, out.k_effective),
+    ]
+}
+
+/// One neighbour slot's outputs with their variables, in table order.
+pub fn neighbour_outputs(n: &NeighbourOutputs) -> [(NeighbourOutput, f64); NEIGHBOUR_OUT_CELLS] {
+    [
+        (NeighbourOutput::RelCourse, n.rel_course),
+        (NeighbourOutput::EstX, n.est_x),
+        (NeighbourOutput::EstY, n.est_y),
+        (NeighbourOutput::EstS, n.est_s),
+        (NeighbourOutput::EstV, n.est_v),
+    ]
+}
+
 impl Values {
     /// Every variable at its start value, for `m` neighbour slots.
     pub fn start(m: usize) -> Self {
@@ -168,17 +191,16 @@ impl Values {
             return;
         };
         let cells = &mut self.cells[base..];
-        cells[0] = out.turn_rate_cmd;
-        cells[1] = out.steer_cmd;
-        cells[2] = out.elevator_cmd;
-        cells[3] = out.thrust_cmd;
-        cells[4] = out.order_estimate;
-        cells[5] = out.k_effective;
+        for (o, x) in scalar_outputs(out) {
+            cells[output_index(o)] = x;
+        }
         let slots = cells[OUT_CELLS..].chunks_exact_mut(NEIGHBOUR_OUT_CELLS);
         let upto = in_use.max(self.published).min(m);
         for (j, (cell, n)) in slots.zip(&out.neighbours).enumerate().take(upto) {
             if j < in_use {
-                cell.copy_from_slice(&[n.rel_course, n.est_x, n.est_y, n.est_s, n.est_v]);
+                for (f, x) in neighbour_outputs(n) {
+                    cell[neighbour_out_index(f)] = x;
+                }
             } else {
                 cell.fill(0.0);
             }
