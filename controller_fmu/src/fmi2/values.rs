@@ -102,10 +102,8 @@ impl Values {
         let mut cells =
             vec![0.0; OWN_CELLS + NEIGHBOUR_IN_CELLS * m + OUT_CELLS + NEIGHBOUR_OUT_CELLS * m];
         cells[own_index(OwnInput::Speed)] = own.speed;
-        let params = Params::default();
-        cells[OWN_CELLS + NEIGHBOUR_IN_CELLS * m + output_index(Output::ThrustCmd)] = params.thrust;
-        Self {
-            params,
+        let mut values = Self {
+            params: Params::default(),
             inputs: Inputs {
                 own,
                 neighbours: vec![NeighbourInputs::default(); m],
@@ -114,6 +112,17 @@ impl Values {
             cells,
             published: 0,
             valid_bound: 0,
+        };
+        values.thrust_before_first_step();
+        values
+    }
+
+    /// Before the first step `thrust_cmd` reads the `thrust` parameter: its cell follows it.
+    fn thrust_before_first_step(&mut self) {
+        if self.outputs.is_none() {
+            if let Some(i) = self.cell(Slot::Out(Output::ThrustCmd)) {
+                self.cells[i] = self.params.thrust;
+            }
         }
     }
 
@@ -249,12 +258,7 @@ impl Values {
         match (slot, value) {
             (Slot::Param(p), v) => {
                 p.set(&mut self.params, v).map_err(ValueError::Param)?;
-                if self.outputs.is_none() {
-                    // Before the first step thrust_cmd reads the thrust parameter.
-                    let thrust =
-                        OWN_CELLS + NEIGHBOUR_IN_CELLS * m + output_index(Output::ThrustCmd);
-                    self.cells[thrust] = self.params.thrust;
-                }
+                self.thrust_before_first_step();
             }
             (Slot::NeighbourIn(j, NeighbourInput::Valid), Value::Boolean(b)) => {
                 let Some(n) = self.inputs.neighbours.get_mut(j) else {
