@@ -8,8 +8,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a test may unwrap
 
 use controller_fmu::control::{
-    Controller, Formation, Inputs, NeighbourInputs, ObserverIntegrator, ObserverKind, Outputs,
-    OwnInputs, Params,
+    Controller, Formation, Inputs, NeighbourInputs, NeighbourOutputs, ObserverIntegrator,
+    ObserverKind, Outputs, OwnInputs, Params,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -119,9 +119,26 @@ fn compare(params: &Params, seed: u64, steps: usize) {
     let mut small = Controller::new(params.clone(), PLACES.len()).expect("valid parameters");
     let mut found = Controller::new(params.clone(), CAPACITY).expect("valid parameters");
     let mut told = Controller::new(params.clone(), CAPACITY).expect("valid parameters");
+    let mut visited = Controller::new(params.clone(), CAPACITY).expect("valid parameters");
     // Reused from step to step, as the FMU does: stale values must not leak.
     let (mut out_small, mut out_found, mut out_told) =
         (Outputs::default(), Outputs::default(), Outputs::default());
+    // Two buffers used in turn, as the FMU does, holding NaN where nothing is written.
+    let poisoned = Outputs {
+        neighbours: vec![
+            NeighbourOutputs {
+                rel_course: f64::NAN,
+                est_x: f64::NAN,
+                est_y: f64::NAN,
+                est_s: f64::NAN,
+                est_v: f64::NAN,
+            };
+            CAPACITY
+        ],
+        ..Outputs::default()
+    };
+    let mut out_visited = [poisoned.clone(), poisoned];
+    let mut bound_before = 0;
     for n in 0..steps {
         let inputs = small_inputs(&mut rng, n);
         let large = spread(&inputs);
@@ -129,7 +146,27 @@ fn compare(params: &Params, seed: u64, steps: usize) {
         small.step_into(t, &inputs, &mut out_small);
         found.step_into(t, &large, &mut out_found);
         // A bound past the last valid slot, as a master that once used more slots gives.
-        told.step_into_in_use(t, &large, PLACES[3] + 1 + n % 5, &mut out_told);
+        let bound = PLACES[3] + 1 + n % 5;
+        told.step_into_in_use(t, &large, bound, &mut out_told);
+        let out = &mut out_visited[n % 2];
+        visited.step_into_visited(t, &large, bound, out);
+        assert_eq!(scalars(out), scalars(&out_small), "{params:?} step {n}");
+        let visits = bound.max(bound_before);
+        for slot in 0..CAPACITY {
+            let bits = neighbour_bits(out, slot);
+            if let Some(j) = PLACES.iter().position(|&p| p == slot) {
+                assert_eq!(bits, neighbour_bits(&out_small, j), "visited, slot {slot}");
+            } else if slot < visits {
+                assert_eq!(bits, [0; 5], "visited and unused, slot {slot}, step {n}");
+            } else if n < 2 {
+                // Never visited in this buffer: left as it was.
+                assert!(
+                    bits.iter().all(|&b| f64::from_bits(b).is_nan()),
+                    "slot {slot}"
+                );
+            }
+        }
+        bound_before = bound;
         for out in [&out_found, &out_told] {
             assert_eq!(scalars(out), scalars(&out_small), "{params:?} step {n}");
             assert_eq!(out.neighbours.len(), CAPACITY);
@@ -155,6 +192,12 @@ fn compare(params: &Params, seed: u64, steps: usize) {
     assert_eq!(
         bytes, told_bytes,
         "the two large controllers hold the same state"
+    );
+    let mut visited_bytes = Vec::new();
+    visited.serialize_state(&mut visited_bytes);
+    assert_eq!(
+        bytes, visited_bytes,
+        "and so does the one writing what it visits"
     );
     for n in steps..steps + 40 {
         let inputs = small_inputs(&mut rng, n);

@@ -85,7 +85,21 @@ pub enum StateFault {
 struct Sample {
     time: f64,
     own: OwnInputs,
+    /// The first slots: at least every one valid at this sample (the slots after them were
+    /// invalid).
     neighbours: Vec<NeighbourInputs>,
+}
+
+impl Sample {
+    /// Whether neighbour slot `j` was valid at this sample.
+    fn was_valid(&self, j: usize) -> bool {
+        self.neighbours.get(j).is_some_and(|n| n.valid)
+    }
+
+    /// Slot `j`'s inputs at this sample (invalid zeros past the slots kept).
+    fn neighbour(&self, j: usize) -> NeighbourInputs {
+        self.neighbours.get(j).copied().unwrap_or_default()
+    }
 }
 
 /// One tracked neighbour: the estimate at the previous sample and, for the Kalman kind, its
@@ -119,6 +133,15 @@ pub struct Controller {
     /// Buffers reused by every step (not part of the state), so a step allocates nothing
     /// but its outputs.
     scratch: Scratch,
+}
+
+/// What a step does to the neighbour outputs of the slots it does not visit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Unvisited {
+    /// Zeroed.
+    Cleared,
+    /// Left as they were.
+    Left,
 }
 
 /// The per-step buffers of [`Controller::step`].
@@ -255,20 +278,51 @@ impl Controller {
         in_use: usize,
         outputs: &mut Outputs,
     ) {
+        self.sample(t, inputs, in_use, outputs, Unvisited::Cleared);
+    }
+
+    /// [`Controller::step_into_in_use`] that writes the neighbour outputs of the slots it
+    /// visits only: the slots below `in_use` and below the previous sample's bound (the
+    /// outputs of all the others are zero, but `outputs` is left holding whatever it held
+    /// there). For a caller that reads the outputs of the slots in use only, as the FMU
+    /// does: a 1000-slot FMU flying a group of 5 spent most of its step clearing the
+    /// outputs of 995 slots that nobody reads.
+    pub fn step_into_visited(
+        &mut self,
+        t: f64,
+        inputs: &Inputs,
+        in_use: usize,
+        outputs: &mut Outputs,
+    ) {
+        self.sample(t, inputs, in_use, outputs, Unvisited::Left);
+    }
+
+    fn sample(
+        &mut self,
+        t: f64,
+        inputs: &Inputs,
+        in_use: usize,
+        outputs: &mut Outputs,
+        unvisited: Unvisited,
+    ) {
         let own = inputs.own;
         let given = &inputs.neighbours[..inputs.neighbours.len().min(self.capacity)];
         let in_use = in_use.min(given.len());
         let active = in_use.max(self.previous_in_use);
+        // The sample keeps the slots below `active` only: the others are invalid now and
+        // were at the previous sample, so nothing reads their positions (the state writes
+        // them as invalid zeros). Copying every slot cost a 1000-slot FMU flying a group of
+        // 5 more than its observers.
         let mut neighbours = std::mem::take(&mut self.scratch.neighbours);
         neighbours.clear();
         neighbours.extend_from_slice(&given[..in_use]);
         neighbours.extend(
-            given[in_use..]
+            given[in_use..active.min(given.len())]
                 .iter()
                 .map(|n| NeighbourInputs { valid: false, ..*n }),
         );
         neighbours.resize(
-            self.capacity,
+            active,
             NeighbourInputs {
                 valid: false,
                 ..NeighbourInputs::default()
@@ -291,7 +345,7 @@ impl Controller {
             self.previous.as_ref().map(|p| p.own.depth),
             h,
         );
-        self.commands(&own, &neighbours[..active], depth_cmd, outputs);
+        self.commands(&own, &neighbours[..active], depth_cmd, outputs, unvisited);
         let previous = self.previous.replace(Sample {
             time: t,
             own,
@@ -327,11 +381,11 @@ impl Controller {
             }
             // Advanced in place: a tracked estimate (with its covariance) is not copied.
             match (tracked.as_mut(), &self.previous) {
-                (Some(track), Some(previous)) if previous.neighbours[j].valid => {
+                (Some(track), Some(previous)) if previous.was_valid(j) => {
                     let (true, Some(frames)) = (h > 0.0, frames) else {
                         continue;
                     };
-                    let before = &previous.neighbours[j];
+                    let before = previous.neighbour(j);
                     let ends = StepEnds {
                         own0: &previous.own,
                         own1: own,
@@ -377,12 +431,15 @@ impl Controller {
         neighbours: &[NeighbourInputs],
         elevator_cmd: f64,
         outputs: &mut Outputs,
+        unvisited: Unvisited,
     ) {
         let p = &self.params;
         let per_neighbour = &mut outputs.neighbours;
         per_neighbour.resize(self.capacity, NeighbourOutputs::default());
         per_neighbour.truncate(self.capacity);
-        per_neighbour[neighbours.len()..].fill(NeighbourOutputs::default());
+        if unvisited == Unvisited::Cleared {
+            per_neighbour[neighbours.len()..].fill(NeighbourOutputs::default());
+        }
         let Scratch {
             courses,
             sines,
@@ -461,6 +518,8 @@ impl Controller {
     /// (x, y, course), u8 tracked, 4 f64 estimate, 10 f64 covariance (upper triangle by
     /// rows: xx, xy, xs, xv, yy, ys, yv, ss, sv, vv; zeros when not tracked). Fixed length
     /// for a given capacity. (Version 1 had no covariance, version 2 no held-off term.)
+    /// A slot invalid at the previous sample is written with zero position and course (the
+    /// next step reads neither), so the state does not depend on which slots a step visited.
     pub fn serialize_state(&self, out: &mut Vec<u8>) {
         let mut w = Writer(out);
         w.bytes(STATE_MAGIC);
@@ -470,7 +529,7 @@ impl Controller {
         let empty = Sample {
             time: 0.0,
             own: OwnInputs::default(),
-            neighbours: vec![NeighbourInputs::default(); self.capacity],
+            neighbours: Vec::new(),
         };
         let sample = self.previous.as_ref().unwrap_or(&empty);
         w.f64(sample.time);
@@ -480,7 +539,10 @@ impl Controller {
         }
         w.f64(self.depth.integral);
         w.f64(self.depth.held);
-        for (nb, est) in sample.neighbours.iter().zip(&self.estimates) {
+        for (j, est) in self.estimates.iter().enumerate() {
+            let nb = Some(sample.neighbour(j))
+                .filter(|nb| nb.valid)
+                .unwrap_or_default();
             w.bool(nb.valid);
             for v in [nb.x, nb.y, nb.course] {
                 w.f64(v);

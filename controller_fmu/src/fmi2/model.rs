@@ -268,7 +268,9 @@ impl Model for ControllerModel {
         let mut outputs = std::mem::take(&mut self.spare);
         let bound = self.values.valid_bound();
         self.values.sync_inputs(bound);
-        controller.step_into_in_use(t, &self.values.inputs, bound, &mut outputs);
+        // Only the outputs of the slots in use are read (the cells of the others are zeroed
+        // by publish_outputs), so those of the slots not visited are left unwritten.
+        controller.step_into_visited(t, &self.values.inputs, bound, &mut outputs);
         if outputs.neighbours.len() != self.neighbours {
             return Err(Failure::Error(format!(
                 "the controller returned {} neighbour outputs for {} slots (internal error)",
