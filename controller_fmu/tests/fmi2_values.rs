@@ -241,6 +241,31 @@ fn every_input_round_trips_through_its_own_value_reference() {
     assert_eq!(got, expected);
 }
 
+/// The valid flags take the set fast path (any Boolean goes); a call that mixes them with a
+/// variable the fast path does not cover is checked in full and stays all or nothing.
+#[test]
+fn a_boolean_set_mixing_valid_flags_and_a_fixed_parameter_is_all_or_nothing() {
+    let mut fmu = Fmu::new();
+    let flags = [vr("nbr[1].valid"), vr("nbr[3].valid")];
+    // With a parameter while it may be set: the general path, accepted.
+    let mixed = [flags[1], vr("use_observer")];
+    assert_eq!(fmu.set_boolean(&mixed, &[true, true]), fmi2Status::OK);
+    fmu.initialize(0.0);
+    assert_eq!(fmu.get_boolean(&mixed).unwrap(), vec![true, true]);
+    assert_eq!(fmu.set_boolean(&flags, &[false, false]), fmi2Status::OK);
+    let status = fmu.set_boolean(&[flags[0], vr("gain_schedule"), flags[1]], &[true; 3]);
+    fmu.assert_error(
+        status,
+        &["fmi2SetBoolean", "gain_schedule is a fixed parameter"],
+    );
+    assert_eq!(fmu.get_boolean(&flags).unwrap(), vec![false, false]);
+    let status = fmu.set_boolean(&[flags[0], vr("x")], &[true, true]);
+    fmu.assert_error(status, &["fmi2SetBoolean", "x", "Real variable"]);
+    assert_eq!(fmu.get_boolean(&flags).unwrap(), vec![false, false]);
+    assert_eq!(fmu.set_boolean(&flags, &[true, false]), fmi2Status::OK);
+    assert_eq!(fmu.get_boolean(&flags).unwrap(), vec![true, false]);
+}
+
 #[test]
 fn doubtful_parameters_give_warnings() {
     let mut fmu = Fmu::new();

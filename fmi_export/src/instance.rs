@@ -68,6 +68,8 @@ pub(crate) struct Access<S> {
     /// The index of a Float64 value in the model's cells ([`Model::real_cell`]), or
     /// [`NO_CELL`].
     cell: u32,
+    /// An Int32 or Boolean input that takes any value ([`Model::accepts_any`]).
+    unchecked: bool,
 }
 
 /// [`Access::cell`] of a variable the model's `get` and `set` handle.
@@ -86,6 +88,9 @@ impl<S: Copy> Access<S> {
             causality: v.causality(),
             fixed: v.variability() == Variability::Fixed,
             cell: cell.unwrap_or(NO_CELL),
+            unchecked: matches!(v.ty(), VarType::Int32 | VarType::Boolean)
+                && v.causality() == Causality::Input
+                && model.accepts_any(v.slot),
         }
     }
 }
@@ -350,6 +355,25 @@ impl<M: Model> Instance<M> {
         true
     }
 
+    /// The fast path of an Int32 or Boolean set: when every one of `vrs` is an input of type
+    /// `ty` that takes any value ([`Model::accepts_any`]), the values set and true; else
+    /// nothing set, false (the general path answers, or refuses with the reason).
+    #[inline]
+    fn set_unchecked(&mut self, vrs: &[u32], ty: VarType, value: &impl Fn(usize) -> Value) -> bool {
+        let first = self.first_vr;
+        for &vr in vrs {
+            match self.access.get(vr.wrapping_sub(first) as usize) {
+                Some(a) if a.unchecked && a.ty == ty => {}
+                _ => return false,
+            }
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let slot = self.access[vr.wrapping_sub(first) as usize].slot;
+            self.model.set(slot, value(i));
+        }
+        true
+    }
+
     /// The texts of the String variables `vrs`, as pointers into the model (valid until the
     /// model next changes, as the standard allows). Checked in full first; allocates nothing.
     pub fn get_strings(&self, vrs: &[u32], out: &mut [*const c_char]) -> CallResult {
@@ -430,7 +454,12 @@ impl<M: Model> Instance<M> {
         time_vr: Option<u32>,
         value: impl Fn(usize) -> Value,
     ) -> CallResult {
-        if ty == VarType::Float64 && self.set_cells(vrs, &value) {
+        let fast = match ty {
+            VarType::Float64 => self.set_cells(vrs, &value),
+            VarType::Int32 | VarType::Boolean => self.set_unchecked(vrs, ty, &value),
+            VarType::String => false,
+        };
+        if fast {
             self.model
                 .values_set(self.state == MachineState::InitializationMode);
             return Ok(fmi2Status::OK);

@@ -245,6 +245,16 @@ pub trait Model: Sized + 'static {
         &mut []
     }
 
+    /// Whether `slot`, an Int32 or Boolean input, takes every value of its type in every
+    /// state that allows a set ([`Model::check`] accepts them all) (optional: false). The
+    /// frame then sets such inputs on a fast path: it checks the references, the type and the
+    /// causality, and calls [`Model::set`] without [`Model::check`]. A slot's answer must be
+    /// the same for every model of one configuration and over a model's life (the frame asks
+    /// once per instance).
+    fn accepts_any(&self, _slot: Self::Slot) -> bool {
+        false
+    }
+
     /// The text in a String slot. The importer reads it through the returned pointer until
     /// its next call on the instance (FMI 2.0, 2.1.7; FMI 3.0, 2.2.6.1), so the text lives in
     /// the model. A model whose table has String variables implements this, and

@@ -208,6 +208,14 @@ impl Model for ControllerModel {
         self.values.cell(slot).map(|i| i as u32)
     }
 
+    /// The valid flags: any Boolean goes (the only Int32 and Boolean inputs).
+    fn accepts_any(&self, slot: Slot) -> bool {
+        matches!(
+            slot,
+            Slot::NeighbourIn(_, super::variables::NeighbourInput::Valid)
+        )
+    }
+
     fn real_cells(&self) -> &[f64] {
         self.values.cells()
     }
