@@ -92,6 +92,60 @@ fn an_aborting_fmu_is_reported_and_the_rows_before_are_on_disk() {
     );
 }
 
+/// With `--output-file` the rows are formatted on a second thread: a crash after tens of
+/// thousands of rows (many batches, the writer's buffer handed on many times) still leaves
+/// every recorded row on disk, once, in order, and nothing after them.
+#[test]
+fn a_crash_after_many_rows_leaves_every_row_written_on_the_second_thread() {
+    let sandbox = Sandbox::new();
+    let fmu = sandbox.fmu("segfaults_late.fmu");
+    std::fs::copy(
+        pack_variant(
+            "segfaults_late.fmu",
+            None,
+            Some("do_step_segfault_at = 300.005\n"),
+        ),
+        &fmu,
+    )
+    .unwrap();
+    let out = sandbox.work().join("out.csv");
+    let output = sandbox.harness_leaving_only(
+        &[
+            os("simulate"),
+            fmu.as_os_str(),
+            os("--start-value"),
+            os("Float64_fixed_parameter=0.25"),
+            os("--stop-time"),
+            os("400"),
+            os("--output-interval"),
+            os("0.01"),
+            os("--output-file"),
+            out.as_os_str(),
+        ],
+        &["work/out.csv"],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("crashed (segmentation fault, SIGSEGV) in fmi2DoStep at t = 300"),
+        "{stderr}"
+    );
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert!(csv.ends_with('\n'), "whole rows only");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], HEADER);
+    // fmpy's grid n * 0.01; the step from n = 30000 (t = 300) crashed.
+    assert_eq!(
+        lines.len(),
+        1 + 30_001,
+        "the header and rows n = 0 to 30000"
+    );
+    for (n, line) in lines[1..].iter().enumerate() {
+        let t = harness::simulate::python_repr(n as f64 * 0.01);
+        assert_eq!(*line, format!("{t},0.0,0.0,0.25,0,False"), "row {n}");
+    }
+}
+
 #[test]
 fn a_segfaulting_fmu_is_reported_and_stdout_has_the_rows_before() {
     let sandbox = Sandbox::new();

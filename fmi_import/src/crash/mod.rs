@@ -11,7 +11,8 @@
 //!    t = <time>` into a static buffer (`core::fmt`, which neither allocates nor locks) and
 //!    writes it to stderr with `write(2)`;
 //! 2. writes out the rows that writers keep in a registered buffer (`PendingOutput`:
-//!    `harness simulate`'s CSV), with `write(2)`;
+//!    `harness simulate`'s CSV), with `write(2)`, after waiting (2 s at most) for a writer
+//!    that formats on its own thread to take every row it was handed (`Drain`);
 //! 3. removes the directories the open FMUs were unpacked into (`openat`, `getdents64`,
 //!    `unlinkat`);
 //! 4. ends the process with `_exit(`[`FMU_CRASHED`]`)`.
@@ -37,7 +38,7 @@ use std::sync::atomic::{compiler_fence, AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 pub(crate) use cleanup::DirRegistration;
-pub(crate) use pending::PendingOutput;
+pub(crate) use pending::{Drain, DrainRegistration, PendingOutput};
 
 /// The exit status of the harness when an FMU crashed the process (1 is an ordinary error,
 /// 2 a command line mistake).
@@ -276,6 +277,7 @@ extern "C" fn handle(signal: c_int, info: *mut libc::siginfo_t, _context: *mut c
             }
             written += n as usize;
         }
+        pending::wait_for_drains();
         pending::write_registered();
         cleanup::remove_registered();
         libc::_exit(FMU_CRASHED);

@@ -8,8 +8,16 @@
 //! FMU call when the handler runs, so the buffer is not being changed then; a crash on
 //! another thread while the writer is mid-row would see the length of the last whole row.
 
+//!
+//! A writer may format its rows on a thread of its own ([`Drain`]): the simulating thread
+//! counts the rows it hands over, the writing thread the rows it has put into its buffer, and
+//! says when it is idle (waiting for rows, not touching the buffer). The handler runs on the
+//! simulating thread, which hands over nothing more; it waits (a bounded time) until the
+//! writing thread has taken every row and is idle, then writes the buffer out.
+
 use std::os::fd::RawFd;
-use std::sync::atomic::{AtomicI32, AtomicPtr, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicPtr, AtomicUsize, Ordering};
+use std::sync::Arc;
 
 /// Buffers registered at once (more are simply written out at every row, unregistered).
 const MAX_PENDING: usize = 16;
@@ -103,6 +111,97 @@ impl Drop for PendingOutput {
             SLOTS[i].len.store(0, Ordering::SeqCst);
             SLOTS[i].fd.store(-1, Ordering::SeqCst);
             SLOTS[i].ptr.store(std::ptr::null_mut(), Ordering::SeqCst);
+        }
+    }
+}
+
+/// The rows a writing thread has been handed and has put into its registered
+/// [`PendingOutput`] (see the module documentation).
+#[derive(Debug, Default)]
+pub(crate) struct Drain {
+    /// Rows handed over by the simulating thread.
+    pub(crate) handed: AtomicUsize,
+    /// Rows the writing thread has put into its buffer and published.
+    pub(crate) taken: AtomicUsize,
+    /// The writing thread is waiting for rows and does not touch its buffer.
+    pub(crate) idle: AtomicBool,
+}
+
+impl Drain {
+    /// Whether every row handed over is in the buffer and the writing thread is idle.
+    fn settled(&self) -> bool {
+        let handed = self.handed.load(Ordering::SeqCst);
+        self.idle.load(Ordering::SeqCst) && self.taken.load(Ordering::SeqCst) >= handed
+    }
+}
+
+static DRAINS: [AtomicPtr<Drain>; MAX_PENDING] =
+    [const { AtomicPtr::new(std::ptr::null_mut()) }; MAX_PENDING];
+
+/// A [`Drain`] the handler waits for, while this lives (it holds the drain alive).
+pub(crate) struct DrainRegistration {
+    _drain: Arc<Drain>,
+    slot: Option<usize>,
+}
+
+impl DrainRegistration {
+    /// Register `drain` (unregistered when all slots are taken: the handler then does not
+    /// wait for it, and rows it had not taken yet are lost in a crash).
+    pub(crate) fn new(drain: Arc<Drain>) -> DrainRegistration {
+        let ptr = Arc::as_ptr(&drain) as *mut Drain;
+        let slot = DRAINS.iter().position(|s| {
+            s.compare_exchange(
+                std::ptr::null_mut(),
+                ptr,
+                Ordering::SeqCst,
+                Ordering::SeqCst,
+            )
+            .is_ok()
+        });
+        DrainRegistration {
+            _drain: drain,
+            slot,
+        }
+    }
+}
+
+impl Drop for DrainRegistration {
+    fn drop(&mut self) {
+        if let Some(i) = self.slot {
+            DRAINS[i].store(std::ptr::null_mut(), Ordering::SeqCst);
+        }
+    }
+}
+
+/// How long the handler waits for writing threads to settle.
+const SETTLE_MS: i64 = 2000;
+
+/// Wait until every registered drain has settled, or [`SETTLE_MS`] have passed.
+///
+/// # Safety
+/// Called by the thread that set `HANDLING`, from the handler (`clock_gettime` and `poll`
+/// are async-signal-safe).
+pub(super) unsafe fn wait_for_drains() {
+    let now_ms = || {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: ts is a valid timespec to write.
+        unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+        ts.tv_sec * 1000 + ts.tv_nsec / 1_000_000
+    };
+    let deadline = now_ms() + SETTLE_MS;
+    for slot in &DRAINS {
+        loop {
+            let ptr = slot.load(Ordering::SeqCst);
+            // SAFETY: a registered drain is alive while registered (its registration holds
+            // it), and the simulating thread, which would drop the registration, is here.
+            if ptr.is_null() || unsafe { &*ptr }.settled() || now_ms() > deadline {
+                break;
+            }
+            // SAFETY: poll with no descriptors only sleeps (1 ms).
+            unsafe { libc::poll(std::ptr::null_mut(), 0, 1) };
         }
     }
 }

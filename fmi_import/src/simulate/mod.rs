@@ -18,11 +18,13 @@
 //! is an error (it was not allowed), and so is any status worse than fmi3Warning. The default
 //! output interval is the CoSimulation's `fixedInternalStepSize` when it has one.
 
+mod background;
 mod error;
 mod input;
 mod recorder;
 mod signals;
 
+pub use background::BackgroundCsv;
 pub use error::{SetupError, SignalsError};
 use fmi::{fmi2Status, fmi2StatusKind};
 

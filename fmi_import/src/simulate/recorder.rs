@@ -124,6 +124,59 @@ impl SimulationResult {
         line.push(b'\n');
     }
 
+    /// The same columns without rows.
+    pub(crate) fn without_rows(&self) -> SimulationResult {
+        let mut empty = SimulationResult {
+            time: Vec::new(),
+            columns: self.columns.clone(),
+        };
+        empty.clear_rows();
+        empty
+    }
+
+    /// Drop every row (keeping the columns and their memory).
+    pub(crate) fn clear_rows(&mut self) {
+        self.time.clear();
+        for c in &mut self.columns {
+            c.values.truncate(0);
+        }
+    }
+
+    /// Row `i`'s values as bits, the time first, then one per column (what
+    /// [`Self::push_bits_row`] reads back), appended to `out`.
+    #[inline]
+    pub(crate) fn push_row_bits(&self, i: usize, out: &mut Vec<u64>) {
+        out.push(self.time[i].to_bits());
+        for c in &self.columns {
+            out.push(match &c.values {
+                Values::Real(v) => v[i].to_bits(),
+                Values::Integer(v) => i64::from(v[i]) as u64,
+                Values::Boolean(v) => u64::from(v[i]),
+                Values::Float32(v) => u64::from(v[i].to_bits()),
+                Values::Int64(v) => v[i] as u64,
+                Values::UInt64(v) => v[i],
+            });
+        }
+    }
+
+    /// Append the row [`Self::push_row_bits`] wrote (of a result with the same columns).
+    pub(crate) fn push_bits_row(&mut self, bits: &[u64]) {
+        let Some((&time, values)) = bits.split_first() else {
+            return;
+        };
+        self.time.push(f64::from_bits(time));
+        for (c, &x) in self.columns.iter_mut().zip(values) {
+            match &mut c.values {
+                Values::Real(v) => v.push(f64::from_bits(x)),
+                Values::Integer(v) => v.push(x as i64 as i32),
+                Values::Boolean(v) => v.push(x != 0),
+                Values::Float32(v) => v.push(f32::from_bits(x as u32)),
+                Values::Int64(v) => v.push(x as i64),
+                Values::UInt64(v) => v.push(x),
+            }
+        }
+    }
+
     /// Make room for `rows` more rows in every column.
     fn reserve(&mut self, rows: usize) {
         self.time.reserve(rows);
@@ -288,6 +341,11 @@ impl<W: Write + AsRawFd> CsvRows<W> {
     /// rows), flush, and give the first error.
     pub fn finish(mut self, result: &SimulationResult) -> std::io::Result<()> {
         self.write_pending(result);
+        self.close()
+    }
+
+    /// Hand on what is buffered, flush, and give the first error.
+    pub(crate) fn close(mut self) -> std::io::Result<()> {
         self.hand_on();
         match self.error {
             Some(e) => Err(e),
@@ -336,33 +394,60 @@ impl<W: Write + AsRawFd> CsvRows<W> {
     }
 
     fn write_pending(&mut self, result: &SimulationResult) {
-        if self.error.is_some() {
+        if !self.ready() {
             return;
+        }
+        let from = self.rows_written;
+        self.push_rows(result, from);
+        self.rows_written = result.time.len();
+    }
+
+    /// Every row of `batch`: the rows after those written so far (the header before the
+    /// first). A writer on its own thread is handed the rows a batch at a time.
+    pub(crate) fn write_batch(&mut self, batch: &SimulationResult) {
+        if !self.ready() {
+            return;
+        }
+        self.push_rows(batch, 0);
+        self.rows_written += batch.time.len();
+    }
+
+    /// The output open and the buffer made (false after an error).
+    fn ready(&mut self) -> bool {
+        if self.error.is_some() {
+            return false;
         }
         if self.out.is_none() {
             match self.open.take().map(|open| open()) {
                 Some(Ok(out)) => self.out = Some(out),
                 Some(Err(e)) => {
                     self.error = Some(e);
-                    return;
+                    return false;
                 }
-                None => return,
+                None => return false,
             }
         }
         if self.pending.is_none() {
-            let Some(out) = self.out.as_ref() else { return };
+            let Some(out) = self.out.as_ref() else {
+                return false;
+            };
             self.pending = Some(PendingOutput::new(out.as_raw_fd(), PENDING_BYTES));
         }
+        true
+    }
+
+    /// The header if not written yet, then the rows of `result` from `from` on; publish
+    /// them for the crash handler (or hand them on when it would not see them).
+    fn push_rows(&mut self, result: &SimulationResult, from: usize) {
         if !self.header_written {
             result.push_csv_header(&mut self.line);
             self.keep_line();
             self.header_written = true;
         }
-        for row in self.rows_written..result.time.len() {
+        for row in from..result.time.len() {
             result.push_csv_row_with(&mut self.line, row, &mut self.format);
             self.keep_line();
         }
-        self.rows_written = result.time.len();
         let registered = self.pending.as_ref().is_some_and(|pending| {
             pending.publish();
             pending.registered()

@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use super::{
-    read_signals, simulate_into, CsvRows, SimulateError, SimulationOptions, SimulationResult,
+    read_signals, simulate_into, BackgroundCsv, CsvRows, SimulateError, SimulationOptions,
+    SimulationResult,
 };
 use crate::fmu::{Fmu, FmuError};
 
@@ -80,16 +81,25 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let outcome = match &args.output_file {
         Some(path) => {
             let owned = path.clone();
-            // Unbuffered: CsvRows keeps the rows itself (where the crash handler finds them).
-            let mut rows = CsvRows::create_on_first_row(move || std::fs::File::create(&owned));
+            // Formatted and written on a second thread, into a buffer the crash handler
+            // writes out.
+            let mut rows =
+                BackgroundCsv::create_on_first_row(move || std::fs::File::create(&owned));
             let outcome = simulate_into(&fmu, &options, &mut rows);
-            finish(rows, &outcome, path.display().to_string())?;
+            let written = rows.rows_written();
+            finish(
+                written,
+                |r| rows.finish(r),
+                &outcome,
+                path.display().to_string(),
+            )?;
             outcome
         }
         None => {
             let mut rows = CsvRows::new(std::io::stdout().lock());
             let outcome = simulate_into(&fmu, &options, &mut rows);
-            finish(rows, &outcome, "stdout".into())?;
+            let written = rows.rows_written();
+            finish(written, |r| rows.finish(r), &outcome, "stdout".into())?;
             outcome
         }
     };
@@ -110,10 +120,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     }
 }
 
-/// Write what is left of the result (all of it, or what an FMU failure left), unless the
-/// simulation failed before it started.
-fn finish<W: std::io::Write + std::os::fd::AsRawFd>(
-    rows: CsvRows<W>,
+/// Write what is left of the result (all of it, or what an FMU failure left) with `write`,
+/// unless the simulation failed before it started (nothing recorded, `rows_written` 0).
+fn finish(
+    rows_written: usize,
+    write: impl FnOnce(&SimulationResult) -> std::io::Result<()>,
     outcome: &Result<SimulationResult, SimulateError>,
     name: String,
 ) -> anyhow::Result<()> {
@@ -122,12 +133,11 @@ fn finish<W: std::io::Write + std::os::fd::AsRawFd>(
         Err(SimulateError::Fmu { partial, .. }) => partial,
         Err(SimulateError::Setup(_)) => &SimulationResult::default(),
     };
-    let nothing = result.time.is_empty() && rows.rows_written() == 0;
+    let nothing = result.time.is_empty() && rows_written == 0;
     if nothing && outcome.is_err() {
         return Ok(());
     }
-    rows.finish(result)
-        .map_err(|e| anyhow::anyhow!("{name}: cannot write the result: {e}"))
+    write(result).map_err(|e| anyhow::anyhow!("{name}: cannot write the result: {e}"))
 }
 
 #[cfg(test)]
