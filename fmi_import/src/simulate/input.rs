@@ -140,10 +140,9 @@ pub struct Input {
     names: Vec<String>,
     /// np.searchsorted's answer at the last applied time.
     cursor: usize,
-    /// Reused by [`Input::apply`]: nothing is allocated per step.
+    /// Reused by [`Input::apply`]: nothing is allocated per step. The values interpolated,
+    /// then converted to the call's type.
     reals: Vec<f64>,
-    ints: Vec<i32>,
-    bools: Vec<bool>,
     typed: TypedBuffers,
 }
 
@@ -242,9 +241,7 @@ impl Input {
             names,
             cursor: 0,
             reals: Vec::with_capacity(most),
-            ints: Vec::with_capacity(most),
-            bools: Vec::with_capacity(most),
-            typed: TypedBuffers::default(),
+            typed: TypedBuffers::with_capacity(most),
         })
     }
 
@@ -284,14 +281,13 @@ impl Input {
                 VariableType::Real => instance.set_real(&call.vrs, values)?,
                 // The columns were checked to hold integers (see `convert`).
                 VariableType::Integer => {
-                    self.ints.clear();
-                    self.ints.extend(values.iter().map(|&x| x as i32));
-                    instance.set_integer(&call.vrs, &self.ints)?
+                    instance.set_integer(&call.vrs, cast(&mut self.typed.i32s, values))?
                 }
                 VariableType::Boolean => {
-                    self.bools.clear();
-                    self.bools.extend(values.iter().map(|&x| x != 0.0));
-                    instance.set_boolean(&call.vrs, &self.bools)?
+                    let v = &mut self.typed.bools;
+                    v.clear();
+                    v.extend(values.iter().map(|&x| x != 0.0));
+                    instance.set_boolean(&call.vrs, v)?
                 }
                 // FMI 3.0: the table as fmpy converts it (see `convert`), the blend of a
                 // continuous Float32 computed in double and rounded, as numpy and ctypes do.
@@ -342,17 +338,19 @@ impl Input {
     }
 }
 
-/// Held values of an FMI 3.0 integer type, checked by `convert` to be integers in its range,
-/// written into `buffer` (kept from step to step: no allocation per step).
+/// Held values of an integer type, checked by `convert` to be integers in its range, written
+/// into `buffer` (kept from step to step: no allocation per step).
 fn cast<'b, T: FromF64>(buffer: &'b mut Vec<T>, values: &[f64]) -> &'b [T] {
     buffer.clear();
     buffer.extend(values.iter().map(|&x| T::from_f64(x)));
     buffer
 }
 
-/// The per-step buffers of the FMI 3.0 types beyond Float64, Int32 and Boolean.
+/// The per-step buffers of the types beyond Float64, one per type.
 #[derive(Debug, Default)]
 struct TypedBuffers {
+    i32s: Vec<i32>,
+    bools: Vec<bool>,
     f32s: Vec<f32>,
     i8s: Vec<i8>,
     u8s: Vec<u8>,
@@ -363,7 +361,18 @@ struct TypedBuffers {
     u64s: Vec<u64>,
 }
 
-/// `x as T` for the integer types of FMI 3.0.
+impl TypedBuffers {
+    /// Room for `most` values in the FMI 2.0 ones (the FMI 3.0 ones grow at their first use).
+    fn with_capacity(most: usize) -> TypedBuffers {
+        TypedBuffers {
+            i32s: Vec::with_capacity(most),
+            bools: Vec::with_capacity(most),
+            ..TypedBuffers::default()
+        }
+    }
+}
+
+/// `x as T` for the integer types.
 trait FromF64 {
     fn from_f64(x: f64) -> Self;
 }
@@ -377,7 +386,7 @@ macro_rules! from_f64 {
         })*
     };
 }
-from_f64!(i8, u8, i16, u16, u32, i64, u64);
+from_f64!(i8, u8, i16, u16, i32, u32, i64, u64);
 
 /// The range of a C integer type as doubles: the truncated value must be at least the first
 /// and below the second.
