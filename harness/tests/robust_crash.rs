@@ -9,6 +9,7 @@ mod robust_support;
 
 use std::ffi::OsStr;
 use std::os::unix::process::ExitStatusExt;
+use std::path::PathBuf;
 
 use importer_support::pack_variant;
 use robust_support::Sandbox;
@@ -32,6 +33,14 @@ fn rows_before_the_crash() -> Vec<String> {
         .collect()
 }
 
+/// A Feedthrough that breaks as `faults` (its faults file) says, packed into the sandbox's FMU
+/// folder as `name`.
+fn faulty_fmu(sandbox: &Sandbox, name: &str, faults: &str) -> PathBuf {
+    let fmu = sandbox.fmu(name);
+    std::fs::copy(pack_variant(name, None, Some(faults)), &fmu).unwrap();
+    fmu
+}
+
 fn os(s: &str) -> &OsStr {
     OsStr::new(s)
 }
@@ -39,12 +48,7 @@ fn os(s: &str) -> &OsStr {
 #[test]
 fn an_aborting_fmu_is_reported_and_the_rows_before_are_on_disk() {
     let sandbox = Sandbox::new();
-    let fmu = sandbox.fmu("aborts.fmu");
-    std::fs::copy(
-        pack_variant("aborts.fmu", None, Some("do_step_abort_at = 0.35\n")),
-        &fmu,
-    )
-    .unwrap();
+    let fmu = faulty_fmu(&sandbox, "aborts.fmu", "do_step_abort_at = 0.35\n");
     let out = sandbox.work().join("out.csv");
     let output = sandbox.harness_leaving_only(
         &[
@@ -98,16 +102,11 @@ fn an_aborting_fmu_is_reported_and_the_rows_before_are_on_disk() {
 #[test]
 fn a_crash_after_many_rows_leaves_every_row_written_on_the_second_thread() {
     let sandbox = Sandbox::new();
-    let fmu = sandbox.fmu("segfaults_late.fmu");
-    std::fs::copy(
-        pack_variant(
-            "segfaults_late.fmu",
-            None,
-            Some("do_step_segfault_at = 300.005\n"),
-        ),
-        &fmu,
-    )
-    .unwrap();
+    let fmu = faulty_fmu(
+        &sandbox,
+        "segfaults_late.fmu",
+        "do_step_segfault_at = 300.005\n",
+    );
     let out = sandbox.work().join("out.csv");
     let output = sandbox.harness_leaving_only(
         &[
@@ -149,12 +148,7 @@ fn a_crash_after_many_rows_leaves_every_row_written_on_the_second_thread() {
 #[test]
 fn a_segfaulting_fmu_is_reported_and_stdout_has_the_rows_before() {
     let sandbox = Sandbox::new();
-    let fmu = sandbox.fmu("segfaults.fmu");
-    std::fs::copy(
-        pack_variant("segfaults.fmu", None, Some("do_step_segfault_at = 0.35\n")),
-        &fmu,
-    )
-    .unwrap();
+    let fmu = faulty_fmu(&sandbox, "segfaults.fmu", "do_step_segfault_at = 0.35\n");
     let output = sandbox.harness_leaving_only(
         &[
             os("simulate"),
@@ -182,12 +176,7 @@ fn a_segfaulting_fmu_is_reported_and_stdout_has_the_rows_before() {
 #[test]
 fn a_crash_at_the_first_step_leaves_the_initial_row() {
     let sandbox = Sandbox::new();
-    let fmu = sandbox.fmu("first_step.fmu");
-    std::fs::copy(
-        pack_variant("first_step.fmu", None, Some("do_step_abort_at = 0\n")),
-        &fmu,
-    )
-    .unwrap();
+    let fmu = faulty_fmu(&sandbox, "first_step.fmu", "do_step_abort_at = 0\n");
     let out = sandbox.work().join("first.csv");
     let output = sandbox.harness_leaving_only(
         &[
